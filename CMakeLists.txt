@@ -1,0 +1,91 @@
+cmake_minimum_required(VERSION 3.25)
+project(isd VERSION 0.1.0 DESCRIPTION "Inerter-spring-damper networks: symbolic derivation, generated solvers, analysis, optimisation" LANGUAGES CXX)
+
+# The data flow, one folder a step (docs/architecture.md):
+#   networks/*.isd → synth (GiNaC) → codegen (C++ text) → generated/ (plain C++) → sim → optim → report, cli
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(ISD_WERROR "Treat warnings as errors (the ci preset turns it on)" OFF)
+option(ISD_NATIVE "Compile hot paths for this machine's instruction set (-march=native)" ON)
+option(ISD_BUILD_TESTS "Build the GoogleTest suite" ON)
+option(ISD_BUILD_BENCH "Build the Google Benchmark programs" ON)
+option(ISD_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+
+include(GNUInstallDirs)
+
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(GINAC REQUIRED IMPORTED_TARGET ginac>=1.7)
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(Ceres REQUIRED)
+find_package(Pagmo REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+
+# Warnings for the hand-written code, as an interface target (no global flags).
+add_library(isd_warnings INTERFACE)
+target_compile_options(isd_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+if(ISD_WERROR)
+  target_compile_options(isd_warnings INTERFACE -Werror)
+endif()
+
+# Flags for numeric hot paths (generated code, the simulator).
+add_library(isd_fast INTERFACE)
+target_compile_options(isd_fast INTERFACE -O3 -fno-math-errno)
+if(ISD_NATIVE)
+  target_compile_options(isd_fast INTERFACE -march=native)
+endif()
+
+# The compiled-model interface (C ABI): the only thing analyses know about a model.
+add_library(isd_core INTERFACE)
+add_library(isd::core ALIAS isd_core)
+target_include_directories(isd_core INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/core/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# Where the shipped networks live (for the CLI's short names and for tests).
+set(ISD_NETWORKS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/networks")
+
+if(ISD_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+endif()
+if(ISD_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()
+
+# Each step of the flow, in dependency order. Tests and benchmarks of a step live in tests/<step>
+# and bench/, and are added by tests/ and bench/ (logically last).
+foreach(step IN ITEMS synth codegen generated reference sim optim report cli)
+  add_subdirectory(${step})
+endforeach()
+
+if(ISD_BUILD_TESTS)
+  add_subdirectory(tests)
+endif()
+if(ISD_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+if(ISD_BUILD_FUZZ)
+  add_subdirectory(fuzz)
+endif()
+
+# find_package(isd) support.
+install(DIRECTORY core/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY networks/ DESTINATION ${CMAKE_INSTALL_DATADIR}/isd/networks)
+install(TARGETS isd_core isd_warnings isd_fast EXPORT isdTargets)
+include(CMakePackageConfigHelpers)
+configure_package_config_file(cmake/isdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/isdConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isd)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/isdConfigVersion.cmake COMPATIBILITY SameMajorVersion)
+install(EXPORT isdTargets NAMESPACE isd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isd)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/isdConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/isdConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isd)

@@ -1,0 +1,6 @@
+# Google Benchmark programs; not part of the test run. Each step's benchmarks live in bench/<step>/.
+foreach(step IN ITEMS codegen sim optim)
+  if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${step}/CMakeLists.txt")
+    add_subdirectory(${step})
+  endif()
+endforeach()

@@ -1,0 +1,1 @@
+# cli: filled in by its step (see docs/architecture.md)

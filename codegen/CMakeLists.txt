@@ -1,0 +1,1 @@
+# codegen: filled in by its step (see docs/architecture.md)

@@ -1,0 +1,98 @@
+/* isd/model.h — the compiled-model interface.
+ *
+ * Every model the analyses run on — the checked-in generated code in generated/, the hand-written
+ * references in reference/, and networks compiled at run time into shared objects — is one
+ * `isd_model` table of plain C function pointers. The simulator, the analyses and the optimiser
+ * know a model only through this table: they never see how it was derived (no GiNaC here).
+ *
+ * Conventions (all arrays are row-major, all units SI):
+ *   x  state vector, n_states entries (the states chosen by the derivation, see docs/derivation.md)
+ *   u  road input, ISD_N_INPUTS = 3 entries: u[0] = q (road displacement), u[1] = q̇, u[2] = q̈.
+ *      `input_order` says the highest derivative the dynamics actually use (0, 1 or 2).
+ *   p  parameter vector, n_params entries, in the order of the network file's `param` lines.
+ *   cache  n_cache parameter-only subexpressions (1/m1, c/b, …) filled by prepare(); the hot-path
+ *      functions read it instead of p so they avoid divisions and repeated parameter arithmetic.
+ *   y  outputs, n_outputs entries, in the order of the network file's `output` lines.
+ *
+ *   dx/dt = f(x, u; p)        rhs()
+ *   y     = h(x, u; p)        outputs()
+ *   A = ∂f/∂x, B = ∂f/∂u, C = ∂h/∂x, D = ∂h/∂u at x = 0, u = 0   linear()
+ *
+ * Hot-path functions return nothing and never throw; numerical trouble (a singular inertance
+ * matrix for these parameters, say) is reported once, by prepare() returning a non-zero reason code.
+ */
+#ifndef ISD_MODEL_H
+#define ISD_MODEL_H
+
+#include <stddef.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define ISD_MODEL_ABI_VERSION 1
+#define ISD_N_INPUTS 3
+
+/* Name of the symbol a run-time compiled shared object exports: `const isd_model* isd_model_entry(void)`. */
+#define ISD_MODEL_ENTRY_SYMBOL "isd_model_entry"
+
+typedef struct isd_model {
+  int abi_version; /* ISD_MODEL_ABI_VERSION */
+  const char* name;        /* the network's name */
+  const char* source_hash; /* hash of the derived model the code came from ("" for hand-written) */
+
+  int n_states;
+  int n_params;
+  int n_outputs;
+  int n_cache;
+
+  const char* const* state_names;  /* n_states, e.g. "x_body", "v_body", "v_bd" */
+  const char* const* param_names;  /* n_params */
+  const char* const* output_names; /* n_outputs */
+  const double* param_default;     /* n_params */
+  const double* param_lo;          /* n_params; NaN where the parameter has no bounds */
+  const double* param_hi;          /* n_params; NaN where the parameter has no bounds */
+
+  /* Highest road derivative the dynamics use (0: q only, 1: also q̇, 2: also q̈). */
+  int input_order;
+  /* Per output, the highest road derivative it uses directly (-1: none). */
+  const int* output_input_order;
+  /* 1 if f or h is nonlinear in x (e.g. a cubic spring), else 0. */
+  int is_nonlinear;
+
+  /* Fill cache from p. Returns 0, or k > 0 meaning reasons[k-1] explains why p is not admissible
+   * (e.g. "inertance matrix is singular: m1*b = 0"). */
+  int (*prepare)(const double* p, double* cache);
+  int n_reasons;
+  const char* const* reasons;
+
+  /* dxdt = f(x, u). */
+  void (*rhs)(const double* cache, const double* x, const double* u, double* dxdt);
+  /* y = h(x, u). */
+  void (*outputs)(const double* cache, const double* x, const double* u, double* y);
+
+  /* Jacobians at (x, u; p), row-major. jac_x: n_states × n_states, jac_u: n_states × 3,
+   * jac_p: n_states × n_params, out_jac_x: n_outputs × n_states, out_jac_u: n_outputs × 3. */
+  void (*jac_x)(const double* p, const double* cache, const double* x, const double* u, double* J);
+  void (*jac_u)(const double* p, const double* cache, const double* x, const double* u, double* J);
+  void (*jac_p)(const double* p, const double* cache, const double* x, const double* u, double* J);
+  void (*out_jac_x)(const double* p, const double* cache, const double* x, const double* u, double* J);
+  void (*out_jac_u)(const double* p, const double* cache, const double* x, const double* u, double* J);
+
+  /* Linearisation about x = 0, u = 0: A (n×n), B (n×3), C (ny×n), D (ny×3). */
+  void (*linear)(const double* p, const double* cache, double* A, double* B, double* C, double* D);
+
+  /* Batched forms over `count` independent parameter sets / trajectories, structure of arrays:
+   * cache[k*count + i], x[j*count + i], u[m*count + i], dxdt[j*count + i], y[o*count + i]. */
+  void (*rhs_batch)(size_t count, const double* cache, const double* x, const double* u, double* dxdt);
+  void (*outputs_batch)(size_t count, const double* cache, const double* x, const double* u, double* y);
+} isd_model;
+
+/* Signature of the entry point exported by run-time compiled models. */
+typedef const isd_model* (*isd_model_entry_fn)(void);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* ISD_MODEL_H */

@@ -1,0 +1,1 @@
+# generated: filled in by its step (see docs/architecture.md)

@@ -1,0 +1,1 @@
+# optim: filled in by its step (see docs/architecture.md)

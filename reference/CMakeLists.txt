@@ -1,0 +1,1 @@
+# reference: filled in by its step (see docs/architecture.md)

@@ -1,0 +1,86 @@
+// isd/sim/analysis.h — stationary RMS under the random road, time histories, ε sweeps.
+#pragma once
+
+#include "isd/model.hpp"
+#include "isd/sim/road.h"
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace isd::sim {
+
+enum class Status {
+  Ok,
+  Inadmissible,  ///< prepare() refused the parameters (message says why)
+  Unstable,      ///< the linearisation has an eigenvalue with Re ≥ 0 (message gives it)
+  Diverged,      ///< a simulation produced a non-finite or exploding state (message: when, which state)
+  Unsupported    ///< the method cannot be applied (e.g. the dynamics use the road acceleration)
+};
+const char* to_string(Status s);
+
+enum class RmsMethod { Covariance, Simulation, EquivalentLinearization };
+/// "covariance", "simulation", "equivalent-linearization"; throws std::invalid_argument otherwise.
+RmsMethod parse_rms_method(const std::string& name);
+const char* to_string(RmsMethod m);
+
+struct SimOptions {
+  double duration_s = 100.0;    ///< simulated time after the transient
+  double dt_s = 1e-3;           ///< RK4 step; the noise is held over each step
+  double transient_s = 5.0;     ///< discarded start (q(0) is drawn from its stationary law)
+  std::uint64_t seed = 1;
+  int batches = 20;             ///< batch means for the 95 % confidence half-width
+  double blowup = 1e6;          ///< |state| above this counts as divergence
+  std::uint64_t max_steps = 100'000'000;  ///< step budget per evaluation
+};
+
+struct EqlOptions {
+  int max_iterations = 100;
+  double tolerance = 1e-10;  ///< relative change of the covariance between iterations
+};
+
+struct RmsResult {
+  Status status = Status::Ok;
+  std::string message;             ///< why, when status != Ok
+  RmsMethod method = RmsMethod::Covariance;
+  std::vector<double> rms;         ///< per output; +inf where the output is white noise (see notes)
+  std::vector<double> ci95;        ///< per output, simulation only: 95 % half-width (batch means)
+  std::vector<std::string> notes;  ///< e.g. "DTL depends on the road velocity, which is white noise: infinite RMS"
+  int iterations = 0;              ///< equivalent linearisation: fixed-point iterations used
+  bool ok() const { return status == Status::Ok; }
+};
+
+/// Exact stationary RMS of the linearised model augmented with the road filter, from the Lyapunov
+/// equation A P + P Aᵀ + B Bᵀ = 0.
+RmsResult rms_covariance(const Model& model, const std::vector<double>& p, const RoadSpec& road);
+
+/// Gaussian statistical linearisation iterated to a fixed point: A_eq = E[∂f/∂x] under x ~ N(0, P).
+RmsResult rms_equivalent_linearization(const Model& model, const std::vector<double>& p, const RoadSpec& road,
+                                       const EqlOptions& options = {});
+
+/// Fixed-step RK4 of the nonlinear model under the held-noise road; RMS after the transient with a
+/// 95 % batch-means confidence half-width.
+RmsResult rms_simulation(const Model& model, const std::vector<double>& p, const RoadSpec& road,
+                         const SimOptions& options);
+
+/// Dispatch on method.
+RmsResult rms(const Model& model, const std::vector<double>& p, const RoadSpec& road, RmsMethod method,
+              const SimOptions& sim = {}, const EqlOptions& eql = {});
+
+/// Simulation RMS of many parameter sets on one common road realisation (the same seed), advanced
+/// together with the model's batched right-hand side. Result i equals rms_simulation(ps[i]) to rounding.
+std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vector<std::vector<double>>& ps,
+                                            const RoadSpec& road, const SimOptions& options);
+
+struct TimeHistory {
+  std::vector<double> t;                ///< s, from the end of the transient
+  std::vector<double> q;                ///< road displacement, m
+  std::vector<std::vector<double>> y;   ///< y[output][k]
+  RmsResult rms;                        ///< of the whole history
+};
+
+/// Time histories of the road and every output, every `decimate`-th step.
+TimeHistory simulate(const Model& model, const std::vector<double>& p, const RoadSpec& road,
+                     const SimOptions& options, int decimate = 1);
+
+}  // namespace isd::sim

@@ -1,0 +1,87 @@
+// isd/synth/derive.h — from a network to its equations of motion, linearisation and transfer functions.
+//
+// The method (docs/derivation.md has the whole story):
+//  * Every free node n has a displacement x_n, velocity v_n and acceleration a_n. Newton at n:
+//      m_n a_n = Σ (forces of the elements at n),  element force F acts on A as −F, on B as +F.
+//  * Nodes with a mass or touching an inerter are *inertial*: their velocity is a state and their
+//    accelerations come from the linear system M a = r, where the inertance matrix M holds the masses
+//    and the inertances b. A massless node between an inerter and a damper is inertial in this sense:
+//    that is how the series branch T(s) = bcs/(bs + c) becomes one first-order state.
+//  * Massless nodes that touch a damper but no inerter have their velocity fixed by the algebraic
+//    balance of damper and spring forces (a first-order node); massless nodes touched only by springs
+//    have their displacement fixed by the spring balance and are eliminated.
+//  * A displacement is a state only where some spring depends on it; otherwise it is cyclic and
+//    keeping it would put an eigenvalue at 0 into the linearisation.
+//  * Nonlinear force laws stay nonlinear in f and h; A, B, C, D are the Jacobians at zero deflection.
+#pragma once
+
+#include "isd/synth/network.h"
+
+#include <ginac/ginac.h>
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace isd::synth {
+
+/// A parameter-only expression that must be non-zero for the model to exist (e.g. det M), with the
+/// reason printed when it is zero.
+struct Condition {
+  GiNaC::ex expr;
+  std::string reason;  ///< e.g. "inertance matrix is singular (det = b*m1)"
+};
+
+struct DerivedModel {
+  std::string name;
+  std::string file;
+
+  // Parameters, in file order.
+  std::vector<std::string> param_names;
+  std::vector<GiNaC::symbol> params;
+  std::vector<double> param_default;
+  std::vector<double> param_lo, param_hi;  ///< NaN where unbounded
+
+  // States, e.g. x_body (displacement), v_body (velocity).
+  std::vector<std::string> state_names;
+  std::vector<GiNaC::symbol> states;
+
+  /// Road input symbols q, qd (q̇), qdd (q̈).
+  std::array<GiNaC::symbol, 3> inputs{GiNaC::symbol("q"), GiNaC::symbol("qd"), GiNaC::symbol("qdd")};
+  /// Laplace variable of the transfer functions and admittances.
+  GiNaC::symbol s{"s"};
+
+  /// dx/dt = rhs(x, u; p), one expression per state.
+  std::vector<GiNaC::ex> rhs;
+
+  std::vector<std::string> output_names;
+  std::vector<GiNaC::ex> outputs;  ///< y = h(x, u; p)
+
+  int input_order = 0;                  ///< highest road derivative f uses (0, 1, 2)
+  std::vector<int> output_input_order;  ///< per output, highest road derivative h uses (-1 none)
+  bool nonlinear = false;
+
+  /// Linearisation at x = 0, u = 0.
+  GiNaC::matrix A, B, C, D;
+  /// H_k(s) = Y_k(s)/Q(s) for every output, rational in s and the parameter symbols, normal form.
+  std::vector<GiNaC::ex> transfer_functions;
+
+  /// Conditions checked for every parameter set before analysis.
+  std::vector<Condition> conditions;
+};
+
+/// Derive the model. Throws Error (with the location of the offending element or output) when the
+/// network cannot be turned into an ODE: a floating node, a singular inertance matrix, an output
+/// that is undefined (the displacement of a node no spring restrains, the road acceleration's
+/// derivative, …), a nonlinear law at a massless node that would make an implicit equation.
+DerivedModel derive(const Network& net);
+
+/// Port admittance Y(s) = F/V between nodes a and b of the element network with the masses removed
+/// and every other node free (linearised laws: spring k/s, damper c, inerter b s).
+/// Throws Error when a or b is not a node, or the port is open (no element path between them).
+GiNaC::ex admittance(const Network& net, const std::string& a, const std::string& b, const GiNaC::symbol& s);
+
+/// Substitute parameter values into an expression of the model and evaluate it to a double.
+double evaluate(const GiNaC::ex& e, const GiNaC::exmap& values);
+
+}  // namespace isd::synth

@@ -1,0 +1,99 @@
+// isd/synth/network.h — a parsed network file (the netlist of ../../docs/network-format.md).
+#pragma once
+
+#include <ginac/ginac.h>
+
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace isd::synth {
+
+/// Where something stands in a network file; line and column count from 1.
+struct SourceLoc {
+  std::string file;
+  int line = 0;
+  int column = 0;
+};
+
+/// A bad network file or a network the derivation cannot turn into an ODE.
+/// what() is "FILE:LINE:COL: error: MESSAGE" when the location is known, else "FILE: error: MESSAGE".
+class Error : public std::runtime_error {
+ public:
+  Error(SourceLoc loc, const std::string& message);
+  const SourceLoc& loc() const { return loc_; }
+  const std::string& message() const { return message_; }
+
+ private:
+  SourceLoc loc_;
+  std::string message_;
+};
+
+struct Param {
+  std::string name;
+  GiNaC::symbol symbol;
+  double value = 0;                ///< the default
+  std::optional<double> lo, hi;    ///< both set, or neither: bounds make it a design variable
+  SourceLoc loc;
+};
+
+enum class ElementKind { Mass, Spring, Damper, Inerter };
+
+/// One element. For a mass `b` is empty and `a` is its node; the law is the mass.
+/// For springs the law is F(x) in the element's deflection symbol `x`, for dampers F(v) in `v`,
+/// for inerters the inertance b (F = b·(relative acceleration)). A linear `k = EXPR` / `c = EXPR`
+/// is stored as the force law EXPR*x / EXPR*v, with `coefficient` = EXPR.
+struct Element {
+  std::string name;
+  ElementKind kind = ElementKind::Spring;
+  std::string a, b;
+  GiNaC::ex law;                        ///< force law (spring, damper) or coefficient (mass, inerter)
+  std::optional<GiNaC::ex> coefficient; ///< set when the file gave `k =` / `c =` / `b =` / a mass
+  SourceLoc loc;
+};
+
+/// A response. `expr` uses parameter symbols and the placeholders of Network::observable().
+struct Output {
+  std::string name;
+  GiNaC::ex expr;
+  SourceLoc loc;
+};
+
+/// The kind of quantity a placeholder symbol in an output expression stands for.
+enum class ObservableKind { Disp, Vel, Acc, Force };
+struct Observable {
+  ObservableKind kind;
+  std::string target;  ///< a node name (disp, vel, acc) or an element name (force)
+};
+
+struct Network {
+  std::string name;
+  std::string file;          ///< the file name used in messages
+  std::vector<Param> params; ///< in file order
+  std::vector<Element> elements;
+  std::vector<std::string> nodes;  ///< every node named, in order of first appearance (incl. ground, road)
+  std::string road_node;
+  SourceLoc road_loc;
+  std::vector<Output> outputs;
+  /// The deflection / relative-velocity symbols used in force laws.
+  GiNaC::symbol x{"x"}, v{"v"};
+  /// Placeholder symbols used in outputs, e.g. "acc(body)" → symbol named "acc(body)".
+  std::vector<std::pair<GiNaC::symbol, Observable>> observables;
+
+  const Param* find_param(const std::string& name) const;
+  const Element* find_element(const std::string& name) const;
+  bool has_node(const std::string& name) const;
+  /// Names of the parameters with bounds (the design variables), in file order.
+  std::vector<std::string> design_variables() const;
+  /// GiNaC substitution list taking every parameter symbol to its default value.
+  GiNaC::exmap defaults() const;
+};
+
+/// Parse a network file. Throws Error with FILE:LINE:COL for any problem in the text.
+Network parse_network_file(const std::string& path);
+/// Parse network text; `file` is the name used in messages.
+Network parse_network(const std::string& text, const std::string& file = "<string>");
+
+}  // namespace isd::synth
