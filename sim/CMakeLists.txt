@@ -1,1 +1,8 @@
-# sim: filled in by its step (see docs/architecture.md)
+# isd_sim: the random road, time-domain simulation, exact covariance, equivalent linearisation and
+# frequency responses. Knows a model only through its isd_model table (isd_core) — never GiNaC.
+file(GLOB ISD_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(isd_sim STATIC ${ISD_SIM_SOURCES})
+add_library(isd::sim ALIAS isd_sim)
+target_include_directories(isd_sim PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(isd_sim PUBLIC isd_core Eigen3::Eigen PRIVATE isd_warnings isd_fast)
