@@ -1,0 +1,269 @@
+// isd/optim/optimize.h — the seed paper's suspension design optimisation (docs/optimization.md).
+//
+// A design problem is a compiled model, a base parameter vector, the design variables (indices into
+// that vector, with box bounds), a road and an RMS method. Every candidate is scored by
+//
+//   r_BA = BA/BA_pass,  r_SWS = SWS/SWS_pass,  r_DTL = DTL/DTL_pass          (RMS ratios)
+//   J1 = w1·r_BA + w2·r_SWS,   J2 = r_DTL,   J = w1·J1 + w2·J2 + penalty
+//   penalty = 100 if any r > 1 (worse than the passive baseline), else 0;  w1 = 0.6, w2 = 0.4
+//
+// exactly as the contract writes it (w1 enters twice, so BA carries weight w1² = 0.36, SWS w1·w2 =
+// 0.24, DTL w2 = 0.4). A design the model refuses, whose linearisation is unstable, or whose
+// simulation diverges is never a NaN: it gets a finite infeasibility score ≥ 1000 (see
+// kInfeasibleScore) and is counted. Optional engineering constraints add 100·(1 + relative violation).
+//
+// Algorithms: `paper-ga` = pagmo2 sga (population 60, 20 generations, crossover 0.8, mutation 0.2),
+// `nsga2` = pagmo2 nsga2 on (r_BA, r_SWS, r_DTL); either may be followed by `refine` (Ceres bounded
+// least squares on √-weighted ratios with a softplus barrier for the "not worse than passive" rule).
+// Populations are scored in parallel with a deterministic split: results are bit-identical for any
+// thread count.
+#pragma once
+
+#include "isd/model.hpp"
+#include "isd/sim/analysis.h"
+#include "isd/sim/road.h"
+
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace isd::optim {
+
+/// Scores of inadmissible / unstable / diverged / unsupported designs: kInfeasibleScore + a small
+/// status-specific offset (so the GA still prefers "diverged" to "inadmissible"). Always finite.
+inline constexpr double kInfeasibleScore = 1000.0;
+
+/// The paper's weights and penalty.
+struct Weights {
+  double w1 = 0.6;         ///< comfort weight (appears twice, see the header comment)
+  double w2 = 0.4;         ///< road-holding weight
+  double penalty = 100.0;  ///< added when any RMS ratio exceeds 1
+};
+
+/// J and its parts for one design.
+struct Objective {
+  double J = 0.0;        ///< w1·J1 + w2·J2 + penalty
+  double J1 = 0.0;       ///< w1·r_BA + w2·r_SWS
+  double J2 = 0.0;       ///< r_DTL
+  double penalty = 0.0;  ///< 0 or Weights::penalty
+  bool worse_than_passive = false;
+};
+
+/// J from RMS values (BA, SWS, DTL) and the passive RMS in the same order. Throws
+/// std::invalid_argument unless both have 3 positive finite entries (passive) / 3 entries (rms).
+Objective paper_objective(const std::vector<double>& rms, const std::vector<double>& passive_rms,
+                          const Weights& weights = {});
+/// The same from the three ratios r = rms/passive.
+Objective paper_objective_from_ratios(double r_ba, double r_sws, double r_dtl, const Weights& weights = {});
+
+/// One design variable: an index into the model's parameter vector and its box bounds.
+struct DesignVariable {
+  std::string name;
+  int index = -1;
+  double lo = 0.0;
+  double hi = 0.0;
+};
+
+/// The variables the model's `param … [LO, HI]` lines declare (param_lo/param_hi not NaN), in order.
+std::vector<DesignVariable> variables_from_model_bounds(const Model& model);
+/// A variable by parameter name; throws std::invalid_argument for an unknown name or lo > hi.
+DesignVariable make_variable(const Model& model, const std::string& name, double lo, double hi);
+
+/// Engineering constraints, all off by default (the paper has none). Each violated constraint adds
+/// Weights::penalty·(1 + relative violation) to J (and to each NSGA-II objective).
+struct Constraints {
+  std::optional<double> max_static_deflection_m;  ///< m1·g/k1 ≤ limit (parameters named m1, k1)
+  std::optional<double> min_body_frequency_hz;    ///< √(k1/m1)/(2π) ≥ limit
+  std::optional<double> max_working_space_m;      ///< 3·SWS_rms ≤ limit
+  double gravity_m_per_s2 = 9.81;
+  bool any() const { return max_static_deflection_m || min_body_frequency_hz || max_working_space_m; }
+};
+
+/// Everything needed to score a design.
+struct DesignProblem {
+  Model model;
+  std::vector<double> base_params;           ///< full parameter vector; design variables overwrite entries
+  std::vector<DesignVariable> variables;     ///< at least one
+  sim::RoadSpec road;
+  sim::RmsMethod method = sim::RmsMethod::Covariance;
+  sim::SimOptions sim;                       ///< simulation: every candidate uses sim.seed (common random numbers)
+  sim::EqlOptions eql;
+  /// The baseline ("passive") RMS, BA SWS DTL. If unset, computed from baseline_model/baseline_params
+  /// under the same road and method (the CLI passes the passive network with its defaults).
+  std::optional<std::vector<double>> baseline_rms;
+  Model baseline_model;
+  std::vector<double> baseline_params;
+  std::vector<std::string> outputs{"BA", "SWS", "DTL"};  ///< names of the three scored outputs
+  Weights weights;
+  Constraints constraints;
+};
+
+/// The score of one candidate.
+struct Score {
+  double J = 0.0;                      ///< objective (finite always); ≥ kInfeasibleScore when infeasible
+  Objective parts;                     ///< the paper's J parts (feasible designs only)
+  std::vector<double> ratios;          ///< r_BA, r_SWS, r_DTL (feasible designs only)
+  std::vector<double> rms;             ///< the 3 scored RMS values (feasible designs only)
+  std::vector<double> ci95;            ///< simulation only
+  double constraint_penalty = 0.0;     ///< engineering-constraint part of J
+  sim::Status status = sim::Status::Ok;
+  std::string message;                 ///< why, when infeasible
+  bool feasible() const { return status == sim::Status::Ok; }
+};
+
+/// Scores candidates of one DesignProblem. Construction validates the problem and computes the
+/// baseline RMS (throws std::invalid_argument / std::runtime_error with a clear message); scoring
+/// never throws for a bad design and never returns NaN.
+class Scorer {
+ public:
+  explicit Scorer(DesignProblem problem);
+  const DesignProblem& problem() const { return problem_; }
+  const std::vector<double>& baseline_rms() const { return baseline_; }
+  /// Full parameter vector for design-variable values x (size = variables.size()).
+  std::vector<double> params(const std::vector<double>& x) const;
+  Score score(const std::vector<double>& x) const;
+  /// Scores many candidates on `threads` threads (0 = hardware concurrency). Work is split in
+  /// fixed chunks independent of `threads` and every result lands in its own slot, so the output is
+  /// bit-identical for any thread count. With the simulation method each chunk goes through
+  /// sim::rms_simulation_batch on the common road realisation.
+  std::vector<Score> score_all(const std::vector<std::vector<double>>& xs, unsigned threads) const;
+
+ private:
+  Score finish(const std::vector<double>& x, const sim::RmsResult& r) const;
+  DesignProblem problem_;
+  std::vector<int> out_idx_;
+  std::vector<double> baseline_;
+};
+
+/// What the GA reports after each generation (the CLI prints it on stderr).
+struct Progress {
+  unsigned generation = 0;        ///< 0 = initial population
+  std::uint64_t evaluations = 0;  ///< candidate scorings so far
+  double best_J = 0.0;            ///< best J so far (NSGA-II: best paper J in the population)
+};
+using ProgressCallback = std::function<void(const Progress&)>;
+
+/// The paper's GA through pagmo2 `sga`. Mapping of the paper's settings (MATLAB-style GA):
+/// crossover probability 0.8 → sga `cr` = 0.8 with "sbx" crossover (each selected pair is crossed
+/// with probability cr); mutation probability 0.2 → sga `m` = 0.2, which pagmo applies PER GENE
+/// (polynomial mutation), so with 3 genes a child is mutated somewhere with probability 1 − 0.8³ ≈ 0.49.
+/// Set per_individual_mutation = true to use m = 1 − (1 − 0.2)^(1/n) instead (child-level 0.2).
+struct GaOptions {
+  unsigned population = 60;
+  unsigned generations = 20;
+  double crossover_probability = 0.8;
+  double mutation_probability = 0.2;
+  bool per_individual_mutation = false;
+  double eta_c = 10.0;            ///< sbx distribution index
+  double eta_m = 20.0;            ///< polynomial-mutation distribution index
+  unsigned tournament_size = 2;
+  unsigned seed = 1;
+  unsigned threads = 0;           ///< 0 = std::thread::hardware_concurrency()
+  ProgressCallback progress;
+};
+
+/// NSGA-II through pagmo2 `nsga2` on the three ratios (plus constraint penalties).
+struct Nsga2Options {
+  unsigned population = 60;       ///< must be a multiple of 4 and ≥ 8 (pagmo)
+  unsigned generations = 20;
+  double crossover_probability = 0.9;
+  double eta_c = 15.0;
+  double mutation_probability = -1.0;  ///< per gene; < 0 means 1/n
+  double eta_m = 20.0;
+  unsigned seed = 1;
+  unsigned threads = 0;
+  ProgressCallback progress;
+};
+
+/// Ceres refinement options.
+struct RefineOptions {
+  int max_iterations = 100;
+  double max_solver_time_s = 10.0;
+  double barrier_weight = 100.0;   ///< softplus barrier: r = √μ·τ·log(1 + exp((ratio − 1)/τ))
+  double barrier_width = 0.005;    ///< τ
+  double relative_step = 1e-5;     ///< central-difference step in normalised variables (u ∈ [0, 1])
+};
+
+/// Where an optimum lies against its bounds.
+struct BoundReport {
+  std::string name;
+  double value = 0.0, lo = 0.0, hi = 0.0;
+  double position = 0.0;  ///< (value − lo)/(hi − lo)
+  std::string note;       ///< e.g. "k1 at 0.3 % of its range above the lower bound", "interior"
+};
+
+/// What the refinement did.
+struct RefineReport {
+  bool ran = false;
+  bool accepted = false;          ///< refined point kept (its true J did not increase)
+  double initial_cost = 0.0;      ///< Ceres cost ½Σr² at the start
+  double final_cost = 0.0;
+  double initial_J = 0.0;
+  double final_J = 0.0;           ///< true J (with penalty) of the returned point
+  int iterations = 0;
+  std::string termination;        ///< Ceres termination type and message
+  std::string derivatives = "central finite differences of the RMS in normalised variables";
+};
+
+/// One member of a Pareto front.
+struct ParetoPoint {
+  std::map<std::string, double> params;  ///< design variables
+  std::vector<double> x;                 ///< design-variable values in DesignProblem::variables order
+  std::vector<double> rms;               ///< BA, SWS, DTL
+  std::vector<double> ratios;            ///< rms / passive
+  double J = 0.0;                        ///< the paper's J of this design
+};
+
+struct OptimizeResult {
+  std::string algorithm;                 ///< "paper-ga" or "nsga2"
+  std::string method;                    ///< sim::to_string(method)
+  std::map<std::string, double> best;    ///< design variables of the best design
+  std::vector<double> best_x;            ///< the same in variable order
+  std::vector<double> best_params;       ///< full parameter vector
+  double J = 0.0;
+  Objective objective;
+  std::vector<std::string> outputs;      ///< BA SWS DTL
+  std::vector<double> rms;               ///< of the best
+  std::vector<double> ci95;              ///< simulation only
+  std::vector<double> passive_rms;
+  std::vector<double> decrease_percent;  ///< 100·(1 − rms/passive) per output
+  std::uint64_t evaluations = 0;
+  std::uint64_t infeasible = 0;          ///< scorings that were inadmissible/unstable/diverged
+  unsigned generations = 0;              ///< generations actually run
+  std::vector<double> history;           ///< best J after each generation (index 0 = initial population)
+  bool interrupted = false;
+  std::vector<ParetoPoint> pareto;       ///< nsga2: the non-dominated front of the final population
+  RefineReport refine;
+  std::vector<BoundReport> bounds;
+};
+
+/// The paper's GA. Throws std::invalid_argument for bad options; returns best-so-far with
+/// interrupted = true if request_stop() was called.
+OptimizeResult optimize_paper_ga(const DesignProblem& problem, const GaOptions& options = {});
+/// NSGA-II; best/J is the front member with the lowest paper J.
+OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& options = {});
+/// Refines result.best_x with Ceres (covariance or whatever method the problem uses); updates result
+/// (best, J, rms, bounds, refine) only when the true J does not increase. Returns result.refine.
+RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const RefineOptions& options = {});
+
+/// For each design's RMS ratios (or RMS; compare like with like), whether some front member is at
+/// least as good in every objective and strictly better in one.
+std::vector<bool> dominated_by_front(const std::vector<ParetoPoint>& front,
+                                     const std::vector<std::vector<double>>& ratios);
+/// a dominates b (minimisation).
+bool dominates(const std::vector<double>& a, const std::vector<double>& b);
+
+/// Bound report for values x of the problem's variables.
+std::vector<BoundReport> bound_report(const std::vector<DesignVariable>& vars, const std::vector<double>& x);
+
+/// Ask a running optimisation to stop after the current generation. Async-signal-safe (a lock-free
+/// std::atomic<bool> store): call it from a SIGINT handler.
+void request_stop() noexcept;
+/// Clear the flag (each optimisation clears it when it starts).
+void clear_stop() noexcept;
+bool stop_requested() noexcept;
+
+}  // namespace isd::optim
