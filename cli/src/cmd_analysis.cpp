@@ -1,0 +1,357 @@
+// `isd rms`, `isd freq`, `isd simulate`, `isd sweep`: analyses of one design.
+#include "commands.h"
+#include "common.h"
+
+#include "isd/sim/analysis.h"
+#include "isd/sim/freq.h"
+
+#include <cmath>
+#include <iomanip>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace isd::cli {
+namespace {
+
+using nlohmann::ordered_json;
+
+/// Simulation options shared by rms, simulate and sweep.
+struct SimArgs {
+  std::optional<double> duration, dt, transient;
+  std::uint64_t seed = 1;
+};
+
+void add_sim_options(CLI::App& sub, SimArgs& s, bool duration_required) {
+  auto* d = sub.add_option("--duration", s.duration, "simulated time after the transient, s (default 100)")->type_name("T");
+  if (duration_required) d->required();
+  sub.add_option("--dt", s.dt, "RK4 step, s (default 0.001); the road noise is held over each step")->type_name("DT");
+  sub.add_option("--transient", s.transient, "discarded start, s (default 5)")->type_name("T");
+  sub.add_option("--seed", s.seed, "seed of the road realisation (default 1)")->type_name("N");
+}
+
+sim::SimOptions sim_options(const SimArgs& s) {
+  sim::SimOptions o;
+  if (s.duration) o.duration_s = *s.duration;
+  if (s.dt) o.dt_s = *s.dt;
+  if (s.transient) o.transient_s = *s.transient;
+  o.seed = s.seed;
+  if (!(o.duration_s > 0) || !(o.dt_s > 0) || !(o.transient_s >= 0))
+    throw UsageError("--duration and --dt must be positive and --transient non-negative");
+  if (o.duration_s / o.dt_s > 2e9) throw UsageError("--duration/--dt asks for more than 2e9 steps");
+  return o;
+}
+
+/// Exit status and stderr message for an analysis that did not produce numbers.
+int report_status(sim::Status st, const std::string& what, const std::string& msg) {
+  std::cerr << "isd: error: " << what << ": " << sim::to_string(st) << ": " << msg << '\n';
+  // An inadmissible or unstable design is bad input (a named reason); divergence is a failure while running.
+  return (st == sim::Status::Inadmissible || st == sim::Status::Unstable || st == sim::Status::Unsupported) ? kBadInput
+                                                                                                             : kFailure;
+}
+
+ordered_json rms_json(const Model& model, const sim::RmsResult& r) {
+  ordered_json j;
+  j["method"] = sim::to_string(r.method);
+  ordered_json rms = ordered_json::object();
+  for (int i = 0; i < model.n_outputs(); ++i) rms[model->output_names[i]] = number(r.rms[static_cast<size_t>(i)]);
+  j["rms"] = rms;
+  if (!r.ci95.empty()) {
+    ordered_json ci = ordered_json::object();
+    for (int i = 0; i < model.n_outputs(); ++i) ci[model->output_names[i]] = number(r.ci95[static_cast<size_t>(i)]);
+    j["ci95"] = ci;
+  }
+  if (r.iterations > 0) j["iterations"] = r.iterations;
+  if (!r.notes.empty()) j["notes"] = r.notes;
+  return j;
+}
+
+void print_rms_text(const Model& model, const sim::RmsResult& r) {
+  std::cout << "# stationary RMS, method " << sim::to_string(r.method) << '\n';
+  for (int i = 0; i < model.n_outputs(); ++i) {
+    const auto k = static_cast<size_t>(i);
+    std::cout << std::left << std::setw(8) << model->output_names[i] << ' ' << fmt(r.rms[k]);
+    if (!r.ci95.empty()) std::cout << "  ± " << fmt(r.ci95[k], 3) << " (95 %)";
+    std::cout << '\n';
+  }
+  for (const auto& n : r.notes) std::cerr << "isd: note: " << n << '\n';
+}
+
+ordered_json road_json(const sim::RoadSpec& road) {
+  return {{"class", std::string(1, road.road_class)}, {"speed_m_per_s", road.speed_m_per_s}, {"g0_m3", road.g0()},
+          {"n0_per_m", road.n0_per_m}, {"f0_hz", road.f0_hz}, {"intensity_scale", road.intensity_scale}};
+}
+
+// ---- rms ----
+struct RmsArgs {
+  CommonOptions common;
+  SimArgs sim;
+  std::string method = "covariance";
+};
+
+int run_rms(const RmsArgs& a) {
+  sim::RmsMethod method;
+  try {
+    method = sim::parse_rms_method(a.method);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  const sim::RoadSpec road = road_from(a.common);
+  const sim::SimOptions so = sim_options(a.sim);
+  Loaded l = load(a.common.network, a.common.sets);
+  const Model& model = l.net.model;
+  if (method == sim::RmsMethod::Simulation && so.duration_s >= 1000) message("simulating " + fmt(so.duration_s) + " s…");
+  const sim::RmsResult r = sim::rms(model, l.params, road, method, so);
+  if (!r.ok()) return report_status(r.status, "rms of '" + model.name() + "'", r.message);
+  if (a.common.json) {
+    ordered_json j = rms_json(model, r);
+    j["network"] = model.name();
+    j["road"] = road_json(road);
+    if (method == sim::RmsMethod::Simulation)
+      j["simulation"] = {{"duration_s", so.duration_s}, {"dt_s", so.dt_s}, {"transient_s", so.transient_s},
+                         {"seed", so.seed}, {"batches", so.batches}};
+    print_json(j);
+  } else {
+    print_rms_text(model, r);
+  }
+  return kOk;
+}
+
+// ---- freq ----
+struct FreqArgs {
+  CommonOptions common;
+  double from = 0, to = 0;
+  int points = 0;
+  std::optional<double> amplitude;
+  std::string method = "linear";
+};
+
+int run_freq(const FreqArgs& a) {
+  sim::FreqMethod method;
+  std::vector<double> f;
+  try {
+    method = sim::parse_freq_method(a.method);
+    f = sim::log_space(a.from, a.to, a.points);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  sim::FreqOptions fo;
+  if (a.amplitude) {
+    if (!(*a.amplitude > 0)) throw UsageError("--amplitude must be positive (metres of road displacement)");
+    fo.amplitude_m = *a.amplitude;
+  }
+  Loaded l = load(a.common.network, a.common.sets);
+  const Model& model = l.net.model;
+  if (method != sim::FreqMethod::Linear && a.points > 50)
+    message(std::string(sim::to_string(method)) + " at " + std::to_string(a.points) + " frequencies…");
+  const sim::FreqResult r = sim::freq_response(model, l.params, f, method, fo);
+  if (!r.ok()) return report_status(r.status, "frequency response of '" + model.name() + "'", r.message);
+
+  std::vector<std::vector<sim::Peak>> peaks;
+  for (const auto& mag : r.magnitude) peaks.push_back(sim::find_peaks(r.frequency_hz, mag));
+  if (a.common.json) {
+    ordered_json j;
+    j["network"] = model.name();
+    j["method"] = sim::to_string(method);
+    if (method != sim::FreqMethod::Linear) j["amplitude_m"] = fo.amplitude_m;
+    j["frequency_hz"] = r.frequency_hz;
+    ordered_json mag = ordered_json::object(), pk = ordered_json::object();
+    for (int i = 0; i < model.n_outputs(); ++i) {
+      const auto k = static_cast<size_t>(i);
+      ordered_json col = ordered_json::array();
+      for (double v : r.magnitude[k]) col.push_back(number(v));
+      mag[model->output_names[i]] = col;
+      ordered_json pl = ordered_json::array();
+      for (const auto& p : peaks[k]) pl.push_back({{"frequency_hz", p.frequency_hz}, {"magnitude", p.magnitude}});
+      pk[model->output_names[i]] = pl;
+    }
+    j["magnitude"] = mag;
+    j["peaks"] = pk;
+    print_json(j);
+  } else {
+    std::cout << "f_hz";
+    for (int i = 0; i < model.n_outputs(); ++i) std::cout << ',' << model->output_names[i];
+    std::cout << '\n' << std::setprecision(10);
+    for (size_t k = 0; k < r.frequency_hz.size(); ++k) {
+      std::cout << r.frequency_hz[k];
+      for (const auto& m : r.magnitude) std::cout << ',' << m[k];
+      std::cout << '\n';
+    }
+    for (int i = 0; i < model.n_outputs(); ++i)
+      for (const auto& p : peaks[static_cast<size_t>(i)])
+        std::cerr << "isd: peak of " << model->output_names[i] << " at " << fmt(p.frequency_hz, 4) << " Hz: "
+                  << fmt(p.magnitude, 5) << '\n';
+  }
+  return kOk;
+}
+
+// ---- simulate ----
+struct SimulateArgs {
+  CommonOptions common;
+  SimArgs sim;
+  std::string csv;
+  int decimate = 1;
+};
+
+std::string history_csv(const Model& model, const sim::TimeHistory& h) {
+  std::ostringstream s;
+  s << "t,q";
+  for (int i = 0; i < model.n_outputs(); ++i) s << ',' << model->output_names[i];
+  s << '\n' << std::setprecision(12);
+  for (size_t k = 0; k < h.t.size(); ++k) {
+    s << h.t[k] << ',' << h.q[k];
+    for (const auto& y : h.y) s << ',' << y[k];
+    s << '\n';
+  }
+  return s.str();
+}
+
+int run_simulate(const SimulateArgs& a) {
+  const sim::RoadSpec road = road_from(a.common);
+  const sim::SimOptions so = sim_options(a.sim);
+  if (a.decimate < 1) throw UsageError("--decimate must be ≥ 1");
+  Loaded l = load(a.common.network, a.common.sets);
+  const Model& model = l.net.model;
+  const sim::TimeHistory h = sim::simulate(model, l.params, road, so, a.decimate);
+  if (!h.rms.ok()) return report_status(h.rms.status, "simulation of '" + model.name() + "'", h.rms.message);
+  if (!a.csv.empty()) {
+    write_file_atomic(a.csv, history_csv(model, h));
+    message("wrote " + std::to_string(h.t.size()) + " rows to " + a.csv);
+  }
+  if (a.common.json) {
+    ordered_json j = rms_json(model, h.rms);
+    j["network"] = model.name();
+    j["samples"] = h.t.size();
+    if (!a.csv.empty()) j["csv"] = a.csv;
+    print_json(j);
+  } else if (a.csv.empty()) {
+    std::cout << history_csv(model, h);
+  } else {
+    print_rms_text(model, h.rms);
+  }
+  return kOk;
+}
+
+// ---- sweep ----
+struct SweepArgs {
+  CommonOptions common;
+  SimArgs sim;
+  std::string param = "eps";
+  double from = 0, to = 1;
+  int points = 11;
+  // ε leaves the linearisation unchanged, so the covariance method could not show its effect.
+  std::string method = "equivalent-linearization";
+};
+
+int run_sweep(const SweepArgs& a) {
+  sim::RmsMethod method;
+  try {
+    method = sim::parse_rms_method(a.method);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (a.points < 2) throw UsageError("--points must be at least 2");
+  const sim::RoadSpec road = road_from(a.common);
+  const sim::SimOptions so = sim_options(a.sim);
+  Loaded l = load(a.common.network, a.common.sets);
+  const Model& model = l.net.model;
+  const int pi = model.param_index(a.param);
+  if (pi < 0) throw UsageError("--param: network '" + model.name() + "' has no parameter '" + a.param + "'");
+  // The cubic-spring share RMS(eps*k3*x^3)/RMS(k1*x) needs the shipped networks' naming (k1, eps, k3, SWS).
+  const int ik1 = model.param_index("k1"), ieps = model.param_index("eps"), ik3 = model.param_index("k3");
+  const int isws = model.output_index("SWS");
+  const bool share = ik1 >= 0 && ieps >= 0 && ik3 >= 0 && isws >= 0;
+
+  ordered_json j;
+  j["network"] = model.name();
+  j["param"] = a.param;
+  j["method"] = sim::to_string(method);
+  std::vector<double> values;
+  ordered_json rms = ordered_json::object(), ci = ordered_json::object();
+  for (int i = 0; i < model.n_outputs(); ++i) rms[model->output_names[i]] = ordered_json::array();
+  ordered_json shares = ordered_json::array();
+  if (!a.common.json) {
+    std::cout << a.param;
+    for (int i = 0; i < model.n_outputs(); ++i) std::cout << ',' << model->output_names[i];
+    if (share) std::cout << ",cubic_share";
+    std::cout << '\n';
+  }
+  for (int k = 0; k < a.points; ++k) {
+    const double v = a.from + (a.to - a.from) * k / (a.points - 1);
+    values.push_back(v);
+    std::vector<double> p = l.params;
+    p[static_cast<size_t>(pi)] = v;
+    const sim::RmsResult r = sim::rms(model, p, road, method, so);
+    if (!r.ok()) return report_status(r.status, a.param + " = " + fmt(v), r.message);
+    double s = NAN;
+    if (share) {
+      // Under a Gaussian deflection x ~ N(0, σ²): RMS(eps k3 x³)/RMS(k1 x) = √15·eps·k3·σ²/k1.
+      const double sig = r.rms[static_cast<size_t>(isws)];
+      s = std::sqrt(15.0) * p[static_cast<size_t>(ieps)] * p[static_cast<size_t>(ik3)] * sig * sig / p[static_cast<size_t>(ik1)];
+    }
+    for (int i = 0; i < model.n_outputs(); ++i) rms[model->output_names[i]].push_back(number(r.rms[static_cast<size_t>(i)]));
+    shares.push_back(number(s));
+    if (!a.common.json) {
+      std::cout << std::setprecision(10) << v;
+      for (double x : r.rms) std::cout << ',' << x;
+      if (share) std::cout << ',' << s;
+      std::cout << '\n';
+    }
+  }
+  if (a.common.json) {
+    j["values"] = values;
+    j["rms"] = rms;
+    if (share) j["cubic_share"] = shares;
+    print_json(j);
+  }
+  return kOk;
+}
+
+}  // namespace
+
+Runner add_rms(CLI::App& app) {
+  auto a = std::make_shared<RmsArgs>();
+  auto* sub = app.add_subcommand("rms", "stationary RMS of every output under the random road");
+  add_common_options(*sub, a->common);
+  sub->add_option("--method", a->method, "covariance (exact, linearised) | simulation | equivalent-linearization")
+      ->type_name("M");
+  add_sim_options(*sub, a->sim, false);
+  return [a] { return run_rms(*a); };
+}
+
+Runner add_freq(CLI::App& app) {
+  auto a = std::make_shared<FreqArgs>();
+  auto* sub = app.add_subcommand("freq", "amplitude of each output per unit road-displacement amplitude");
+  add_common_options(*sub, a->common);
+  sub->add_option("--from", a->from, "lowest frequency, Hz")->required()->type_name("F1");
+  sub->add_option("--to", a->to, "highest frequency, Hz")->required()->type_name("F2");
+  sub->add_option("--points", a->points, "number of log-spaced frequencies")->required()->type_name("N");
+  sub->add_option("--amplitude", a->amplitude, "road amplitude for the nonlinear methods, m (default 0.01)")->type_name("A");
+  sub->add_option("--method", a->method, "linear | harmonic-balance | sine-dwell")->type_name("M");
+  return [a] { return run_freq(*a); };
+}
+
+Runner add_simulate(CLI::App& app) {
+  auto a = std::make_shared<SimulateArgs>();
+  auto* sub = app.add_subcommand("simulate", "time histories of the road and every output");
+  add_common_options(*sub, a->common);
+  add_sim_options(*sub, a->sim, true);
+  sub->add_option("--csv", a->csv, "write t,q,OUTPUTS… to FILE (default: CSV on stdout unless --json)")->type_name("FILE");
+  sub->add_option("--decimate", a->decimate, "keep every N-th step in the history (default 1)")->type_name("N");
+  return [a] { return run_simulate(*a); };
+}
+
+Runner add_sweep(CLI::App& app) {
+  auto a = std::make_shared<SweepArgs>();
+  auto* sub = app.add_subcommand("sweep", "RMS of every output as one parameter varies (default: eps from 0 to 1)");
+  add_common_options(*sub, a->common);
+  sub->add_option("--param", a->param, "parameter to vary (default eps)")->type_name("NAME");
+  sub->add_option("--from", a->from, "first value (default 0)");
+  sub->add_option("--to", a->to, "last value (default 1)");
+  sub->add_option("--points", a->points, "number of values (default 11)");
+  sub->add_option("--method", a->method, "equivalent-linearization (default) | simulation | covariance")->type_name("M");
+  add_sim_options(*sub, a->sim, false);
+  return [a] { return run_sweep(*a); };
+}
+
+}  // namespace isd::cli

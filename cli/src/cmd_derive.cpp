@@ -1,0 +1,157 @@
+// `isd derive NET [--port A B]` and `isd codegen NET -o DIR`: the symbolic side, no compilation.
+#include "commands.h"
+#include "common.h"
+
+#include "isd/codegen/emit.h"
+#include "isd/synth/derive.h"
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace isd::cli {
+namespace {
+
+std::string str(const GiNaC::ex& e) {
+  std::ostringstream s;
+  s << e;
+  return s.str();
+}
+
+/// A rational function written as (numerator polynomial in s)/(denominator polynomial in s).
+std::string rational_in_s(const GiNaC::ex& h, const GiNaC::symbol& s) {
+  const GiNaC::ex nd = h.normal().numer_denom();
+  const GiNaC::ex n = GiNaC::collect(nd.op(0).expand(), s);
+  const GiNaC::ex d = GiNaC::collect(nd.op(1).expand(), s);
+  if (d.is_equal(GiNaC::ex(1))) return str(n);
+  return "(" + str(n) + ")/(" + str(d) + ")";
+}
+
+struct DeriveArgs {
+  CommonOptions common;
+  std::vector<std::string> port;
+};
+
+int run_derive(const DeriveArgs& a) {
+  const std::string path = resolve(a.common.network);
+  const synth::Network net = synth::parse_network_file(path);
+  const synth::DerivedModel m = synth::derive(net);
+  std::optional<GiNaC::ex> y;
+  if (!a.port.empty()) y = synth::admittance(net, a.port[0], a.port[1], m.s);
+
+  if (a.common.json) {
+    nlohmann::ordered_json j;
+    j["network"] = m.name;
+    j["file"] = path;
+    nlohmann::ordered_json params = nlohmann::ordered_json::object();
+    for (const auto& p : net.params) {
+      nlohmann::ordered_json e;
+      e["value"] = p.value;
+      if (p.lo) e["bounds"] = {*p.lo, *p.hi};
+      params[p.name] = e;
+    }
+    j["parameters"] = params;
+    j["states"] = m.state_names;
+    j["inputs"] = {"q", "qd", "qdd"};
+    nlohmann::ordered_json eq = nlohmann::ordered_json::object();
+    for (size_t i = 0; i < m.states.size(); ++i) eq[m.state_names[i]] = str(m.rhs[i]);
+    j["equations"] = eq;
+    nlohmann::ordered_json out = nlohmann::ordered_json::object();
+    for (size_t i = 0; i < m.outputs.size(); ++i) out[m.output_names[i]] = str(m.outputs[i]);
+    j["outputs"] = out;
+    nlohmann::ordered_json tf = nlohmann::ordered_json::object();
+    for (size_t i = 0; i < m.transfer_functions.size(); ++i)
+      tf[m.output_names[i]] = rational_in_s(m.transfer_functions[i], m.s);
+    j["transfer_functions"] = tf;
+    if (y) {
+      j["admittance"] = rational_in_s(*y, m.s);
+      j["port"] = a.port;
+    } else {
+      j["admittance"] = nullptr;
+    }
+    auto matrix = [](const GiNaC::matrix& M) {
+      nlohmann::ordered_json rows = nlohmann::ordered_json::array();
+      for (unsigned r = 0; r < M.rows(); ++r) {
+        nlohmann::ordered_json row = nlohmann::ordered_json::array();
+        for (unsigned c = 0; c < M.cols(); ++c) row.push_back(str(M(r, c)));
+        rows.push_back(row);
+      }
+      return rows;
+    };
+    j["linearization"] = {{"A", matrix(m.A)}, {"B", matrix(m.B)}, {"C", matrix(m.C)}, {"D", matrix(m.D)}};
+    j["input_order"] = m.input_order;
+    j["nonlinear"] = m.nonlinear;
+    nlohmann::ordered_json conds = nlohmann::ordered_json::array();
+    for (const auto& c : m.conditions) conds.push_back({{"nonzero", str(c.expr)}, {"reason", c.reason}});
+    j["conditions"] = conds;
+    std::cout << j.dump(2) << '\n';
+    return kOk;
+  }
+
+  std::ostream& o = std::cout;
+  o << "network " << m.name << "  (" << path << ")\n\n";
+  o << "parameters:\n";
+  for (const auto& p : net.params) {
+    o << "  " << p.name << " = " << fmt(p.value);
+    if (p.lo) o << "  [" << fmt(*p.lo) << ", " << fmt(*p.hi) << "]";
+    o << '\n';
+  }
+  o << "\nstates (" << m.states.size() << "): ";
+  for (const auto& s : m.state_names) o << s << ' ';
+  o << "\ninputs: q (road displacement), qd = dq/dt, qdd = d2q/dt2\n";
+  o << "\nequations of motion:\n";
+  for (size_t i = 0; i < m.states.size(); ++i) o << "  d/dt " << m.state_names[i] << " = " << m.rhs[i] << '\n';
+  o << "\noutputs:\n";
+  for (size_t i = 0; i < m.outputs.size(); ++i) o << "  " << m.output_names[i] << " = " << m.outputs[i] << '\n';
+  o << "\ntransfer functions from road displacement Q(s) (linearised about zero deflection):\n";
+  for (size_t i = 0; i < m.transfer_functions.size(); ++i)
+    o << "  " << m.output_names[i] << "(s)/Q(s) = " << rational_in_s(m.transfer_functions[i], m.s) << '\n';
+  if (!m.conditions.empty()) {
+    o << "\nthe model exists when:\n";
+    for (const auto& c : m.conditions) o << "  " << c.expr << " != 0   (else: " << c.reason << ")\n";
+  }
+  if (y) o << "\nadmittance Y(s) = F/V between " << a.port[0] << " and " << a.port[1] << ": " << rational_in_s(*y, m.s) << '\n';
+  return kOk;
+}
+
+struct CodegenArgs {
+  std::string network;
+  std::string out_dir;
+};
+
+int run_codegen(const CodegenArgs& a) {
+  const std::string path = resolve(a.network);
+  const synth::Network net = synth::parse_network_file(path);
+  const synth::DerivedModel m = synth::derive(net);
+  const codegen::EmittedCode code = codegen::emit_model(m);
+  std::filesystem::create_directories(a.out_dir);
+  const auto h = (std::filesystem::path(a.out_dir) / code.header_file).string();
+  const auto c = (std::filesystem::path(a.out_dir) / code.source_file).string();
+  write_file_atomic(h, code.header);
+  write_file_atomic(c, code.source);
+  message("wrote " + h + " and " + c + " (model hash " + code.hash + ")");
+  return kOk;
+}
+
+}  // namespace
+
+Runner add_derive(CLI::App& app) {
+  auto a = std::make_shared<DeriveArgs>();
+  auto* sub = app.add_subcommand("derive", "the symbolic model: states, equations of motion, transfer functions, admittance");
+  add_common_options(*sub, a->common);
+  sub->add_option("--port", a->port, "admittance Y(s) = F/V between nodes A and B (masses removed, other nodes free)")
+      ->expected(2)
+      ->type_name("A B");
+  return [a] { return run_derive(*a); };
+}
+
+Runner add_codegen(CLI::App& app) {
+  auto a = std::make_shared<CodegenArgs>();
+  auto* sub = app.add_subcommand("codegen", "write the specialised C++ (header and source) for a network");
+  sub->add_option("network", a->network, "network file (.isd) or shipped network name")->required();
+  sub->add_option("-o,--out", a->out_dir, "output directory")->required()->type_name("DIR");
+  return [a] { return run_codegen(*a); };
+}
+
+}  // namespace isd::cli

@@ -1,0 +1,342 @@
+// `isd optimize`, `isd calibrate paper`, `isd reproduce`: the long-running jobs.
+#include "commands.h"
+#include "common.h"
+
+#include "isd/optim/calibrate.h"
+#include "isd/optim/optimize.h"
+#include "isd/report/reproduce.h"
+
+#include <chrono>
+#include <csignal>
+#include <iostream>
+#include <memory>
+#include <sstream>
+
+namespace isd::cli {
+namespace {
+
+using nlohmann::ordered_json;
+using Clock = std::chrono::steady_clock;
+
+extern "C" void on_sigint(int) { optim::request_stop(); }
+
+/// Throttled progress lines on stderr: silent for the first second, then at most two a second.
+class ProgressPrinter {
+ public:
+  explicit ProgressPrinter(unsigned generations) : generations_(generations) {}
+  void operator()(const optim::Progress& p) {
+    const auto now = Clock::now();
+    if (now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(500)) return;
+    last_ = now;
+    std::cerr << "isd: generation " << p.generation << '/' << generations_ << ", " << p.evaluations
+              << " evaluations, best J = " << fmt(p.best_J, 6) << '\n';
+  }
+
+ private:
+  unsigned generations_;
+  Clock::time_point start_ = Clock::now(), last_ = Clock::time_point{};
+};
+
+struct OptimizeArgs {
+  CommonOptions common;
+  std::string algorithm = "paper-ga";
+  std::string method = "covariance";
+  bool refine = false;
+  std::string baseline = "passive";
+  std::vector<std::string> baseline_sets;
+  unsigned seed = 1;
+  unsigned threads = 0;
+  std::optional<unsigned> population, generations;
+  std::vector<std::string> variables;
+  std::optional<double> max_static_deflection, min_body_frequency, max_working_space;
+  std::optional<double> duration, dt;
+  std::string output;
+};
+
+ordered_json result_json(const optim::OptimizeResult& r) {
+  ordered_json j;
+  j["algorithm"] = r.algorithm;
+  j["method"] = r.method;
+  ordered_json best = ordered_json::object();
+  for (const auto& [k, v] : r.best) best[k] = v;
+  j["best"] = best;
+  j["J"] = number(r.J);
+  j["objective"] = {{"J1", r.objective.J1}, {"J2", r.objective.J2}, {"penalty", r.objective.penalty}};
+  auto by_output = [&](const std::vector<double>& v) {
+    ordered_json o = ordered_json::object();
+    for (size_t i = 0; i < r.outputs.size() && i < v.size(); ++i) o[r.outputs[i]] = number(v[i]);
+    return o;
+  };
+  j["rms"] = by_output(r.rms);
+  if (!r.ci95.empty()) j["ci95"] = by_output(r.ci95);
+  j["passive_rms"] = by_output(r.passive_rms);
+  j["decrease_percent"] = by_output(r.decrease_percent);
+  j["evaluations"] = r.evaluations;
+  j["infeasible"] = r.infeasible;
+  j["generations"] = r.generations;
+  j["history"] = r.history;
+  j["interrupted"] = r.interrupted;
+  if (!r.pareto.empty()) {
+    ordered_json front = ordered_json::array();
+    for (const auto& p : r.pareto) {
+      ordered_json params = ordered_json::object();
+      for (const auto& [k, v] : p.params) params[k] = v;
+      ordered_json rms = ordered_json::object(), ratios = ordered_json::object();
+      for (size_t i = 0; i < r.outputs.size() && i < p.rms.size(); ++i) {
+        rms[r.outputs[i]] = number(p.rms[i]);
+        ratios[r.outputs[i]] = number(p.ratios[i]);
+      }
+      front.push_back({{"params", params}, {"rms", rms}, {"ratios", ratios}, {"J", number(p.J)}});
+    }
+    j["pareto"] = front;
+  }
+  if (r.refine.ran)
+    j["refine"] = {{"accepted", r.refine.accepted}, {"initial_J", number(r.refine.initial_J)},
+                   {"final_J", number(r.refine.final_J)}, {"initial_cost", number(r.refine.initial_cost)},
+                   {"final_cost", number(r.refine.final_cost)}, {"iterations", r.refine.iterations},
+                   {"termination", r.refine.termination}, {"derivatives", r.refine.derivatives}};
+  ordered_json bounds = ordered_json::array();
+  for (const auto& b : r.bounds)
+    bounds.push_back({{"name", b.name}, {"value", b.value}, {"lo", b.lo}, {"hi", b.hi}, {"position", b.position}, {"note", b.note}});
+  j["bounds"] = bounds;
+  return j;
+}
+
+void print_result_text(const optim::OptimizeResult& r) {
+  std::cout << "# " << r.algorithm << " (" << r.method << "), " << r.evaluations << " evaluations, " << r.generations
+            << " generations" << (r.interrupted ? ", INTERRUPTED" : "") << '\n';
+  std::cout << "best design:\n";
+  for (const auto& [k, v] : r.best) std::cout << "  " << k << " = " << fmt(v, 7) << '\n';
+  std::cout << "J = " << fmt(r.J, 7) << "  (J1 = " << fmt(r.objective.J1) << ", J2 = " << fmt(r.objective.J2)
+            << ", penalty = " << fmt(r.objective.penalty) << ")\n";
+  std::cout << "output   rms          passive      decrease\n";
+  for (size_t i = 0; i < r.outputs.size(); ++i)
+    std::cout << r.outputs[i] << std::string(9 - std::min<size_t>(8, r.outputs[i].size()), ' ') << fmt(r.rms[i]) << "   "
+              << fmt(r.passive_rms[i]) << "   " << fmt(r.decrease_percent[i], 4) << " %\n";
+  for (const auto& b : r.bounds) std::cout << "bound: " << b.note << '\n';
+  if (!r.pareto.empty()) std::cout << "pareto front: " << r.pareto.size() << " designs (use --json for them)\n";
+}
+
+int run_optimize(const OptimizeArgs& a) {
+  if (a.algorithm != "paper-ga" && a.algorithm != "nsga2")
+    throw UsageError("--algorithm must be paper-ga or nsga2, got '" + a.algorithm + "'");
+  optim::DesignProblem pb;
+  try {
+    pb.method = sim::parse_rms_method(a.method);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  pb.road = road_from(a.common);
+  if (a.duration) pb.sim.duration_s = *a.duration;
+  if (a.dt) pb.sim.dt_s = *a.dt;
+  pb.sim.seed = a.seed;
+
+  Loaded l = load(a.common.network, a.common.sets);
+  pb.model = l.net.model;
+  pb.base_params = l.params;
+  try {
+    if (a.variables.empty()) {
+      pb.variables = optim::variables_from_model_bounds(pb.model);
+      // Bounds come from the parsed file (the source of truth), not the compiled table.
+      for (auto& v : pb.variables) {
+        const auto& p = l.net.network.params[static_cast<size_t>(v.index)];
+        if (p.lo) v.lo = *p.lo, v.hi = *p.hi;
+      }
+    } else {
+      for (const auto& name : a.variables) {
+        const synth::Param* p = l.net.network.find_param(name);
+        if (p == nullptr) throw UsageError("--variables: network '" + pb.model.name() + "' has no parameter '" + name + "'");
+        if (!p->lo) throw UsageError("--variables: parameter '" + name + "' has no bounds [LO, HI] in the network file");
+        pb.variables.push_back(optim::make_variable(pb.model, name, *p->lo, *p->hi));
+      }
+    }
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  if (pb.variables.empty())
+    throw UsageError("network '" + pb.model.name() + "' declares no design variables (param NAME = V [LO, HI])");
+
+  Loaded base = load(a.baseline, a.baseline_sets);
+  pb.baseline_model = base.net.model;
+  pb.baseline_params = base.params;
+  pb.constraints.max_static_deflection_m = a.max_static_deflection;
+  pb.constraints.min_body_frequency_hz = a.min_body_frequency;
+  pb.constraints.max_working_space_m = a.max_working_space;
+
+  optim::OptimizeResult r;
+  optim::clear_stop();
+  std::signal(SIGINT, on_sigint);
+  if (a.algorithm == "paper-ga") {
+    optim::GaOptions o;
+    if (a.population) o.population = *a.population;
+    if (a.generations) o.generations = *a.generations;
+    o.seed = a.seed;
+    o.threads = a.threads;
+    auto printer = std::make_shared<ProgressPrinter>(o.generations);
+    o.progress = [printer](const optim::Progress& p) { (*printer)(p); };
+    r = optim::optimize_paper_ga(pb, o);
+  } else {
+    optim::Nsga2Options o;
+    if (a.population) o.population = *a.population;
+    if (a.generations) o.generations = *a.generations;
+    o.seed = a.seed;
+    o.threads = a.threads;
+    auto printer = std::make_shared<ProgressPrinter>(o.generations);
+    o.progress = [printer](const optim::Progress& p) { (*printer)(p); };
+    r = optim::optimize_nsga2(pb, o);
+  }
+  if (a.refine && !r.interrupted) {
+    message("refining with Ceres from J = " + fmt(r.J, 7));
+    optim::refine(pb, r);
+  }
+  std::signal(SIGINT, SIG_DFL);
+
+  const ordered_json j = result_json(r);
+  if (!a.output.empty()) {
+    write_file_atomic(a.output, j.dump(2) + "\n");
+    message("wrote " + a.output + (r.interrupted ? " (partial: interrupted)" : ""));
+  }
+  if (a.common.json)
+    print_json(j);
+  else
+    print_result_text(r);
+  if (r.interrupted) {
+    message("interrupted after " + std::to_string(r.generations) + " generations; the result is the best design so far");
+    return 130;
+  }
+  return kOk;
+}
+
+struct CalibrateArgs {
+  CommonOptions common;
+  std::string what;
+  unsigned seed = 1;
+  unsigned threads = 0;
+  bool weight_by_precision = false;
+};
+
+int run_calibrate(const CalibrateArgs& a) {
+  if (a.what != "paper") throw UsageError("isd calibrate knows one data set: 'paper' (got '" + a.what + "')");
+  const sim::RoadSpec road = road_from(a.common);
+  const Loaded passive = load("passive", {}), parallel = load("parallel_isd", {}), series = load("series_isd", {});
+  optim::CalibrationOptions o;
+  o.seed = a.seed;
+  o.threads = a.threads;
+  o.weight_by_precision = a.weight_by_precision;
+  message("calibrating the passive k1, c, road intensity scale and f0 against the paper's 15 RMS values…");
+  const auto cases = optim::paper_calibration_cases(passive.net.model, parallel.net.model, series.net.model);
+  const optim::CalibrationResult r = optim::calibrate(cases, road, o);
+
+  ordered_json j;
+  ordered_json est = ordered_json::object(), se = ordered_json::object();
+  for (const auto& [k, v] : r.estimates) est[k] = v;
+  for (const auto& [k, v] : r.standard_errors) se[k] = number(v);
+  j["estimates"] = est;
+  j["standard_errors"] = se;
+  ordered_json res = ordered_json::array();
+  for (const auto& e : r.residuals)
+    res.push_back({{"quantity", e.quantity}, {"paper", e.paper}, {"model", number(e.model)}, {"relative", number(e.relative)},
+                   {"printed_precision_relative", e.precision_relative}});
+  j["residuals"] = res;
+  j["max_relative_residual"] = r.max_relative_residual;
+  j["rms_relative_residual"] = r.rms_relative_residual;
+  j["correlation"] = {{"names", r.names}, {"matrix", r.correlation}};
+  j["passive_rms"] = {{"BA", r.passive_rms.at(0)}, {"SWS", r.passive_rms.at(1)}, {"DTL", r.passive_rms.at(2)}};
+  j["evaluations"] = r.evaluations;
+  j["termination"] = r.termination;
+  j["eql_max_relative_difference"] = r.eql_max_relative_difference;
+  j["notes"] = r.notes;
+  if (a.common.json) {
+    print_json(j);
+    return kOk;
+  }
+  std::cout << "estimate            value         std. error\n";
+  for (const auto& [k, v] : r.estimates) {
+    const auto it = r.standard_errors.find(k);
+    std::cout << k << std::string(20 - std::min<size_t>(19, k.size()), ' ') << fmt(v, 6) << "   "
+              << (it != r.standard_errors.end() ? fmt(it->second, 3) : "-") << '\n';
+  }
+  std::cout << "\nresidual                         paper        model        relative\n";
+  for (const auto& e : r.residuals)
+    std::cout << e.quantity << std::string(33 - std::min<size_t>(32, e.quantity.size()), ' ') << fmt(e.paper) << "   "
+              << fmt(e.model) << "   " << fmt(100 * e.relative, 3) << " %\n";
+  std::cout << "max |relative residual| = " << fmt(100 * r.max_relative_residual, 3) << " %\n";
+  for (const auto& n : r.notes) std::cout << "note: " << n << '\n';
+  return kOk;
+}
+
+struct ReproduceArgs {
+  CommonOptions common;
+  report::ReproduceOptions options;
+};
+
+int run_reproduce(ReproduceArgs& a) {
+  auto& o = a.options;
+  const CommonOptions& c = a.common;
+  if (c.road_class) {
+    if (c.road_class->size() != 1) throw UsageError("--road takes one letter A..H");
+    o.road_class = static_cast<char>(std::toupper(static_cast<unsigned char>((*c.road_class)[0])));
+  }
+  o.speed_m_per_s = c.speed;
+  o.g0_m3 = c.g0;
+  o.f0_hz = c.f0;
+  o.intensity_scale = c.intensity_scale;
+  o.log = &std::cerr;
+  std::signal(SIGINT, on_sigint);
+  const int status = report::reproduce(o);
+  std::signal(SIGINT, SIG_DFL);
+  if (status == kOk && c.json) print_json({{"out_dir", o.out_dir}, {"report", o.out_dir + "/report.html"}});
+  return status;
+}
+
+}  // namespace
+
+Runner add_optimize(CLI::App& app) {
+  auto a = std::make_shared<OptimizeArgs>();
+  auto* sub = app.add_subcommand("optimize", "the paper's GA on J, or the NSGA-II Pareto front, then optional Ceres refinement");
+  add_common_options(*sub, a->common);
+  sub->add_option("--algorithm", a->algorithm, "paper-ga (default) | nsga2")->type_name("A");
+  sub->add_option("--method", a->method, "RMS method: covariance (default) | simulation | equivalent-linearization")->type_name("M");
+  sub->add_flag("--refine", a->refine, "refine the best design with Ceres bounded least squares");
+  sub->add_option("--baseline", a->baseline, "the passive network J is measured against (default: passive)")->type_name("NET");
+  sub->add_option("--baseline-set", a->baseline_sets, "override a baseline parameter, NAME=VALUE (repeatable)")->type_name("NAME=VALUE");
+  sub->add_option("--seed", a->seed, "seed of the GA and of the road realisation (default 1)")->type_name("N");
+  sub->add_option("--threads", a->threads, "worker threads (default: all cores); results do not depend on it")->type_name("N");
+  sub->add_option("--population", a->population, "population size (default 60)")->type_name("N");
+  sub->add_option("--generations", a->generations, "generations (default 20)")->type_name("N");
+  sub->add_option("--variables", a->variables, "design variables (default: every parameter with bounds), e.g. k1,b,c")
+      ->delimiter(',')
+      ->type_name("NAMES");
+  sub->add_option("--max-static-deflection", a->max_static_deflection, "constraint m1*g/k1 <= M metres")->type_name("M");
+  sub->add_option("--min-body-frequency", a->min_body_frequency, "constraint sqrt(k1/m1)/(2 pi) >= HZ")->type_name("HZ");
+  sub->add_option("--max-working-space", a->max_working_space, "constraint 3*RMS(SWS) <= M metres")->type_name("M");
+  sub->add_option("--duration", a->duration, "simulation method: simulated time per evaluation, s (default 100)")->type_name("T");
+  sub->add_option("--dt", a->dt, "simulation method: RK4 step, s (default 0.001)")->type_name("DT");
+  sub->add_option("--output", a->output, "also write the JSON result to FILE (written on interruption too)")->type_name("FILE");
+  return [a] { return run_optimize(*a); };
+}
+
+Runner add_calibrate(CLI::App& app) {
+  auto a = std::make_shared<CalibrateArgs>();
+  auto* sub = app.add_subcommand("calibrate", "identify what the paper leaves unstated from its own RMS tables");
+  sub->add_option("data", a->what, "the data set: paper")->required();
+  add_common_options(*sub, a->common, false);
+  sub->add_option("--seed", a->seed, "seed of the global search (default 1)")->type_name("N");
+  sub->add_option("--threads", a->threads, "worker threads (default: all cores)")->type_name("N");
+  sub->add_flag("--weight-by-precision", a->weight_by_precision, "divide each residual by the paper's printed precision");
+  return [a] { return run_calibrate(*a); };
+}
+
+Runner add_reproduce(CLI::App& app) {
+  auto a = std::make_shared<ReproduceArgs>();
+  auto* sub = app.add_subcommand("reproduce", "the whole paper: tables, figures and a report");
+  add_common_options(*sub, a->common, false);
+  sub->add_option("--out", a->options.out_dir, "output directory (default ./reproduce-out)")->type_name("DIR");
+  sub->add_option("--seed", a->options.seed, "master seed (default 1)")->type_name("N");
+  sub->add_flag("--quick", a->options.quick, "smoke run: tiny GA, short simulations (still writes every file)");
+  sub->add_option("--threads", a->options.threads, "worker threads (default: all cores)")->type_name("N");
+  sub->add_flag("--skip-calibration", a->options.skip_calibration, "use the contract's road defaults and the shipped passive k1, c");
+  return [a] { return run_reproduce(*a); };
+}
+
+}  // namespace isd::cli

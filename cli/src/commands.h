@@ -1,0 +1,23 @@
+// The `isd` subcommands. Each registers itself on the app and returns the function that runs it.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace isd::cli {
+
+/// Runs a parsed subcommand; returns its exit status (or throws UsageError / std::exception).
+using Runner = std::function<int()>;
+
+Runner add_derive(CLI::App& app);
+Runner add_rms(CLI::App& app);
+Runner add_freq(CLI::App& app);
+Runner add_simulate(CLI::App& app);
+Runner add_sweep(CLI::App& app);
+Runner add_optimize(CLI::App& app);
+Runner add_calibrate(CLI::App& app);
+Runner add_reproduce(CLI::App& app);
+Runner add_codegen(CLI::App& app);
+
+}  // namespace isd::cli

@@ -1,0 +1,166 @@
+#include "common.h"
+
+#include <unistd.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+namespace isd::cli {
+
+void add_common_options(CLI::App& sub, CommonOptions& o, bool with_network) {
+  if (with_network)
+    sub.add_option("network", o.network, "network file (.isd) or name of a shipped network (passive, parallel_isd, series_isd)")
+        ->required();
+  sub.add_option("--set", o.sets, "override a parameter, NAME=VALUE (repeatable)")->type_name("NAME=VALUE");
+  sub.add_option("--road", o.road_class, "road class A..H (default C)")->type_name("CLASS");
+  sub.add_option("--speed", o.speed, "vehicle speed in m/s (default 20)")->type_name("V");
+  sub.add_option("--g0", o.g0, "road roughness Gq(n0) in m^3, overrides the class value")->type_name("G");
+  sub.add_option("--f0", o.f0, "road filter lower cut-off in Hz (default 0.01)")->type_name("HZ");
+  sub.add_option("--intensity-scale", o.intensity_scale, "road intensity scale s (default 1)")->type_name("S");
+  sub.add_flag("--json", o.json, "machine-readable result on stdout (messages go to stderr)");
+}
+
+sim::RoadSpec road_from(const CommonOptions& o) {
+  sim::RoadSpec road;
+  try {
+    if (o.road_class) {
+      if (o.road_class->size() != 1) throw std::invalid_argument("road class must be one letter A..H, got '" + *o.road_class + "'");
+      road.road_class = static_cast<char>(std::toupper(static_cast<unsigned char>((*o.road_class)[0])));
+      sim::road_class_g0(road.road_class);  // validates
+    }
+    if (o.speed) road.speed_m_per_s = *o.speed;
+    if (o.g0) road.g0_m3 = *o.g0;
+    if (o.f0) road.f0_hz = *o.f0;
+    if (o.intensity_scale) road.intensity_scale = *o.intensity_scale;
+    road.validate();
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+  return road;
+}
+
+namespace {
+
+double parse_number(const std::string& text, const std::string& what) {
+  errno = 0;
+  char* end = nullptr;
+  const double v = std::strtod(text.c_str(), &end);
+  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v))
+    throw UsageError(what + ": '" + text + "' is not a finite number");
+  return v;
+}
+
+std::string join_params(const synth::Network& n) {
+  std::string s;
+  for (const auto& p : n.params) s += (s.empty() ? "" : " ") + p.name;
+  return s;
+}
+
+// The parameter an element's coefficient is, when the coefficient is a bare parameter symbol.
+const synth::Param* bare_param(const synth::Network& n, const synth::Element& e) {
+  if (!e.coefficient || !GiNaC::is_a<GiNaC::symbol>(*e.coefficient)) return nullptr;
+  const auto& sym = GiNaC::ex_to<GiNaC::symbol>(*e.coefficient);
+  for (const auto& p : n.params)
+    if (p.symbol.is_equal(sym)) return &p;
+  return nullptr;
+}
+
+}  // namespace
+
+void apply_sets(const codegen::LoadedNetwork& net, const std::vector<std::string>& sets, std::vector<double>& params) {
+  const auto& n = net.network;
+  for (const auto& s : sets) {
+    const auto eq = s.find('=');
+    if (eq == std::string::npos || eq == 0) throw UsageError("--set expects NAME=VALUE, got '" + s + "'");
+    const std::string name = s.substr(0, eq);
+    const std::string value = s.substr(eq + 1);
+    int index = -1;
+    for (size_t i = 0; i < n.params.size(); ++i)
+      if (n.params[i].name == name) index = static_cast<int>(i);
+    if (index < 0)
+      throw UsageError("--set " + s + ": network '" + n.name + "' has no parameter '" + name + "' (it has: " +
+                       join_params(n) + ")");
+    params[static_cast<size_t>(index)] = parse_number(value, "--set " + name);
+  }
+  // Physical sanity: masses positive, bare element coefficients non-negative.
+  for (const auto& e : n.elements) {
+    const synth::Param* p = bare_param(n, e);
+    if (p == nullptr) continue;
+    const double v = params[static_cast<size_t>(p - n.params.data())];
+    if (e.kind == synth::ElementKind::Mass && !(v > 0))
+      throw UsageError("unphysical value: " + p->name + " = " + fmt(v) + " is the mass of '" + e.name +
+                       "' and must be positive");
+    if (e.kind != synth::ElementKind::Mass && v < 0)
+      throw UsageError("unphysical value: " + p->name + " = " + fmt(v) + " is the coefficient of " +
+                       (e.kind == synth::ElementKind::Spring ? "spring" : e.kind == synth::ElementKind::Damper ? "damper" : "inerter") +
+                       " '" + e.name + "' and must not be negative");
+  }
+  for (size_t i = 0; i < n.params.size(); ++i) {
+    const auto& p = n.params[i];
+    if (p.lo && p.hi && (params[i] < *p.lo || params[i] > *p.hi))
+      warning(p.name + " = " + fmt(params[i]) + " is outside its optimisation bounds [" + fmt(*p.lo) + ", " + fmt(*p.hi) +
+              "] (allowed for analysis; bounds bind the optimiser)");
+  }
+}
+
+std::string resolve(const std::string& network) {
+  try {
+    return codegen::resolve_network(network);
+  } catch (const std::runtime_error& e) {
+    throw UsageError(e.what());
+  }
+}
+
+Loaded load(const std::string& network, const std::vector<std::string>& sets) {
+  Loaded out;
+  codegen::LoadOptions lo;
+  lo.on_compile = [](const codegen::CompileEvent& e) {
+    message("compiled network '" + e.model + "' with " + e.compiler + " in " + fmt(e.seconds, 3) + " s (cached as " +
+            e.object + ")");
+  };
+  out.net = codegen::load_network(resolve(network), lo);
+  out.params.clear();
+  for (const auto& p : out.net.network.params) out.params.push_back(p.value);
+  apply_sets(out.net, sets, out.params);
+  return out;
+}
+
+void message(const std::string& text) { std::cerr << "isd: " << text << '\n'; }
+void warning(const std::string& text) { std::cerr << "isd: warning: " << text << '\n'; }
+
+void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << '\n'; }
+
+nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+
+std::string fmt(double v, int significant) {
+  std::ostringstream s;
+  s.precision(significant);
+  s << v;
+  return s.str();
+}
+
+void write_file_atomic(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp." + std::to_string(::getpid());
+  {
+    std::ofstream f(tmp, std::ios::binary);
+    if (!f) throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+    f << text;
+    f.close();
+    if (!f) {
+      std::remove(tmp.c_str());
+      throw std::runtime_error("cannot write '" + path + "': " + std::strerror(errno));
+    }
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    const std::string why = std::strerror(errno);
+    std::remove(tmp.c_str());
+    throw std::runtime_error("cannot write '" + path + "': " + why);
+  }
+}
+
+}  // namespace isd::cli

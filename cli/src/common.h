@@ -1,0 +1,76 @@
+// Shared plumbing of the `isd` subcommands: options every subcommand takes, loading a network with
+// --set applied, the road from its options, exit statuses, and output helpers.
+#pragma once
+
+#include "isd/codegen/loader.h"
+#include "isd/sim/road.h"
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace isd::cli {
+
+/// Exit statuses of the contract.
+enum Exit : int { kOk = 0, kFailure = 1, kBadInput = 2 };
+
+/// Bad usage or bad input: exit status 2. The message is printed as "isd: error: MESSAGE", or as
+/// is when it already carries a FILE:LINE:COL prefix.
+class UsageError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+/// The options of the contract that every network subcommand takes.
+struct CommonOptions {
+  std::string network;
+  std::vector<std::string> sets;
+  std::optional<std::string> road_class;
+  std::optional<double> speed, g0, f0, intensity_scale;
+  bool json = false;
+};
+
+/// Registers the network argument and the common options on a subcommand.
+void add_common_options(CLI::App& sub, CommonOptions& o, bool with_network = true);
+
+/// The road of the common options (contract defaults where unset). Throws UsageError.
+sim::RoadSpec road_from(const CommonOptions& o);
+
+/// The network file for a path or shipped name; throws UsageError when there is none.
+std::string resolve(const std::string& network);
+
+/// A loaded network with its parameter vector after --set.
+struct Loaded {
+  codegen::LoadedNetwork net;
+  std::vector<double> params;
+};
+
+/// Loads (and if needed compiles) the network, applies --set NAME=VALUE, checks physical sanity
+/// (positive masses, non-negative element coefficients) and warns on stderr about values outside a
+/// parameter's optimisation bounds. Throws UsageError for bad input.
+Loaded load(const std::string& network, const std::vector<std::string>& sets);
+
+/// Applies --set assignments to a parameter vector of `net` (used for --baseline-set too).
+void apply_sets(const codegen::LoadedNetwork& net, const std::vector<std::string>& sets, std::vector<double>& params);
+
+/// A status message on stderr ("isd: …").
+void message(const std::string& text);
+void warning(const std::string& text);
+
+/// Prints JSON on stdout (2-space indent, newline). Non-finite numbers become null.
+void print_json(const nlohmann::json& j);
+
+/// Writes `text` to `path` atomically (temporary file beside it, then rename). Throws on failure.
+void write_file_atomic(const std::string& path, const std::string& text);
+
+/// JSON value of a double: null when not finite.
+nlohmann::json number(double v);
+
+/// Formats a double compactly for human-readable tables.
+std::string fmt(double v, int significant = 6);
+
+}  // namespace isd::cli

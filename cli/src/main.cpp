@@ -1,0 +1,65 @@
+// isd — the command line. Data on stdout, messages on stderr; exit status 0 success, 2 bad usage
+// or bad input (FILE:LINE:COL: error: … for network files), 1 a failure while running.
+#include "commands.h"
+#include "common.h"
+
+#include "isd/synth/network.h"
+
+#include <iostream>
+#include <map>
+
+#ifndef ISD_VERSION
+#define ISD_VERSION "unknown"
+#endif
+
+int main(int argc, char** argv) {
+  using namespace isd::cli;
+  CLI::App app{"isd — inerter–spring–damper networks: derive, generate, simulate, optimise.\n"
+               "NET is a network file (.isd) or the name of a shipped network: passive, parallel_isd, series_isd.",
+               "isd"};
+  app.set_version_flag("--version", std::string("isd ") + ISD_VERSION);
+  app.require_subcommand(1);
+  app.fallthrough(false);
+
+  std::map<const CLI::App*, Runner> runners;
+  for (auto add : {add_derive, add_rms, add_freq, add_simulate, add_sweep, add_optimize, add_calibrate, add_reproduce,
+                   add_codegen}) {
+    Runner r = add(app);
+    runners[app.get_subcommands({}).back()] = std::move(r);
+  }
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "isd: error: " << e.what() << "\n(run 'isd --help' or 'isd SUBCOMMAND --help')\n";
+    return kBadInput;
+  }
+
+  try {
+    for (const auto* sub : app.get_subcommands())
+      if (auto it = runners.find(sub); it != runners.end()) return it->second();
+    std::cerr << "isd: error: no subcommand\n";
+    return kBadInput;
+  } catch (const isd::synth::Error& e) {
+    std::cerr << e.what() << '\n';
+    return kBadInput;
+  } catch (const UsageError& e) {
+    std::cerr << "isd: error: " << e.what() << '\n';
+    return kBadInput;
+  } catch (const isd::InadmissibleError& e) {
+    std::cerr << "isd: error: " << e.what() << '\n';
+    return kBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::cerr << "isd: error: " << e.what() << '\n';
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "isd: error: " << e.what() << '\n';
+    return kFailure;
+  }
+}
