@@ -56,6 +56,17 @@ Linearisation linearise(const Model& model, const Prepared& prep) {
 // elimination of a Hessenberg matrix with adjacent-row pivoting: O(n²) instead of O(n³), and no
 // allocation per frequency.
 class HessenbergSolver {
+  // 1/a without the library's overflow-guarded complex division (a call to __divdc3 per use): the
+  // pivots here are O(|A| + ω), far from overflow; a zero pivot still gives inf / NaN.
+  static cd inverse(cd a) {
+    const double d = 1.0 / (a.real() * a.real() + a.imag() * a.imag());
+    return {a.real() * d, -a.imag() * d};
+  }
+  // a·b likewise without the NaN-recovery path of std::complex's operator* (C99 Annex G).
+  static cd mul(cd a, cd b) {
+    return {a.real() * b.real() - a.imag() * b.imag(), a.real() * b.imag() + a.imag() * b.real()};
+  }
+
  public:
   explicit HessenbergSolver(const Linearisation& lin) : n_(lin.n), ny_(lin.ny) {
     if (n_ > 0) {
@@ -95,14 +106,14 @@ class HessenbergSolver {
         std::swap(b_[k], b_[k + 1]);
       }
       if (rk[k] == cd{}) continue;  // column already zero below the diagonal
-      const cd l = rk1[k] / rk[k];
-      for (int j = k + 1; j < n; ++j) rk1[j] -= l * rk[j];
-      b_[k + 1] -= l * b_[k];
+      const cd l = mul(rk1[k], inverse(rk[k]));
+      for (int j = k + 1; j < n; ++j) rk1[j] -= mul(l, rk[j]);
+      b_[k + 1] -= mul(l, b_[k]);
     }
     for (int i = n - 1; i >= 0; --i) {
       cd s = b_[i];
-      for (int j = i + 1; j < n; ++j) s -= m_[i * n + j] * z_[j];
-      z_[i] = s / m_[i * n + i];
+      for (int j = i + 1; j < n; ++j) s -= mul(m_[i * n + j], z_[j]);
+      z_[i] = mul(s, inverse(m_[i * n + i]));
     }
     if (out != nullptr) {
       for (int o = 0; o < ny_; ++o) {
@@ -418,6 +429,8 @@ FreqResult run_sine_dwell(const Model& model, const Prepared& prep, const Linear
   std::vector<double> half_sin, half_cos;
   std::vector<std::string> failures;
   const double* cache = prep.cache.data();
+  std::vector<double> lin_start(n), prev_offset(n, 0.0);
+  bool have_prev = false;
 
   for (size_t fi = 0; fi < f_hz.size(); ++fi) {
     const double f = f_hz[fi];
@@ -451,10 +464,16 @@ FreqResult run_sine_dwell(const Model& model, const Prepared& prep, const Linear
       u[2] = -amp * omega * omega * half_sin[j];
     };
 
-    // Start on the linear steady state: for a linear model nothing is left to settle, for a
-    // nonlinear one the transient starts small.
+    // Start on the linear steady state at phase 0 plus the nonlinear part of the previous
+    // frequency's final state (which also ended at phase 0): a linear model has nothing left to
+    // settle, and a nonlinear one stays on the branch the sweep is on, as in a stepped-sine test
+    // (and as harmonic balance's continuation does).
     lsolve.solve(omega, xl.data(), nullptr);
-    for (int i = 0; i < n; ++i) x[i] = (cd(0.0, -amp) * xl[i]).real();
+    for (int i = 0; i < n; ++i) {
+      const double lin0 = (cd(0.0, -amp) * xl[i]).real();
+      x[i] = lin0 + (have_prev ? prev_offset[i] : 0.0);
+      lin_start[i] = lin0;
+    }
 
     sre.assign(ny, 0.0);
     sim_.assign(ny, 0.0);
@@ -491,9 +510,12 @@ FreqResult run_sine_dwell(const Model& model, const Prepared& prep, const Linear
     if (failure.empty()) {
       const double w = 2.0 / (static_cast<double>(opt.dwell_measure_periods) * steps) / amp;
       for (int o = 0; o < ny; ++o) r.magnitude[o][fi] = std::hypot(sre[o], sim_[o]) * w;
+      for (int i = 0; i < n; ++i) prev_offset[i] = x[i] - lin_start[i];
+      have_prev = true;
     } else {
       for (int o = 0; o < ny; ++o) r.magnitude[o][fi] = kNaN;
       failures.push_back(failure);
+      have_prev = false;
     }
   }
   report_failures(r, failures, Status::Diverged);
@@ -587,7 +609,7 @@ FreqResult freq_response(const Model& model, const std::vector<double>& p, const
       std::vector<cd> y(lin.ny);
       for (size_t i = 0; i < f_hz.size(); ++i) {
         solver.solve(kTwoPi * f_hz[i], nullptr, y.data());
-        for (int o = 0; o < lin.ny; ++o) r.magnitude[o][i] = std::abs(y[o]);
+        for (int o = 0; o < lin.ny; ++o) r.magnitude[o][i] = std::sqrt(std::norm(y[o]));
       }
       return r;
     }
