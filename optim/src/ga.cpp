@@ -1,0 +1,294 @@
+// The paper's GA (pagmo2 sga) and NSGA-II (pagmo2 nsga2), with parallel, deterministic scoring.
+#include "isd/optim/optimize.h"
+
+#include <pagmo/algorithms/nsga2.hpp>
+#include <pagmo/algorithms/sga.hpp>
+#include <pagmo/bfe.hpp>
+#include <pagmo/population.hpp>
+#include <pagmo/problem.hpp>
+#include <pagmo/rng.hpp>
+#include <pagmo/utils/generic.hpp>
+#include <pagmo/utils/multi_objective.hpp>
+
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <stdexcept>
+#include <thread>
+#include <tuple>
+
+namespace isd::optim {
+
+namespace {
+
+// State shared by every copy pagmo makes of the problem.
+struct Shared {
+  const Scorer* scorer = nullptr;
+  bool multi = false;  // NSGA-II objectives (3 ratios) instead of J
+  unsigned threads = 1;
+  std::atomic<std::uint64_t> evaluations{0};
+  std::atomic<std::uint64_t> infeasible{0};
+  // sga replay (see run_sga_generation): record offspring instead of scoring them, then answer
+  // fitness calls from the pre-scored cache.
+  bool recording = false;
+  std::vector<pagmo::vector_double> recorded;
+  std::map<pagmo::vector_double, Score> cache;
+  std::mutex mutex;
+  // The best feasible-or-not design ever scored, in scoring order (deterministic).
+  bool have_best = false;
+  std::vector<double> best_x;
+  Score best;
+
+  pagmo::vector_double fitness_of(const Score& s) const {
+    if (!multi) return {s.J};
+    if (!s.feasible()) return {s.J, s.J, s.J};
+    return {s.ratios[0] + s.constraint_penalty, s.ratios[1] + s.constraint_penalty, s.ratios[2] + s.constraint_penalty};
+  }
+
+  void account(const std::vector<pagmo::vector_double>& xs, const std::vector<Score>& scores) {
+    evaluations += xs.size();
+    for (size_t i = 0; i < xs.size(); ++i) {
+      if (!scores[i].feasible()) ++infeasible;
+      if (!have_best || scores[i].J < best.J) {
+        have_best = true;
+        best_x = xs[i];
+        best = scores[i];
+      }
+    }
+  }
+
+  std::vector<Score> score_batch(const std::vector<pagmo::vector_double>& xs) {
+    std::vector<Score> scores = scorer->score_all(xs, threads);
+    std::lock_guard<std::mutex> lock(mutex);
+    account(xs, scores);
+    return scores;
+  }
+};
+
+struct Udp {
+  std::shared_ptr<Shared> shared;
+
+  pagmo::vector_double fitness(const pagmo::vector_double& x) const {
+    Shared& S = *shared;
+    {
+      std::lock_guard<std::mutex> lock(S.mutex);
+      if (S.recording) {
+        S.recorded.push_back(x);
+        return pagmo::vector_double(S.multi ? 3u : 1u, 0.0);
+      }
+      auto it = S.cache.find(x);
+      if (it != S.cache.end()) return S.fitness_of(it->second);
+    }
+    // A cache miss (should not happen with the replay): score it here, still deterministically.
+    const Score s = S.scorer->score(x);
+    std::lock_guard<std::mutex> lock(S.mutex);
+    S.account({x}, {s});
+    return S.fitness_of(s);
+  }
+  std::pair<pagmo::vector_double, pagmo::vector_double> get_bounds() const {
+    pagmo::vector_double lo, hi;
+    for (const auto& v : shared->scorer->problem().variables) {
+      lo.push_back(v.lo);
+      hi.push_back(v.hi);
+    }
+    return {lo, hi};
+  }
+  pagmo::vector_double::size_type get_nobj() const { return shared->multi ? 3u : 1u; }
+  std::string get_name() const { return "isd suspension design"; }
+  pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::basic; }
+};
+
+// Batch fitness evaluator: the whole population through Scorer::score_all (our own thread pool).
+struct Bfe {
+  pagmo::vector_double operator()(const pagmo::problem& prob, const pagmo::vector_double& dvs) const {
+    const Udp* udp = prob.extract<Udp>();
+    if (udp == nullptr) throw std::invalid_argument("isd Bfe used on a foreign problem");
+    const size_t n = prob.get_nx();
+    std::vector<pagmo::vector_double> xs(dvs.size() / n);
+    for (size_t i = 0; i < xs.size(); ++i) xs[i].assign(dvs.begin() + static_cast<long>(i * n), dvs.begin() + static_cast<long>((i + 1) * n));
+    const std::vector<Score> scores = udp->shared->score_batch(xs);
+    pagmo::vector_double out;
+    for (const auto& s : scores) {
+      const auto f = udp->shared->fitness_of(s);
+      out.insert(out.end(), f.begin(), f.end());
+    }
+    return out;
+  }
+  std::string get_name() const { return "isd deterministic parallel scorer"; }
+};
+
+// An initial population scored in one parallel batch. Decision vectors come from pagmo's own
+// uniform sampler with a seeded engine, so they do not depend on the thread count.
+pagmo::population initial_population(Udp udp, unsigned size, unsigned seed) {
+  pagmo::problem prob{udp};
+  pagmo::population pop{prob, pagmo::bfe{Bfe{}}, size, seed};
+  return pop;
+}
+
+unsigned resolve_threads(unsigned t) { return t == 0 ? std::max(1u, std::thread::hardware_concurrency()) : t; }
+
+void fill_result(OptimizeResult& res, const Scorer& scorer, const std::vector<double>& x, const Score& s) {
+  const DesignProblem& P = scorer.problem();
+  res.method = sim::to_string(P.method);
+  res.outputs = P.outputs;
+  res.passive_rms = scorer.baseline_rms();
+  res.best_x = x;
+  res.best.clear();
+  for (size_t i = 0; i < P.variables.size(); ++i) res.best[P.variables[i].name] = x[i];
+  res.best_params = scorer.params(x);
+  res.J = s.J;
+  res.objective = s.parts;
+  res.rms = s.rms;
+  res.ci95 = s.ci95;
+  res.decrease_percent.clear();
+  for (size_t k = 0; k < s.rms.size(); ++k) res.decrease_percent.push_back(100.0 * (1.0 - s.rms[k] / res.passive_rms[k]));
+  res.bounds = bound_report(P.variables, x);
+}
+
+}  // namespace
+
+OptimizeResult optimize_paper_ga(const DesignProblem& problem, const GaOptions& o) {
+  if (o.population < 2) throw std::invalid_argument("paper-ga: population must be at least 2");
+  if (!(o.crossover_probability >= 0 && o.crossover_probability <= 1))
+    throw std::invalid_argument("paper-ga: crossover probability must be in [0, 1]");
+  if (!(o.mutation_probability >= 0 && o.mutation_probability <= 1))
+    throw std::invalid_argument("paper-ga: mutation probability must be in [0, 1]");
+  clear_stop();
+  const Scorer scorer(problem);
+  auto shared = std::make_shared<Shared>();
+  shared->scorer = &scorer;
+  shared->threads = resolve_threads(o.threads);
+  const double n = static_cast<double>(problem.variables.size());
+  const double m = o.per_individual_mutation ? 1.0 - std::pow(1.0 - o.mutation_probability, 1.0 / n)
+                                             : o.mutation_probability;
+  // One generation per evolve() call, so that progress and interruption happen between generations;
+  // the algorithm object keeps its random engine across calls.
+  pagmo::sga algo(1u, o.crossover_probability, o.eta_c, m, o.eta_m, o.tournament_size, "sbx", "polynomial",
+                  "tournament", o.seed);
+  pagmo::population pop = initial_population(Udp{shared}, o.population, o.seed);
+
+  OptimizeResult res;
+  res.algorithm = "paper-ga";
+  auto report = [&](unsigned gen) {
+    res.history.push_back(shared->best.J);
+    if (o.progress) o.progress({gen, shared->evaluations.load(), shared->best.J});
+  };
+  report(0);
+  for (unsigned g = 1; g <= o.generations; ++g) {
+    if (stop_requested()) {
+      res.interrupted = true;
+      break;
+    }
+    // Replay: sga's offspring depend only on the parents' fitness and its random engine, so a copy
+    // of the algorithm run on a recording problem yields exactly the children the real run will
+    // make. Those are scored in one parallel batch; the real run then reads them from the cache.
+    {
+      pagmo::sga probe = algo;
+      shared->recording = true;
+      shared->recorded.clear();
+      (void)probe.evolve(pop);
+      shared->recording = false;
+    }
+    std::vector<pagmo::vector_double> xs = shared->recorded;
+    const std::vector<Score> scores = shared->score_batch(xs);
+    shared->cache.clear();
+    for (size_t i = 0; i < xs.size(); ++i) shared->cache.emplace(xs[i], scores[i]);
+    pop = algo.evolve(pop);
+    res.generations = g;
+    report(g);
+  }
+  if (stop_requested()) res.interrupted = true;
+  res.evaluations = shared->evaluations.load();
+  res.infeasible = shared->infeasible.load();
+  fill_result(res, scorer, shared->best_x, shared->best);
+  return res;
+}
+
+OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& o) {
+  if (o.population < 8 || o.population % 4 != 0)
+    throw std::invalid_argument("nsga2: population must be a multiple of 4 and at least 8, got " +
+                                std::to_string(o.population));
+  clear_stop();
+  const Scorer scorer(problem);
+  auto shared = std::make_shared<Shared>();
+  shared->scorer = &scorer;
+  shared->multi = true;
+  shared->threads = resolve_threads(o.threads);
+  const double n = static_cast<double>(problem.variables.size());
+  const double m = o.mutation_probability < 0 ? 1.0 / n : o.mutation_probability;
+  pagmo::nsga2 algo(1u, o.crossover_probability, o.eta_c, m, o.eta_m, o.seed);
+  algo.set_bfe(pagmo::bfe{Bfe{}});
+  pagmo::population pop = initial_population(Udp{shared}, o.population, o.seed);
+
+  OptimizeResult res;
+  res.algorithm = "nsga2";
+  // Best paper J in the current population (computed from the ratios: J needs nothing else).
+  auto best_j = [&] {
+    double best = INFINITY;
+    for (const auto& f : pop.get_f()) {
+      const double j = f[0] >= kInfeasibleScore ? f[0]
+                                                : paper_objective_from_ratios(f[0], f[1], f[2], problem.weights).J;
+      best = std::min(best, j);
+    }
+    return best;
+  };
+  auto report = [&](unsigned gen) {
+    const double b = best_j();
+    res.history.push_back(b);
+    if (o.progress) o.progress({gen, shared->evaluations.load(), b});
+  };
+  report(0);
+  for (unsigned g = 1; g <= o.generations; ++g) {
+    if (stop_requested()) {
+      res.interrupted = true;
+      break;
+    }
+    pop = algo.evolve(pop);
+    res.generations = g;
+    report(g);
+  }
+  if (stop_requested()) res.interrupted = true;
+  res.evaluations = shared->evaluations.load();
+  res.infeasible = shared->infeasible.load();
+
+  // The non-dominated feasible members of the final population. Feasibility is decided by
+  // rescoring (a feasible design with large constraint penalties can exceed kInfeasibleScore).
+  const auto& X = pop.get_x();
+  const std::vector<Score> all = scorer.score_all(X, shared->threads);
+  std::vector<pagmo::vector_double> feasible_f;
+  std::vector<size_t> feasible_i;
+  for (size_t i = 0; i < X.size(); ++i)
+    if (all[i].feasible()) {
+      feasible_f.push_back(shared->fitness_of(all[i]));
+      feasible_i.push_back(i);
+    }
+  if (feasible_f.empty()) throw std::runtime_error("nsga2: no feasible design in the final population");
+  const auto fronts = std::get<0>(pagmo::fast_non_dominated_sorting(feasible_f));
+  std::vector<pagmo::vector_double> front_x;
+  std::vector<Score> scores;
+  for (auto k : fronts.front()) {
+    front_x.push_back(X[feasible_i[k]]);
+    scores.push_back(all[feasible_i[k]]);
+  }
+  double best = INFINITY;
+  size_t best_k = 0;
+  for (size_t k = 0; k < front_x.size(); ++k) {
+    ParetoPoint pp;
+    pp.x = front_x[k];
+    for (size_t i = 0; i < problem.variables.size(); ++i) pp.params[problem.variables[i].name] = pp.x[i];
+    pp.rms = scores[k].rms;
+    pp.ratios = scores[k].ratios;
+    pp.J = scores[k].J;
+    if (pp.J < best) {
+      best = pp.J;
+      best_k = k;
+    }
+    res.pareto.push_back(std::move(pp));
+  }
+  fill_result(res, scorer, front_x[best_k], scores[best_k]);
+  return res;
+}
+
+}  // namespace isd::optim

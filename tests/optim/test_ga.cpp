@@ -1,0 +1,165 @@
+// The paper GA, NSGA-II and the Ceres refinement on the covariance method (fast, exact RMS).
+#include "common.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+using namespace isd;
+using namespace isd::optim;
+
+namespace {
+
+GaOptions small_ga(unsigned threads, unsigned seed = 7) {
+  GaOptions o;
+  o.population = 24;
+  o.generations = 6;
+  o.seed = seed;
+  o.threads = threads;
+  return o;
+}
+
+void expect_same(const OptimizeResult& a, const OptimizeResult& b) {
+  EXPECT_EQ(a.best_x, b.best_x);
+  EXPECT_EQ(a.J, b.J);
+  EXPECT_EQ(a.history, b.history);
+  EXPECT_EQ(a.evaluations, b.evaluations);
+  EXPECT_EQ(a.infeasible, b.infeasible);
+}
+
+}  // namespace
+
+TEST(PaperGa, DeterministicForASeedAndAnyThreadCount) {
+  const DesignProblem P = test::paper_problem("parallel_isd");
+  const OptimizeResult r1 = optimize_paper_ga(P, small_ga(1));
+  const OptimizeResult r1b = optimize_paper_ga(P, small_ga(1));
+  const OptimizeResult r2 = optimize_paper_ga(P, small_ga(2));
+  const OptimizeResult r8 = optimize_paper_ga(P, small_ga(8));
+  expect_same(r1, r1b);
+  expect_same(r1, r2);
+  expect_same(r1, r8);
+  EXPECT_EQ(r1.evaluations, 24u * 7u);  // initial population + 6 generations, each scored once
+  EXPECT_EQ(r1.history.size(), 7u);
+  // A different seed explores differently.
+  EXPECT_NE(optimize_paper_ga(P, small_ga(1, 99)).best_x, r1.best_x);
+}
+
+TEST(PaperGa, HistoryIsMonotoneAndResultConsistent) {
+  const DesignProblem P = test::paper_problem("series_isd");
+  const OptimizeResult r = optimize_paper_ga(P, small_ga(2));
+  for (size_t g = 1; g < r.history.size(); ++g) EXPECT_LE(r.history[g], r.history[g - 1]);
+  EXPECT_EQ(r.history.back(), r.J);
+  const Scorer s(P);
+  EXPECT_EQ(s.score(r.best_x).J, r.J);  // the reported best is what the scorer says
+  ASSERT_EQ(r.rms.size(), 3u);
+  for (size_t k = 0; k < 3; ++k)
+    EXPECT_NEAR(r.decrease_percent[k], 100.0 * (1.0 - r.rms[k] / r.passive_rms[k]), 1e-12);
+  for (const auto& b : r.bounds) {
+    EXPECT_GE(b.value, b.lo);
+    EXPECT_LE(b.value, b.hi);
+  }
+}
+
+TEST(PaperGa, PaperSettingsBeatTable3ForParallelLinear) {
+  // The paper's own GA (60 × 20) on the covariance RMS; our J must not be worse than the J of the
+  // paper's Table 3 design scored the same way (same passive baseline).
+  const DesignProblem P = test::paper_problem("parallel_isd");
+  GaOptions o;
+  o.seed = 1;
+  const OptimizeResult r = optimize_paper_ga(P, o);
+  const double paper_J = Scorer(P).score({13005, 2.75, 1240}).J;
+  EXPECT_EQ(r.evaluations, 60u * 21u);
+  EXPECT_LE(r.J, paper_J) << "GA J " << r.J << " vs Table 3 J " << paper_J;
+}
+
+TEST(PaperGa, InterruptionReturnsBestSoFar) {
+  const DesignProblem P = test::paper_problem("parallel_isd");
+  GaOptions o = small_ga(2);
+  o.generations = 50;
+  std::vector<Progress> seen;
+  o.progress = [&](const Progress& p) {
+    seen.push_back(p);
+    if (p.generation == 3) request_stop();
+  };
+  const OptimizeResult r = optimize_paper_ga(P, o);
+  EXPECT_TRUE(r.interrupted);
+  EXPECT_EQ(r.generations, 3u);
+  ASSERT_EQ(seen.size(), 4u);
+  EXPECT_EQ(seen.back().best_J, r.J);
+  EXPECT_EQ(seen.back().evaluations, r.evaluations);
+  EXPECT_LT(r.J, kInfeasibleScore);
+  clear_stop();
+}
+
+TEST(PaperGa, RejectsBadOptions) {
+  const DesignProblem P = test::paper_problem("parallel_isd");
+  GaOptions o;
+  o.crossover_probability = 1.5;
+  EXPECT_THROW(optimize_paper_ga(P, o), std::invalid_argument);
+  Nsga2Options n;
+  n.population = 30;
+  EXPECT_THROW(optimize_nsga2(P, n), std::invalid_argument);
+}
+
+TEST(Refine, DoesNotIncreaseJAndStaysInBounds) {
+  const DesignProblem P = test::paper_problem("parallel_isd");
+  OptimizeResult r = optimize_paper_ga(P, small_ga(2));
+  const double before = r.J;
+  RefineOptions ro;
+  ro.max_solver_time_s = 5;
+  const RefineReport rep = refine(P, r, ro);
+  EXPECT_TRUE(rep.ran);
+  EXPECT_LE(r.J, before);
+  EXPECT_LE(rep.final_J, rep.initial_J);
+  EXPECT_LE(rep.final_cost, rep.initial_cost);
+  for (size_t i = 0; i < P.variables.size(); ++i) {
+    EXPECT_GE(r.best_x[i], P.variables[i].lo);
+    EXPECT_LE(r.best_x[i], P.variables[i].hi);
+  }
+  EXPECT_EQ(Scorer(P).score(r.best_x).J, r.J);
+  EXPECT_FALSE(rep.termination.empty());
+}
+
+TEST(Nsga2, FrontIsMutuallyNonDominatedAndDeterministic) {
+  const DesignProblem P = test::paper_problem("series_isd");
+  Nsga2Options o;
+  o.population = 32;
+  o.generations = 8;
+  o.seed = 3;
+  o.threads = 1;
+  const OptimizeResult a = optimize_nsga2(P, o);
+  o.threads = 4;
+  const OptimizeResult b = optimize_nsga2(P, o);
+  ASSERT_FALSE(a.pareto.empty());
+  for (const auto& p : a.pareto)
+    for (const auto& q : a.pareto) EXPECT_FALSE(dominates(p.ratios, q.ratios));
+  ASSERT_EQ(a.pareto.size(), b.pareto.size());
+  for (size_t i = 0; i < a.pareto.size(); ++i) EXPECT_EQ(a.pareto[i].x, b.pareto[i].x);
+  EXPECT_EQ(a.evaluations, 32u * 9u);
+  // The best-J member is reported as best.
+  double best = INFINITY;
+  for (const auto& p : a.pareto) best = std::min(best, p.J);
+  EXPECT_EQ(a.J, best);
+  // The front dominates a deliberately poor design and not an impossible one.
+  const auto d = dominated_by_front(a.pareto, {{5.0, 5.0, 5.0}, {0.0, 0.0, 0.0}});
+  EXPECT_TRUE(d[0]);
+  EXPECT_FALSE(d[1]);
+}
+
+TEST(SimulationMethod, BatchedCommonRandomNumbersAreThreadIndependent) {
+  DesignProblem P = test::paper_problem("parallel_isd");
+  P.method = sim::RmsMethod::Simulation;
+  P.sim.duration_s = 4.0;
+  P.sim.transient_s = 1.0;
+  P.sim.dt_s = 2e-3;
+  P.sim.batches = 4;
+  P.sim.seed = 11;
+  GaOptions o = small_ga(1);
+  o.population = 20;
+  o.generations = 2;
+  const OptimizeResult a = optimize_paper_ga(P, o);
+  o.threads = 2;
+  const OptimizeResult b = optimize_paper_ga(P, o);
+  expect_same(a, b);
+  EXPECT_EQ(a.ci95.size(), 3u);
+}
