@@ -1,0 +1,74 @@
+// isd/codegen/loader.h — load a network by name or path as a compiled model, compiling it at run time
+// when it is not built in.
+//
+// load_network(): parse → derive → emit. When the built-in table (generated/) of the same name has the
+// same source_hash as the emitted code, it is used directly (origin "built-in"). Otherwise the emitted
+// source is compiled with the system compiler into a shared object, cached, and dlopen()ed (origin
+// "compiled" on a fresh compile, "cache" when a cached object was reused).
+//
+// The cache: $ISD_CACHE_DIR, else $XDG_CACHE_HOME/isd, else ~/.cache/isd. One file per model,
+// NAME-KEY.so, KEY = FNV-1a 64 of (source, header, model.h, compiler, flags). A compile writes into a
+// private temporary directory inside the cache and rename()s the object into place, so concurrent
+// loaders never see a half-written file. A cached object is trusted only after it loads and its
+// table reports this ABI version, name and source_hash; otherwise it is deleted and rebuilt.
+#pragma once
+
+#include "isd/codegen/emit.h"
+#include "isd/model.hpp"
+#include "isd/synth/derive.h"
+#include "isd/synth/network.h"
+
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace isd::codegen {
+
+/// Reported once per actual compiler run.
+struct CompileEvent {
+  std::string model;       ///< network name
+  std::string compiler;    ///< as invoked, e.g. "c++"
+  std::string object;      ///< the cached shared object written
+  double seconds = 0;      ///< wall time of the compiler run
+};
+
+struct LoadOptions {
+  /// Never use the built-in tables (as ISD_NO_BUILTIN=1 does): always go through the compiler/cache.
+  bool no_builtin = false;
+  /// Overrides $ISD_CACHE_DIR / $XDG_CACHE_HOME / ~/.cache/isd when not empty.
+  std::string cache_dir;
+  /// Overrides $ISD_CXX (default "c++") when not empty.
+  std::string compiler;
+  /// Called after each compiler run (not on cache hits or built-ins); the CLI decides what to print.
+  std::function<void(const CompileEvent&)> on_compile;
+};
+
+struct LoadedNetwork {
+  isd::synth::Network network;
+  isd::synth::DerivedModel derived;
+  isd::Model model;    ///< keeps the shared object loaded
+  std::string origin;  ///< "built-in", "compiled" or "cache"
+};
+
+/// Load a network file (a path, or a name containing no '/' and not ending in ".isd" that is looked
+/// up as NAME.isd in $ISD_NETWORKS_DIR, then the source tree's networks/, then the install share dir).
+/// Throws isd::synth::Error for a bad network file, std::runtime_error when the file is not found, the
+/// compiler cannot be run or fails (the message names the compiler and holds its stderr), or a freshly
+/// compiled object does not load.
+LoadedNetwork load_network(const std::string& name_or_path, const LoadOptions& options = {});
+
+/// The file load_network() would read for `name_or_path`; throws std::runtime_error listing the
+/// places searched when a short name is not found.
+std::string resolve_network(const std::string& name_or_path);
+
+/// A model from emitted code: built-in when allowed and the hash matches, else compiled/cached.
+/// `code` must have been emitted with shared_object_entry = true. `origin` receives the origin.
+isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options = {}, std::string* origin = nullptr);
+
+/// The directory compiled models are cached in (not created).
+std::string cache_directory(const LoadOptions& options = {});
+
+/// The compiler flags used for run-time compiles.
+const std::vector<std::string>& compile_flags();
+
+}  // namespace isd::codegen

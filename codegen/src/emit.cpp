@@ -1,0 +1,413 @@
+// The emitter: DerivedModel → NAME.h / NAME.cpp implementing the isd_model ABI (see isd/codegen/emit.h).
+#include "isd/codegen/emit.h"
+
+#include "isd/codegen/expr.h"
+
+#include <cctype>
+#include <cmath>
+#include <map>
+#include <sstream>
+#include <stdexcept>
+#include <utility>
+#include <vector>
+
+namespace isd::codegen {
+
+std::uint64_t fnv1a64(std::string_view text, std::uint64_t h) {
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string hex64(std::uint64_t v) {
+  static const char* digits = "0123456789abcdef";
+  std::string s(16, '0');
+  for (int i = 15; i >= 0; --i, v >>= 4) s[static_cast<size_t>(i)] = digits[v & 0xf];
+  return s;
+}
+
+namespace {
+
+using namespace GiNaC;
+using isd::synth::DerivedModel;
+
+constexpr const char* kHashPlaceholder = "@@ISD_SOURCE_HASH@@";
+// Distributing a product over sums multiplies term counts; beyond this the factor stays whole.
+constexpr size_t kMaxDistributedTerms = 256;
+
+bool is_identifier(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  for (char c : s)
+    if (!(std::isalnum(static_cast<unsigned char>(c)) || c == '_')) return false;
+  return true;
+}
+
+std::string quote(const std::string& s) {
+  std::string out = "\"";
+  for (char c : s) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (c == '\n') {
+      out += "\\n";
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
+std::string basename_of(const std::string& path) {
+  const auto slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
+std::string upper(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  return s;
+}
+
+std::string soa(const std::string& array, size_t k) {
+  return array + "[" + (k == 0 ? std::string("i") : std::to_string(k) + " * count + i") + "]";
+}
+
+class Emitter {
+ public:
+  explicit Emitter(const DerivedModel& dm) : dm_(dm) {
+    for (const auto& s : dm.states) vars_.push_back(s);
+    for (const auto& s : dm.inputs) vars_.push_back(s);
+    for (size_t i = 0; i < dm.params.size(); ++i) pbind_[dm.params[i]] = "p[" + std::to_string(i) + "]";
+    for (size_t j = 0; j < dm.states.size(); ++j) {
+      hot_[dm.states[j]] = "x[" + std::to_string(j) + "]";
+      batch_[dm.states[j]] = soa("x", j);
+    }
+    for (size_t k = 0; k < dm.inputs.size(); ++k) {
+      hot_[dm.inputs[k]] = "u[" + std::to_string(k) + "]";
+      batch_[dm.inputs[k]] = soa("u", k);
+    }
+  }
+
+  /// e rewritten as Σ cache_m · μ_m(x, u): no parameter left outside the cache.
+  ex hoist(const ex& e) {
+    std::map<std::string, std::pair<ex, ex>> groups;  // key of μ → (μ, Σ coefficients)
+    for (auto& [coef, mono] : terms(e)) {
+      // Group by the unsigned monomial, so that the sign GiNaC happened to give a power of a sum
+      // goes into the coefficient, never into which cache entry is made.
+      const auto [key, negative] = canonical_signed_key(mono, hot_);
+      auto [it, inserted] = groups.try_emplace(key, negative ? ex(-mono) : mono, 0);
+      (void)inserted;
+      it->second.second += negative ? ex(-coef) : coef;
+    }
+    ex out = 0;
+    for (auto& kv : groups) {
+      const ex& mono = kv.second.first;
+      const ex& coef = kv.second.second;
+      if (coef.is_zero() || coef.expand().is_zero()) continue;
+      out += is_exactly_a<numeric>(coef) ? coef * mono : cache_ref(coef) * mono;
+    }
+    return out;
+  }
+
+  const Bindings& params() const { return pbind_; }
+  const Bindings& hot() const { return hot_; }
+  const Bindings& batch() const { return batch_; }
+  const std::vector<ex>& cache_exprs() const { return cache_expr_; }
+
+ private:
+  using Terms = std::vector<std::pair<ex, ex>>;  // (parameter-only coefficient, monomial in x, u)
+
+  bool param_only(const ex& e) const {
+    for (const auto& v : vars_)
+      if (e.has(v)) return false;
+    return true;
+  }
+
+  struct HoistArgs : map_function {
+    Emitter* self;
+    explicit HoistArgs(Emitter* s) : self(s) {}
+    ex operator()(const ex& e) override { return self->hoist(e); }
+  };
+
+  Terms terms(const ex& e) {
+    if (param_only(e)) return {{e, 1}};
+    if (is_exactly_a<symbol>(e)) return {{1, e}};
+    if (is_exactly_a<add>(e)) {
+      Terms out;
+      for (size_t i = 0; i < e.nops(); ++i) {
+        Terms t = terms(e.op(i));
+        out.insert(out.end(), t.begin(), t.end());
+      }
+      return out;
+    }
+    if (is_exactly_a<mul>(e)) {
+      Terms acc{{1, 1}};
+      for (size_t i = 0; i < e.nops(); ++i) {
+        Terms f = terms(e.op(i));
+        if (acc.size() * f.size() > kMaxDistributedTerms) f = {{1, hoist(e.op(i))}};
+        Terms next;
+        next.reserve(acc.size() * f.size());
+        for (const auto& a : acc)
+          for (const auto& b : f) next.emplace_back(a.first * b.first, a.second * b.second);
+        acc = std::move(next);
+      }
+      return acc;
+    }
+    if (is_exactly_a<power>(e) || is_a<function>(e)) {
+      // A power of a sum or a function stays whole (expanding (x1-x2)^3 would cost more than it
+      // saves); its operands are hoisted in turn.
+      HoistArgs h(this);
+      return {{1, e.map(h)}};
+    }
+    throw std::invalid_argument("codegen: cannot translate the expression kind '" + std::string(GiNaC::ex_to<GiNaC::basic>(e).class_name()) + "'");
+  }
+
+  ex cache_ref(const ex& coef) {
+    const std::string key = canonical_key(coef, pbind_);
+    if (auto it = cache_index_.find(key); it != cache_index_.end()) return cache_sym_[static_cast<size_t>(it->second)];
+    if (auto it = cache_index_.find(canonical_key(-coef, pbind_)); it != cache_index_.end())
+      return -cache_sym_[static_cast<size_t>(it->second)];
+    const size_t k = cache_sym_.size();
+    symbol s("isd_cache_" + std::to_string(k));
+    cache_sym_.push_back(s);
+    cache_expr_.push_back(coef);
+    cache_index_.emplace(key, static_cast<int>(k));
+    hot_[s] = "cache[" + std::to_string(k) + "]";
+    batch_[s] = soa("cache", k);
+    return s;
+  }
+
+  const DerivedModel& dm_;
+  std::vector<ex> vars_;
+  Bindings pbind_, hot_, batch_;
+  std::vector<symbol> cache_sym_;
+  std::vector<ex> cache_expr_;
+  std::map<std::string, int> cache_index_;
+};
+
+void check_model(const DerivedModel& dm) {
+  auto fail = [&](const std::string& what) {
+    throw std::invalid_argument("codegen: model '" + dm.name + "': " + what);
+  };
+  if (!is_identifier(dm.name)) fail("the name is not an identifier [A-Za-z_][A-Za-z0-9_]*");
+  const size_t np = dm.params.size(), ns = dm.states.size(), ny = dm.outputs.size();
+  if (dm.param_names.size() != np || dm.param_default.size() != np || dm.param_lo.size() != np ||
+      dm.param_hi.size() != np)
+    fail("parameter names, symbols, defaults and bounds differ in length");
+  if (dm.state_names.size() != ns || dm.rhs.size() != ns) fail("state names, symbols and rhs differ in length");
+  if (dm.output_names.size() != ny || dm.output_input_order.size() != ny)
+    fail("output names, expressions and input orders differ in length");
+  if (ns == 0) fail("the model has no states");
+  for (double v : dm.param_default)
+    if (!std::isfinite(v)) fail("a parameter default is not finite");
+}
+
+struct Function {
+  std::string signature;
+  std::vector<std::string> args;  // cast to void: not every function uses every argument
+  std::string body;
+  bool batch = false;
+};
+
+std::string render(const Function& f) {
+  std::string s = f.signature + " {\n";
+  for (const auto& a : f.args) s += "  (void)" + a + ";\n";
+  if (f.batch) {
+    s += "  for (size_t i = 0; i < count; ++i) {\n" + f.body + "  }\n";
+  } else {
+    s += f.body;
+  }
+  return s + "}\n";
+}
+
+template <class Join>
+std::string list(size_t n, Join item) {
+  std::string s;
+  for (size_t i = 0; i < n; ++i) s += (i ? ", " : "") + item(i);
+  return s;
+}
+
+}  // namespace
+
+EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
+  check_model(dm);
+  const size_t np = dm.params.size(), ns = dm.states.size(), ny = dm.outputs.size();
+  Emitter em(dm);
+
+  // Hoist every hot-path expression first: that fixes the cache; the blocks are printed afterwards.
+  auto wrap = [&](const char* what, size_t i, auto&& f) {
+    try {
+      return f();
+    } catch (const std::exception& e) {
+      throw std::invalid_argument("codegen: model '" + dm.name + "', " + what + " " + std::to_string(i) + ": " + e.what());
+    }
+  };
+  std::vector<ex> f(ns), h(ny);
+  for (size_t i = 0; i < ns; ++i) f[i] = wrap("rhs", i, [&] { return em.hoist(dm.rhs[i]); });
+  for (size_t i = 0; i < ny; ++i) h[i] = wrap("output", i, [&] { return em.hoist(dm.outputs[i]); });
+  auto jacobian = [&](const std::vector<ex>& exprs, const auto& wrt, const char* what) {
+    std::vector<ex> J;
+    for (size_t i = 0; i < exprs.size(); ++i)
+      for (const auto& s : wrt)
+        J.push_back(wrap(what, i, [&] { return em.hoist(exprs[i].diff(s)); }));
+    return J;
+  };
+  const std::vector<ex> fx = jacobian(dm.rhs, dm.states, "jac_x row");
+  const std::vector<ex> fu = jacobian(dm.rhs, dm.inputs, "jac_u row");
+  const std::vector<ex> fp = jacobian(dm.rhs, dm.params, "jac_p row");
+  const std::vector<ex> hx = jacobian(dm.outputs, dm.states, "out_jac_x row");
+  const std::vector<ex> hu = jacobian(dm.outputs, dm.inputs, "out_jac_u row");
+  exmap at_zero;
+  for (const auto& s : dm.states) at_zero[s] = 0;
+  for (const auto& s : dm.inputs) at_zero[s] = 0;
+  auto at0 = [&](const std::vector<ex>& J, const char* what) {
+    std::vector<ex> out;
+    for (size_t i = 0; i < J.size(); ++i)
+      out.push_back(wrap(what, i, [&] { return em.hoist(J[i].subs(at_zero)); }));
+    return out;
+  };
+  // The linearisation reuses the raw derivatives (not the hoisted ones) so its entries are cache
+  // entries of their own, evaluated exactly at x = 0, u = 0.
+  auto raw_jacobian = [&](const std::vector<ex>& exprs, const auto& wrt) {
+    std::vector<ex> J;
+    for (const auto& e : exprs)
+      for (const auto& s : wrt) J.push_back(e.diff(s));
+    return J;
+  };
+  const std::vector<ex> A = at0(raw_jacobian(dm.rhs, dm.states), "A entry");
+  const std::vector<ex> B = at0(raw_jacobian(dm.rhs, dm.inputs), "B entry");
+  const std::vector<ex> C = at0(raw_jacobian(dm.outputs, dm.states), "C entry");
+  const std::vector<ex> D = at0(raw_jacobian(dm.outputs, dm.inputs), "D entry");
+  const size_t n_cache = em.cache_exprs().size();
+
+  auto block = [&](const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& indent,
+                   bool batch = false) {
+    Block blk(b);
+    for (size_t i = 0; i < exprs.size(); ++i) blk.assign(batch ? soa(lhs, i) : lhs + "[" + std::to_string(i) + "]", exprs[i]);
+    return blk.code(indent);
+  };
+
+  // prepare(): the conditions first (nothing is computed from an inadmissible p), then the cache.
+  std::string prep;
+  {
+    Block conds(em.params(), "s");
+    for (size_t k = 0; k < dm.conditions.size(); ++k) conds.assign("const double r" + std::to_string(k), dm.conditions[k].expr);
+    prep += conds.code("  ");
+    for (size_t k = 0; k < dm.conditions.size(); ++k)
+      prep += "  if (!(std::isfinite(r" + std::to_string(k) + ") && r" + std::to_string(k) + " != 0.0)) return " +
+              std::to_string(k + 1) + ";\n";
+    prep += block(em.params(), "cache", em.cache_exprs(), "  ");
+    if (n_cache > 0)
+      prep += "  for (int k = 0; k < " + std::to_string(n_cache) + "; ++k)\n    if (!std::isfinite(cache[k])) return " +
+              std::to_string(dm.conditions.size() + 1) + ";\n";
+    prep += "  return 0;\n";
+  }
+  const std::string hot_args = "const double* cache, const double* x, const double* u, ";
+  const std::string jac_args = "const double* p, const double* cache, const double* x, const double* u, double* J)";
+  const std::string rb = "const double* __restrict cache, const double* __restrict x, const double* __restrict u, ";
+  std::vector<Function> fns = {
+      {"int prepare(const double* p, double* cache)", {"p", "cache"}, prep},
+      {"void rhs(" + hot_args + "double* dxdt)", {"cache", "x", "u"}, block(em.hot(), "dxdt", f, "  ")},
+      {"void outputs(" + hot_args + "double* y)", {"cache", "x", "u"}, block(em.hot(), "y", h, "  ")},
+      {"void jac_x(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", fx, "  ")},
+      {"void jac_u(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", fu, "  ")},
+      {"void jac_p(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", fp, "  ")},
+      {"void out_jac_x(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hx, "  ")},
+      {"void out_jac_u(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hu, "  ")},
+      {"void linear(const double* p, const double* cache, double* A, double* B, double* C, double* D)",
+       {"p", "cache"},
+       block(em.hot(), "A", A, "  ") + block(em.hot(), "B", B, "  ") + block(em.hot(), "C", C, "  ") +
+           block(em.hot(), "D", D, "  ")},
+      {"void rhs_batch(size_t count, " + rb + "double* __restrict dxdt)", {"cache", "x", "u"},
+       block(em.batch(), "dxdt", f, "    ", true), true},
+      {"void outputs_batch(size_t count, " + rb + "double* __restrict y)", {"cache", "x", "u"},
+       block(em.batch(), "y", h, "    ", true), true},
+  };
+
+  std::vector<std::string> reasons;
+  for (const auto& c : dm.conditions) reasons.push_back(c.reason);
+  reasons.push_back("a parameter-derived coefficient is not finite (a parameter is NaN, infinite or out of range)");
+
+  const std::string file = dm.file.empty() ? std::string("<string>") : basename_of(dm.file);
+  const std::string banner = "// generated by isd-codegen from " + file + " — do not edit.\n"
+                             "// Regenerate with `isd-codegen NETWORK.isd -o DIR` (for generated/: the `regenerate` target).\n";
+  const std::string NAME = upper(dm.name);
+
+  std::ostringstream hd;
+  hd << "#ifndef ISD_GENERATED_" << NAME << "_H\n#define ISD_GENERATED_" << NAME << "_H\n\n"
+     << "#include \"isd/model.h\"\n\n"
+     << "#define ISD_" << NAME << "_N_STATES " << ns << "\n#define ISD_" << NAME << "_N_PARAMS " << np << "\n#define ISD_"
+     << NAME << "_N_OUTPUTS " << ny << "\n#define ISD_" << NAME << "_N_CACHE " << n_cache << "\n\n"
+     << "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n"
+     << "/* The model table of network '" << dm.name << "' (see isd/model.h). */\n"
+     << "const isd_model* isd_model_" << dm.name << "(void);\n\n"
+     << "#ifdef __cplusplus\n}\n#endif\n\n#endif\n";
+
+  bool need_nan = false;
+  auto bound = [&](double v) {
+    if (std::isnan(v)) {
+      need_nan = true;
+      return std::string("kNaN");
+    }
+    return format_double(v);
+  };
+  const std::string lo = list(np, [&](size_t i) { return bound(dm.param_lo[i]); });
+  const std::string hi = list(np, [&](size_t i) { return bound(dm.param_hi[i]); });
+
+  std::ostringstream src;
+  src << "#include \"" << dm.name << ".h\"\n\n#include <cmath>\n#include <cstddef>\n#include <limits>\n\n"
+      << "namespace {\n\n";
+  if (need_nan) src << "constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();\n\n";
+  auto names = [&](const char* var, const std::vector<std::string>& v) {
+    if (v.empty()) return;
+    src << "const char* const " << var << "[] = {" << list(v.size(), [&](size_t i) { return quote(v[i]); }) << "};\n";
+  };
+  names("kStateNames", dm.state_names);
+  names("kParamNames", dm.param_names);
+  names("kOutputNames", dm.output_names);
+  names("kReasons", reasons);
+  if (np > 0) {
+    src << "const double kParamDefault[] = {" << list(np, [&](size_t i) { return format_double(dm.param_default[i]); })
+        << "};\n";
+    src << "const double kParamLo[] = {" << lo << "};\n";
+    src << "const double kParamHi[] = {" << hi << "};\n";
+  }
+  if (ny > 0)
+    src << "const int kOutputInputOrder[] = {"
+        << list(ny, [&](size_t i) { return std::to_string(dm.output_input_order[i]); }) << "};\n";
+  src << "\n";
+  for (const auto& fn : fns) src << render(fn) << "\n";
+  auto arr = [&](bool has, const char* n) { return has ? std::string(n) : std::string("nullptr"); };
+  src << "const isd_model kModel = {\n"
+      << "    ISD_MODEL_ABI_VERSION,\n"
+      << "    " << quote(dm.name) << ",\n"
+      << "    \"" << kHashPlaceholder << "\",\n"
+      << "    " << ns << ", " << np << ", " << ny << ", " << n_cache << ",  // n_states, n_params, n_outputs, n_cache\n"
+      << "    kStateNames, " << arr(np > 0, "kParamNames") << ", " << arr(ny > 0, "kOutputNames") << ",\n"
+      << "    " << arr(np > 0, "kParamDefault") << ", " << arr(np > 0, "kParamLo") << ", " << arr(np > 0, "kParamHi")
+      << ",\n"
+      << "    " << dm.input_order << ", " << arr(ny > 0, "kOutputInputOrder") << ", " << (dm.nonlinear ? 1 : 0)
+      << ",  // input_order, output_input_order, is_nonlinear\n"
+      << "    prepare, " << reasons.size() << ", kReasons,\n"
+      << "    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch};\n\n"
+      << "}  // namespace\n\n"
+      << "extern \"C\" const isd_model* isd_model_" << dm.name << "(void) { return &kModel; }\n";
+
+  EmittedCode out;
+  out.name = dm.name;
+  out.header_file = dm.name + ".h";
+  out.source_file = dm.name + ".cpp";
+  out.n_cache = static_cast<int>(n_cache);
+  std::string body = src.str();
+  out.hash = hex64(fnv1a64(body, fnv1a64(hd.str())));
+  body.replace(body.find(kHashPlaceholder), std::string(kHashPlaceholder).size(), out.hash);
+  if (options.shared_object_entry)
+    body += "\n// Entry point of a run-time compiled shared object (ISD_MODEL_ENTRY_SYMBOL).\n"
+            "extern \"C\" const isd_model* isd_model_entry(void) { return &kModel; }\n";
+  out.header = banner + hd.str();
+  out.source = banner + body;
+  return out;
+}
+
+}  // namespace isd::codegen

@@ -1,0 +1,379 @@
+// The emitter's DAG: canonical keys, hash-consing, CSE and C++ printing (see isd/codegen/expr.h).
+#include "isd/codegen/expr.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <functional>
+#include <stdexcept>
+
+namespace isd::codegen {
+
+std::string format_double(double v) {
+  if (!std::isfinite(v)) throw std::invalid_argument("codegen: cannot print the non-finite number " + std::to_string(v));
+  char buf[64];
+  for (int digits = 15; digits <= 17; ++digits) {
+    std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+    if (std::strtod(buf, nullptr) == v) break;
+  }
+  std::string s = buf;
+  if (s.find_first_of(".e") == std::string::npos) s += ".0";
+  return s;
+}
+
+namespace {
+
+enum class Kind { Num, Var, Add, Mul, Neg, Div, Call };
+
+struct Node {
+  explicit Node(Kind k) : kind(k) {}
+  Kind kind;
+  double value = 0;      // Num (always ≥ 0: a negative number is Neg(Num))
+  std::string text;      // Var: its C text; Call: the function
+  std::vector<int> ch;   // operands (sorted by key for Add and Mul)
+  std::string key;
+};
+
+// Printing precedence: higher binds tighter.
+int precedence(Kind k) {
+  switch (k) {
+    case Kind::Add: return 10;
+    case Kind::Neg: return 15;
+    case Kind::Mul:
+    case Kind::Div: return 20;
+    default: return 30;
+  }
+}
+
+const char* c_function(const std::string& ginac_name, size_t nargs) {
+  static const std::map<std::string, const char*> unary = {
+      {"exp", "std::exp"},     {"log", "std::log"},     {"sin", "std::sin"},     {"cos", "std::cos"},
+      {"tan", "std::tan"},     {"asin", "std::asin"},   {"acos", "std::acos"},   {"atan", "std::atan"},
+      {"sinh", "std::sinh"},   {"cosh", "std::cosh"},   {"tanh", "std::tanh"},   {"asinh", "std::asinh"},
+      {"acosh", "std::acosh"}, {"atanh", "std::atanh"}, {"abs", "std::fabs"}};
+  if (nargs == 1) {
+    auto it = unary.find(ginac_name);
+    if (it != unary.end()) return it->second;
+  }
+  if (nargs == 2 && ginac_name == "atan2") return "std::atan2";
+  throw std::invalid_argument("codegen: the function '" + ginac_name + "' with " + std::to_string(nargs) +
+                              " argument(s) has no C++ translation");
+}
+
+}  // namespace
+
+// The hash-consed DAG shared by canonical_key and Block.
+class Dag {
+ public:
+  explicit Dag(const Bindings& b) : bindings_(b) {}
+
+  int from_ex(const GiNaC::ex& e) {
+    using namespace GiNaC;
+    if (is_exactly_a<numeric>(e)) return number(ex_to<numeric>(e));
+    if (is_exactly_a<symbol>(e)) {
+      auto it = bindings_.find(e);
+      if (it == bindings_.end())
+        throw std::invalid_argument("codegen: the expression uses the symbol '" + ex_to<symbol>(e).get_name() +
+                                    "', which is neither a parameter, a state nor a road input");
+      Node n(Kind::Var);
+      n.text = it->second;
+      return intern(std::move(n));
+    }
+    if (is_exactly_a<add>(e)) {
+      std::vector<int> terms;
+      for (size_t i = 0; i < e.nops(); ++i) terms.push_back(from_ex(e.op(i)));
+      return nary(Kind::Add, std::move(terms));
+    }
+    if (is_exactly_a<mul>(e)) return product(e);
+    if (is_exactly_a<power>(e)) {
+      const ex& expo = e.op(1);
+      if (is_exactly_a<numeric>(expo) && ex_to<numeric>(expo).is_integer() && ex_to<numeric>(expo).is_negative())
+        return div(intern(num(1.0)), from_ex(pow(e.op(0), -expo)));
+      if (is_exactly_a<numeric>(expo) && (ex_to<numeric>(expo) * 2).is_equal(numeric(-1)))
+        return div(intern(num(1.0)), call("std::sqrt", {from_ex(e.op(0))}));
+      return positive_power(e);
+    }
+    if (is_a<function>(e)) {
+      std::vector<int> args;
+      for (size_t i = 0; i < e.nops(); ++i) args.push_back(from_ex(e.op(i)));
+      return call(c_function(ex_to<function>(e).get_name(), e.nops()), std::move(args));
+    }
+    throw std::invalid_argument("codegen: cannot translate the expression kind '" +
+                                std::string(GiNaC::ex_to<GiNaC::basic>(e).class_name()) + "'");
+  }
+
+  const Node& node(int i) const { return nodes_[static_cast<size_t>(i)]; }
+
+  /// (|e|, whether e = −|e|): a node with its sign taken outside. A sum is oriented so that its
+  /// term of smallest unsigned key is positive. GiNaC writes (x−y)^3 as −(y−x)^3 or not depending on
+  /// symbol serial numbers; orienting every sum whose sign can be moved outward (a factor of a
+  /// product, the base of an integer power, a denominator) removes that from the output.
+  std::pair<int, bool> sign_split(int id) {
+    const Node& n = node(id);
+    if (n.kind == Kind::Neg) {
+      auto [r, neg] = sign_split(n.ch[0]);
+      return {r, !neg};
+    }
+    if (n.kind == Kind::Add) {
+      auto unsigned_key = [&](int c) -> const std::string& {
+        return node(c).kind == Kind::Neg ? node(node(c).ch[0]).key : node(c).key;
+      };
+      int lead = n.ch[0];
+      for (int c : n.ch)
+        if (unsigned_key(c) < unsigned_key(lead)) lead = c;
+      if (node(lead).kind != Kind::Neg) return {id, false};
+      std::vector<int> flipped;
+      for (int c : node(id).ch) flipped.push_back(neg(c));
+      return {nary(Kind::Add, std::move(flipped)), true};
+    }
+    return {id, false};
+  }
+  size_t size() const { return nodes_.size(); }
+
+  std::string print(int id, int min_prec, const std::vector<std::string>& names) const {
+    const Node& n = node(id);
+    if (!names[static_cast<size_t>(id)].empty()) return names[static_cast<size_t>(id)];
+    std::string s;
+    switch (n.kind) {
+      case Kind::Num: s = format_double(n.value); break;
+      case Kind::Var: s = n.text; break;
+      case Kind::Add: {
+        // Added terms first, then the subtracted ones (reads a - b rather than -b + a); each group
+        // keeps the canonical order.
+        std::vector<int> order = n.ch;
+        auto negated = [&](int c) { return node(c).kind == Kind::Neg && names[static_cast<size_t>(c)].empty(); };
+        std::stable_partition(order.begin(), order.end(), [&](int c) { return !negated(c); });
+        for (size_t k = 0; k < order.size(); ++k) {
+          if (negated(order[k])) {
+            s += (k == 0 ? "-" : " - ") + print(node(order[k]).ch[0], 20, names);
+          } else {
+            s += (k == 0 ? "" : " + ") + print(order[k], 10, names);
+          }
+        }
+        break;
+      }
+      case Kind::Mul:
+        for (size_t k = 0; k < n.ch.size(); ++k) s += (k == 0 ? "" : " * ") + print(n.ch[k], 20, names);
+        break;
+      case Kind::Div: s = print(n.ch[0], 20, names) + " / " + print(n.ch[1], 21, names); break;
+      case Kind::Neg: s = "-" + print(n.ch[0], 20, names); break;
+      case Kind::Call:
+        s = n.text + "(";
+        for (size_t k = 0; k < n.ch.size(); ++k) s += (k == 0 ? "" : ", ") + print(n.ch[k], 0, names);
+        s += ")";
+        break;
+    }
+    return precedence(n.kind) < min_prec ? "(" + s + ")" : s;
+  }
+
+ private:
+  static Node num(double v) {
+    Node n(Kind::Num);
+    n.value = v;
+    return n;
+  }
+
+  int number(const GiNaC::numeric& x) {
+    if (!x.is_real()) throw std::invalid_argument("codegen: complex number in an expression");
+    const double v = x.to_double();
+    if (v < 0) return neg(intern(num(-v)));
+    return intern(num(v));
+  }
+
+  int neg(int a) {
+    if (node(a).kind == Kind::Neg) return node(a).ch[0];
+    Node n(Kind::Neg);
+    n.ch = {a};
+    return intern(std::move(n));
+  }
+
+  int div(int a, int b) {
+    const auto [num, num_neg] = sign_split(a);
+    const auto [den, den_neg] = sign_split(b);
+    Node n(Kind::Div);
+    n.ch = {num, den};
+    const int r = intern(std::move(n));
+    return num_neg != den_neg ? neg(r) : r;
+  }
+
+  int call(const std::string& f, std::vector<int> args) {
+    Node n(Kind::Call);
+    n.text = f;
+    n.ch = std::move(args);
+    return intern(std::move(n));
+  }
+
+  int nary(Kind k, std::vector<int> ch) {
+    if (ch.empty()) return intern(num(k == Kind::Mul ? 1.0 : 0.0));
+    if (ch.size() == 1) return ch[0];
+    if (k == Kind::Mul) {
+      bool negative = false;
+      for (int& c : ch) {
+        const auto [r, n] = sign_split(c);
+        c = r;
+        negative = negative != n;
+      }
+      if (negative) return neg(nary(Kind::Mul, std::move(ch)));
+    }
+    std::sort(ch.begin(), ch.end(), [&](int a, int b) { return node(a).key < node(b).key; });
+    Node n(k);
+    n.ch = std::move(ch);
+    return intern(std::move(n));
+  }
+
+  // b^n for an integer n ≥ 1 by repeated squaring, so x^2 is shared by x^3, x^4, …
+  int int_power(int signed_base, long n) {
+    const auto [base, negative] = sign_split(signed_base);
+    if (negative && n % 2 == 1) return neg(int_power(base, n));
+    if (n == 1) return base;
+    const int half = int_power(base, n / 2);
+    Node sq(Kind::Mul);
+    sq.ch = {half, half};
+    const int s = intern(std::move(sq));
+    if (n % 2 == 0) return s;
+    return nary(Kind::Mul, {s, base});
+  }
+
+  int positive_power(const GiNaC::ex& e) {
+    using namespace GiNaC;
+    const ex& expo = e.op(1);
+    const int base = from_ex(e.op(0));
+    if (is_exactly_a<numeric>(expo)) {
+      const numeric& n = ex_to<numeric>(expo);
+      if (n.is_pos_integer() && n.to_long() <= 64) return int_power(base, n.to_long());
+      if ((n * 2).is_equal(numeric(1))) return call("std::sqrt", {base});
+    }
+    return call("std::pow", {base, from_ex(expo)});
+  }
+
+  // A product: numeric coefficient, numerator factors, and one denominator for the negative powers.
+  int product(const GiNaC::ex& e) {
+    using namespace GiNaC;
+    numeric coef(1);
+    std::vector<int> num_f, den_f;
+    for (size_t i = 0; i < e.nops(); ++i) {
+      const ex& f = e.op(i);
+      if (is_exactly_a<numeric>(f)) {
+        coef *= ex_to<numeric>(f);
+      } else if (is_exactly_a<power>(f) && is_exactly_a<numeric>(f.op(1)) && ex_to<numeric>(f.op(1)).is_negative()) {
+        den_f.push_back(from_ex(pow(f.op(0), -f.op(1))));
+      } else {
+        num_f.push_back(from_ex(f));
+      }
+    }
+    if (!coef.is_real()) throw std::invalid_argument("codegen: complex number in an expression");
+    const bool negative = coef.is_negative();
+    const double mag = std::fabs(coef.to_double());
+    if (mag != 1.0) num_f.push_back(intern(num(mag)));
+    int r = nary(Kind::Mul, std::move(num_f));
+    if (!den_f.empty()) r = div(r, nary(Kind::Mul, std::move(den_f)));
+    return negative ? neg(r) : r;
+  }
+
+  int intern(Node n) {
+    switch (n.kind) {
+      case Kind::Num: n.key = "#" + format_double(n.value); break;
+      case Kind::Var: n.key = "$" + n.text; break;
+      default: {
+        static const char* tag[] = {"", "", "+(", "*(", "-(", "/(", ""};
+        n.key = n.kind == Kind::Call ? n.text + "(" : tag[static_cast<int>(n.kind)];
+        for (size_t k = 0; k < n.ch.size(); ++k) n.key += (k ? "," : "") + node(n.ch[k]).key;
+        n.key += ")";
+      }
+    }
+    auto it = by_key_.find(n.key);
+    if (it != by_key_.end()) return it->second;
+    const int id = static_cast<int>(nodes_.size());
+    by_key_.emplace(n.key, id);
+    nodes_.push_back(std::move(n));
+    return id;
+  }
+
+  const Bindings& bindings_;
+  std::vector<Node> nodes_;
+  std::map<std::string, int> by_key_;
+};
+
+std::string canonical_key(const GiNaC::ex& e, const Bindings& bindings) {
+  Dag dag(bindings);
+  return dag.node(dag.from_ex(e)).key;
+}
+
+std::pair<std::string, bool> canonical_signed_key(const GiNaC::ex& e, const Bindings& bindings) {
+  Dag dag(bindings);
+  const auto [id, negative] = dag.sign_split(dag.from_ex(e));
+  return {dag.node(id).key, negative};
+}
+
+struct Block::Impl {
+  Bindings bindings;  // owned: the Dag holds a reference
+  std::string prefix;
+  Dag dag{bindings};
+  std::vector<std::pair<std::string, int>> assignments;
+  mutable int n_temps = 0;
+  Impl(Bindings b, std::string p) : bindings(std::move(b)), prefix(std::move(p)) {}
+};
+
+Block::Block(const Bindings& bindings, std::string temp_prefix)
+    : impl_(std::make_unique<Impl>(bindings, std::move(temp_prefix))) {}
+Block::~Block() = default;
+Block::Block(Block&&) noexcept = default;
+Block& Block::operator=(Block&&) noexcept = default;
+
+void Block::assign(const std::string& lhs, const GiNaC::ex& e) {
+  impl_->assignments.emplace_back(lhs, impl_->dag.from_ex(e));
+}
+
+int Block::n_temporaries() const { return impl_->n_temps; }
+
+std::string Block::code(const std::string& indent) const {
+  const Dag& dag = impl_->dag;
+  const size_t n = dag.size();
+  // Count the parents of every node reachable from the assignments (each parent edge once per
+  // occurrence, so t·t counts t twice); a compound node used twice or more becomes a temporary.
+  std::vector<int> uses(n, 0);
+  std::vector<char> seen(n, 0);
+  std::vector<int> stack;
+  for (const auto& a : impl_->assignments) {
+    ++uses[static_cast<size_t>(a.second)];
+    stack.push_back(a.second);
+  }
+  while (!stack.empty()) {
+    const int id = stack.back();
+    stack.pop_back();
+    if (seen[static_cast<size_t>(id)]) continue;
+    seen[static_cast<size_t>(id)] = 1;
+    for (int c : dag.node(id).ch) {
+      ++uses[static_cast<size_t>(c)];
+      stack.push_back(c);
+    }
+  }
+  auto is_temp = [&](int id) {
+    const Kind k = dag.node(id).kind;
+    if (uses[static_cast<size_t>(id)] < 2 || k == Kind::Num || k == Kind::Var) return false;
+    // -x of a leaf is as cheap as reading it; -(compound) is shared so the compound is computed once.
+    return !(k == Kind::Neg && (dag.node(dag.node(id).ch[0]).kind == Kind::Var || dag.node(dag.node(id).ch[0]).kind == Kind::Num));
+  };
+  std::vector<std::string> names(n);
+  std::string out;
+  int count = 0;
+  // Post-order: a temporary is declared once all temporaries it uses are.
+  std::function<void(int)> declare = [&](int id) {
+    if (!names[static_cast<size_t>(id)].empty()) return;
+    for (int c : dag.node(id).ch) declare(c);
+    if (is_temp(id)) {
+      const std::string name = impl_->prefix + std::to_string(count++);
+      out += indent + "const double " + name + " = " + dag.print(id, 0, names) + ";\n";
+      names[static_cast<size_t>(id)] = name;
+    }
+  };
+  for (const auto& a : impl_->assignments) {
+    declare(a.second);
+    out += indent + a.first + " = " + dag.print(a.second, 0, names) + ";\n";
+  }
+  impl_->n_temps = count;
+  return out;
+}
+
+}  // namespace isd::codegen

@@ -1,0 +1,11 @@
+# codegen tests. unit: the emitter on hand-built models (compiled through the loader) and the
+# checked-in generated/ models against GiNaC and the hand-written references; integration: the
+# run-time loader and its cache; freshness: generated/ is what the current generator writes.
+function(isd_codegen_test name label)
+  add_executable(codegen_${name} ${name}.cpp)
+  target_link_libraries(codegen_${name} PRIVATE isd_loader isd_codegen isd_warnings GTest::gtest_main ${ARGN})
+  gtest_discover_tests(codegen_${name} PROPERTIES LABELS "${label}" DISCOVERY_TIMEOUT 60
+    ENVIRONMENT "ISD_NETWORKS_DIR=${ISD_NETWORKS_DIR}")
+endfunction()
+
+isd_codegen_test(test_emit unit)
