@@ -1,1 +1,12 @@
-# synth: filled in by its step (see docs/architecture.md)
+# isd_synth: the symbolic core. Parses network files and derives, with GiNaC, the equations of
+# motion, their linearisation, transfer functions and port admittances (docs/derivation.md).
+file(GLOB ISD_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
+add_library(isd_synth STATIC ${ISD_SYNTH_SOURCES})
+add_library(isd::synth ALIAS isd_synth)
+target_include_directories(isd_synth PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(isd_synth PUBLIC PkgConfig::GINAC PRIVATE isd_warnings)
+
+install(TARGETS isd_synth EXPORT isdTargets
+  ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -71,6 +71,7 @@ struct Observable {
 struct Network {
   std::string name;
   std::string file;          ///< the file name used in messages
+  SourceLoc loc;             ///< the `network NAME` statement (messages about the whole network)
   std::vector<Param> params; ///< in file order
   std::vector<Element> elements;
   std::vector<std::string> nodes;  ///< every node named, in order of first appearance (incl. ground, road)

@@ -1,0 +1,444 @@
+// synth/src/expression.cpp — lexer, recogniser and canonical text for GiNaC::parser (see expression.h).
+#include "expression.h"
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <set>
+#include <sstream>
+
+namespace isd::synth::detail {
+namespace {
+
+enum class Tok { Number, Ident, Op, LParen, RParen, Comma, End };
+
+struct Token {
+  Tok kind;
+  size_t pos;        ///< byte offset in the expression text
+  std::string text;  ///< the token as written
+};
+
+/// Functions an expression may call (all of them smooth where suspensions operate, and all known to
+/// GiNaC's default reader and to C's <math.h>, so the code generator can print them).
+const std::set<std::string>& functions() {
+  static const std::set<std::string> f{"sqrt", "exp", "log", "sin", "cos", "tanh", "atan"};
+  return f;
+}
+
+bool is_observable_name(const std::string& s) { return s == "disp" || s == "vel" || s == "acc" || s == "force"; }
+
+bool ident_start(char c) { return std::isalpha(static_cast<unsigned char>(c)) || c == '_'; }
+bool ident_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
+
+/// Upper bounds the recogniser keeps for each subexpression so that powers cannot explode.
+struct Size {
+  bool numeric = true;  ///< no symbol at all: GiNaC evaluates it exactly, at parse time
+  double value = 0;     ///< its value in double precision (numeric only; may be inf or NaN)
+  double bits = 0;      ///< bound on the bits of numerator + denominator (numeric only)
+  double degree = 0;    ///< bound on the polynomial degree in the symbols
+};
+
+class Reader {
+ public:
+  Reader(std::string_view text, const ExprEnv& env) : text_(text), env_(env) {}
+
+  GiNaC::ex run() {
+    lex();
+    check_parentheses();
+    if (tokens_[0].kind == Tok::End) fail(0, "expected an expression");
+    std::string canonical;
+    expr(canonical, 0);
+    if (peek().kind != Tok::End) fail(peek().pos, "unexpected '" + peek().text + "' (expected an operator)");
+    try {
+      GiNaC::parser p(table_, /*strict=*/true);
+      return p(canonical);
+    } catch (const std::exception& e) {
+      // Division by zero in a constant and the like: GiNaC reports it while building.
+      fail(0, std::string("cannot evaluate expression: ") + e.what());
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(size_t pos, const std::string& message) const {
+    throw Error(SourceLoc{env_.file, env_.line, env_.column + static_cast<int>(pos)}, message);
+  }
+
+  void lex() {
+    size_t i = 0;
+    const size_t n = text_.size();
+    while (i < n) {
+      const char c = text_[i];
+      if (c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v') {
+        ++i;
+      } else if (std::isdigit(static_cast<unsigned char>(c)) ||
+                 (c == '.' && i + 1 < n && std::isdigit(static_cast<unsigned char>(text_[i + 1])))) {
+        const size_t start = i;
+        while (i < n && std::isdigit(static_cast<unsigned char>(text_[i]))) ++i;
+        if (i < n && text_[i] == '.') {
+          ++i;
+          while (i < n && std::isdigit(static_cast<unsigned char>(text_[i]))) ++i;
+        }
+        bool bad = false;
+        if (i < n && (text_[i] == 'e' || text_[i] == 'E')) {
+          ++i;
+          if (i < n && (text_[i] == '+' || text_[i] == '-')) ++i;
+          if (i >= n || !std::isdigit(static_cast<unsigned char>(text_[i]))) bad = true;
+          while (i < n && std::isdigit(static_cast<unsigned char>(text_[i]))) ++i;
+        }
+        // "2x", "1.2.3", "1e": a number glued to letters or dots is a typo, not implicit multiplication.
+        if (i < n && (ident_char(text_[i]) || text_[i] == '.')) {
+          bad = true;
+          while (i < n && (ident_char(text_[i]) || text_[i] == '.')) ++i;
+        }
+        std::string t(text_.substr(start, i - start));
+        if (bad) fail(start, "bad number '" + t + "'");
+        tokens_.push_back({Tok::Number, start, t});
+      } else if (ident_start(c)) {
+        const size_t start = i;
+        while (i < n && ident_char(text_[i])) ++i;
+        tokens_.push_back({Tok::Ident, start, std::string(text_.substr(start, i - start))});
+      } else if (c == '+' || c == '-' || c == '*' || c == '/' || c == '^') {
+        tokens_.push_back({Tok::Op, i, std::string(1, c)});
+        ++i;
+      } else if (c == '(') {
+        tokens_.push_back({Tok::LParen, i, "("});
+        ++i;
+      } else if (c == ')') {
+        tokens_.push_back({Tok::RParen, i, ")"});
+        ++i;
+      } else if (c == ',') {
+        tokens_.push_back({Tok::Comma, i, ","});
+        ++i;
+      } else {
+        const unsigned char u = static_cast<unsigned char>(c);
+        std::string shown = (u >= 0x20 && u < 0x7f) ? std::string(1, c) : "\\x" + hex(u);
+        fail(i, "unexpected character '" + shown + "'");
+      }
+    }
+    tokens_.push_back({Tok::End, n, "end of expression"});
+  }
+
+  static std::string hex(unsigned char u) {
+    const char* d = "0123456789abcdef";
+    return {d[u >> 4], d[u & 15]};
+  }
+
+  // Balance and depth of parentheses, checked on the flat token list (no recursion) so that a
+  // 10 000-deep input fails here, at the exact '(' that crosses the limit.
+  void check_parentheses() const {
+    std::vector<size_t> open;
+    for (const Token& t : tokens_) {
+      if (t.kind == Tok::LParen) {
+        open.push_back(t.pos);
+        if (static_cast<int>(open.size()) > kMaxExpressionDepth)
+          fail(t.pos, "expression nested too deeply (more than " + std::to_string(kMaxExpressionDepth) + " levels)");
+      } else if (t.kind == Tok::RParen) {
+        if (open.empty()) fail(t.pos, "unbalanced parentheses: ')' without '('");
+        open.pop_back();
+      }
+    }
+    if (!open.empty()) fail(open.back(), "unbalanced parentheses: '(' is never closed");
+  }
+
+  const Token& peek() const { return tokens_[at_]; }
+  const Token& next() { return tokens_[at_++]; }
+  bool is_op(char c) const { return peek().kind == Tok::Op && peek().text[0] == c; }
+
+  [[noreturn]] void expected_operand() const {
+    const Token& t = peek();
+    if (t.kind == Tok::End) fail(t.pos, "expected an operand at the end of the expression");
+    fail(t.pos, "expected an operand, found '" + t.text + "'");
+  }
+
+  struct DepthGuard {
+    DepthGuard(Reader& r, size_t pos) : r_(r) {
+      if (++r_.depth_ > kMaxExpressionDepth)
+        r_.fail(pos, "expression nested too deeply (more than " + std::to_string(kMaxExpressionDepth) + " levels)");
+    }
+    ~DepthGuard() { --r_.depth_; }
+    DepthGuard(const DepthGuard&) = delete;
+    DepthGuard& operator=(const DepthGuard&) = delete;
+    Reader& r_;
+  };
+
+  // expr := term (('+'|'-') term)*  — a loop, so a megabyte-long sum costs no stack.
+  Size expr(std::string& out, int) {
+    std::string t;
+    Size s = term(t);
+    if (!is_op('+') && !is_op('-')) {
+      out += t;
+      return s;
+    }
+    out += "(" + t + ")";
+    while (is_op('+') || is_op('-')) {
+      const char op = next().text[0];
+      std::string r;
+      const Size rs = term(r);
+      out += op;
+      out += "(" + r + ")";
+      s = combine_add(s, rs, op);
+    }
+    return s;
+  }
+
+  // term := unary (('*'|'/') unary)*
+  Size term(std::string& out) {
+    std::string t;
+    Size s = unary(t);
+    if (!is_op('*') && !is_op('/')) {
+      out += t;
+      return s;
+    }
+    out += "(" + t + ")";
+    while (is_op('*') || is_op('/')) {
+      const char op = next().text[0];
+      std::string r;
+      const Size rs = unary(r);
+      out += op;
+      out += "(" + r + ")";
+      s.degree += rs.degree;
+      s.bits += rs.bits;
+      s.value = op == '*' ? s.value * rs.value : s.value / rs.value;
+      s.numeric = s.numeric && rs.numeric;
+    }
+    return s;
+  }
+
+  static Size combine_add(Size a, const Size& b, char op) {
+    a.degree = std::max(a.degree, b.degree);
+    a.bits = std::max(a.bits, b.bits) + 1;
+    a.value = op == '+' ? a.value + b.value : a.value - b.value;
+    a.numeric = a.numeric && b.numeric;
+    return a;
+  }
+
+  // unary := ('+'|'-') unary | power.  The sign binds looser than '^': -a^2 = -(a^2).
+  Size unary(std::string& out) {
+    DepthGuard guard(*this, peek().pos);
+    if (is_op('-') || is_op('+')) {
+      const char op = next().text[0];
+      std::string u;
+      Size s = unary(u);
+      if (op == '-') {
+        out += "(-(" + u + "))";
+        s.value = -s.value;
+      } else {
+        out += u;
+      }
+      return s;
+    }
+    return power(out);
+  }
+
+  // power := primary ('^' unary)?  — right associative, and the exponent may carry a sign.
+  Size power(std::string& out) {
+    std::string b;
+    Size base = primary(b);
+    if (!is_op('^')) {
+      out += b;
+      return base;
+    }
+    const size_t caret = next().pos;
+    std::string e;
+    const Size ex = unary(e);
+    out += "(" + b + ")^(" + e + ")";
+    Size s = base;
+    if (ex.numeric) {
+      const double k = std::fabs(ex.value);
+      if (!std::isfinite(k)) fail(caret, "power too large: the exponent is not a finite number");
+      s.degree = base.degree * k;
+      if (s.degree > kMaxDegree)
+        fail(caret, "power too large: degree " + fmt(s.degree) + " (the limit is " + fmt(kMaxDegree) + ")");
+      if (base.numeric) {
+        s.bits = std::max(base.bits, 1.0) * k;
+        if (s.bits > 65536) fail(caret, "power too large: the number would have about " + fmt(s.bits) + " bits");
+        s.value = std::pow(base.value, ex.value);
+      }
+    } else {
+      // A symbolic exponent (x^p): not a polynomial; GiNaC keeps it as it is.
+      s.numeric = false;
+      s.degree = base.degree + 1;
+    }
+    return s;
+  }
+
+  static std::string fmt(double d) {
+    std::ostringstream o;
+    o << d;
+    return o.str();
+  }
+
+  Size primary(std::string& out) {
+    const Token& t = peek();
+    switch (t.kind) {
+      case Tok::Number: {
+        next();
+        return number(t, out);
+      }
+      case Tok::LParen: {
+        next();
+        std::string inner;
+        Size s = expr(inner, 0);
+        if (peek().kind != Tok::RParen) fail(peek().pos, "expected ')', found '" + peek().text + "'");
+        next();
+        out += "(" + inner + ")";
+        return s;
+      }
+      case Tok::Ident:
+        next();
+        return identifier(t, out);
+      default:
+        expected_operand();
+    }
+  }
+
+  // A decimal literal becomes an exact rational so that symbolic identities stay exact.
+  Size number(const Token& t, std::string& out) {
+    errno = 0;
+    const double value = std::strtod(t.text.c_str(), nullptr);
+    std::string mantissa;
+    long long exponent = 0;
+    size_t i = 0;
+    bool after_point = false;
+    for (; i < t.text.size() && t.text[i] != 'e' && t.text[i] != 'E'; ++i) {
+      if (t.text[i] == '.') {
+        after_point = true;
+      } else {
+        mantissa += t.text[i];
+        if (after_point) --exponent;
+      }
+    }
+    mantissa.erase(0, std::min(mantissa.find_first_not_of('0'), mantissa.size()));
+    Size s;
+    s.numeric = true;
+    s.value = value;
+    if (mantissa.empty()) {
+      out += "0";
+      return s;
+    }
+    if (!std::isfinite(value) || value == 0 || errno == ERANGE) fail(t.pos, "number out of range '" + t.text + "'");
+    if (mantissa.size() > 100) fail(t.pos, "number has too many digits (more than 100)");
+    if (i < t.text.size()) exponent += std::strtoll(t.text.c_str() + i + 1, nullptr, 10);  // range-checked above
+    if (exponent >= 0) {
+      out += "(" + mantissa + std::string(static_cast<size_t>(exponent), '0') + ")";
+    } else {
+      out += "(" + mantissa + "/1" + std::string(static_cast<size_t>(-exponent), '0') + ")";
+    }
+    s.bits = 3.33 * static_cast<double>(mantissa.size() + static_cast<size_t>(std::llabs(exponent)));
+    return s;
+  }
+
+  Size identifier(const Token& t, std::string& out) {
+    const std::string& name = t.text;
+    const ExprContext ctx = env_.context;
+    if (functions().count(name)) {
+      if (peek().kind != Tok::LParen) fail(peek().pos, "expected '(' after the function '" + name + "'");
+      next();
+      std::string arg;
+      Size s = expr(arg, 0);
+      if (peek().kind == Tok::Comma) fail(peek().pos, "the function '" + name + "' takes one argument");
+      if (peek().kind != Tok::RParen) fail(peek().pos, "expected ')', found '" + peek().text + "'");
+      next();
+      out += name + "(" + arg + ")";
+      if (s.numeric) s.value = apply(name, s.value);
+      return s;
+    }
+    if (peek().kind == Tok::LParen && !is_observable_name(name)) fail(t.pos, "unknown function '" + name + "'");
+    Size s;
+    s.numeric = false;
+    s.degree = 1;
+    if (ctx == ExprContext::Number) {
+      fail(t.pos, "expected a number, found '" + name + "' (parameter values and bounds are numbers)");
+    }
+    if (name == "x" && !(env_.params && env_.params->count(name))) {
+      if (ctx != ExprContext::SpringLaw)
+        fail(t.pos, "'x' (the deflection) can only be used in a spring's force law 'F = ...'");
+      out += sym("isd_x", *env_.x);
+      return s;
+    }
+    if (name == "v" && !(env_.params && env_.params->count(name))) {
+      if (ctx != ExprContext::DamperLaw)
+        fail(t.pos, "'v' (the relative velocity) can only be used in a damper's force law 'F = ...'");
+      out += sym("isd_v", *env_.v);
+      return s;
+    }
+    if (is_observable_name(name)) {
+      if (ctx != ExprContext::Output) fail(t.pos, "'" + name + "(...)' can only be used in an output");
+      observable(t, out);
+      return s;
+    }
+    auto it = env_.params->find(name);
+    if (it == env_.params->end()) fail(t.pos, "unknown parameter '" + name + "'");
+    out += sym(name, it->second);
+    return s;
+  }
+
+  static double apply(const std::string& f, double a) {
+    if (f == "sqrt") return std::sqrt(a);
+    if (f == "exp") return std::exp(a);
+    if (f == "log") return std::log(a);
+    if (f == "sin") return std::sin(a);
+    if (f == "cos") return std::cos(a);
+    if (f == "tanh") return std::tanh(a);
+    return std::atan(a);
+  }
+
+  void observable(const Token& t, std::string& out) {
+    if (peek().kind != Tok::LParen) fail(peek().pos, "expected '(' after '" + t.text + "'");
+    next();
+    const Token& arg = peek();
+    const bool is_force = t.text == "force";
+    if (arg.kind != Tok::Ident)
+      fail(arg.pos, std::string("expected ") + (is_force ? "an element" : "a node") + " name in '" + t.text + "(...)'");
+    next();
+    if (is_force ? !env_.is_element(arg.text) : !env_.is_node(arg.text))
+      fail(arg.pos, is_force ? "unknown element '" + arg.text + "'"
+                             : "unknown node '" + arg.text + "' (no element mentions it)");
+    if (peek().kind != Tok::RParen) fail(peek().pos, "expected ')', found '" + peek().text + "'");
+    next();
+    const ObservableKind kind = t.text == "disp"  ? ObservableKind::Disp
+                                : t.text == "vel" ? ObservableKind::Vel
+                                : t.text == "acc" ? ObservableKind::Acc
+                                                  : ObservableKind::Force;
+    auto& obs = *env_.observables;
+    auto it = std::find_if(obs.begin(), obs.end(), [&](const auto& o) {
+      return o.second.kind == kind && o.second.target == arg.text;
+    });
+    if (it == obs.end()) {
+      obs.emplace_back(GiNaC::symbol(t.text + "(" + arg.text + ")"), Observable{kind, arg.text});
+      it = obs.end() - 1;
+    }
+    out += sym("isd_o_" + t.text + "_" + arg.text, it->first);
+  }
+
+  /// A private name for GiNaC's lexer: the user's own names may collide with GiNaC literals (I, Pi).
+  std::string sym(const std::string& key, const GiNaC::symbol& s) {
+    auto it = private_names_.find(key);
+    if (it != private_names_.end()) return it->second;
+    std::string name = "isd_s" + std::to_string(private_names_.size());
+    private_names_.emplace(key, name);
+    table_[name] = s;
+    return name;
+  }
+
+  std::string_view text_;
+  const ExprEnv& env_;
+  std::vector<Token> tokens_;
+  size_t at_ = 0;
+  int depth_ = 0;
+  std::map<std::string, std::string> private_names_;
+  GiNaC::symtab table_;
+};
+
+}  // namespace
+
+GiNaC::ex parse_expression(std::string_view text, const ExprEnv& env) { return Reader(text, env).run(); }
+
+bool is_reserved_name(const std::string& name) {
+  static const std::set<std::string> reserved{"x", "v", "s", "q", "qd", "qdd", "ground"};
+  return reserved.count(name) || is_observable_name(name) || functions().count(name);
+}
+
+}  // namespace isd::synth::detail

@@ -1,0 +1,537 @@
+// synth/src/network.cpp — the network-file reader (docs/network-format.md).
+//
+// Two passes: the first reads every statement's head (names, nodes, where each expression lies), so
+// that expressions may name parameters, nodes and elements declared further down; the second parses
+// the expressions. The whole text is checked for NUL bytes and invalid UTF-8 first, and every step is
+// linear in the length of the text.
+#include "isd/synth/network.h"
+
+#include "expression.h"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+namespace isd::synth {
+namespace {
+
+std::string format_error(const SourceLoc& loc, const std::string& message) {
+  if (loc.line > 0) {
+    return loc.file + ":" + std::to_string(loc.line) + ":" + std::to_string(loc.column) + ": error: " + message;
+  }
+  return loc.file + ": error: " + message;
+}
+
+}  // namespace
+
+Error::Error(SourceLoc loc, const std::string& message)
+    : std::runtime_error(format_error(loc, message)), loc_(std::move(loc)), message_(message) {}
+
+const Param* Network::find_param(const std::string& n) const {
+  for (const Param& p : params)
+    if (p.name == n) return &p;
+  return nullptr;
+}
+
+const Element* Network::find_element(const std::string& n) const {
+  for (const Element& e : elements)
+    if (e.name == n) return &e;
+  return nullptr;
+}
+
+bool Network::has_node(const std::string& n) const { return std::find(nodes.begin(), nodes.end(), n) != nodes.end(); }
+
+std::vector<std::string> Network::design_variables() const {
+  std::vector<std::string> out;
+  for (const Param& p : params)
+    if (p.lo && p.hi) out.push_back(p.name);
+  return out;
+}
+
+GiNaC::exmap Network::defaults() const {
+  GiNaC::exmap m;
+  for (const Param& p : params) m[p.symbol] = GiNaC::numeric(p.value);
+  return m;
+}
+
+namespace {
+
+/// Position of the first NUL byte or invalid UTF-8 sequence, or npos.
+size_t first_bad_byte(const std::string& t) {
+  const size_t n = t.size();
+  size_t i = 0;
+  while (i < n) {
+    const unsigned char c = static_cast<unsigned char>(t[i]);
+    if (c == 0) return i;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    size_t len = 0;
+    unsigned min = 0;
+    unsigned cp = 0;
+    if ((c & 0xe0) == 0xc0) {
+      len = 2, min = 0x80, cp = c & 0x1f;
+    } else if ((c & 0xf0) == 0xe0) {
+      len = 3, min = 0x800, cp = c & 0x0f;
+    } else if ((c & 0xf8) == 0xf0) {
+      len = 4, min = 0x10000, cp = c & 0x07;
+    } else {
+      return i;
+    }
+    if (i + len > n) return i;
+    for (size_t k = 1; k < len; ++k) {
+      const unsigned char d = static_cast<unsigned char>(t[i + k]);
+      if ((d & 0xc0) != 0x80) return i;
+      cp = (cp << 6) | (d & 0x3f);
+    }
+    // Overlong forms, UTF-16 surrogates and code points above U+10FFFF are not UTF-8.
+    if (cp < min || cp > 0x10ffff || (cp >= 0xd800 && cp <= 0xdfff)) return i;
+    i += len;
+  }
+  return std::string::npos;
+}
+
+bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+bool valid_name(const std::string& s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+}
+
+/// A piece of a line with its 1-based column.
+struct Piece {
+  std::string text;
+  int column = 0;
+};
+
+/// Reads one (comment-stripped) line from left to right.
+class LineCursor {
+ public:
+  LineCursor(const std::string& file, int line, std::string text) : file_(file), line_(line), text_(std::move(text)) {
+    while (!text_.empty() && is_space(text_.back())) text_.pop_back();
+  }
+  void skip_space() {
+    while (pos_ < text_.size() && is_space(text_[pos_])) ++pos_;
+  }
+  bool at_end() {
+    skip_space();
+    return pos_ >= text_.size();
+  }
+  int column() const { return static_cast<int>(pos_) + 1; }
+  /// The next white-space separated word (empty at the end of the line).
+  Piece word() {
+    skip_space();
+    Piece p{"", column()};
+    const size_t start = pos_;
+    while (pos_ < text_.size() && !is_space(text_[pos_])) ++pos_;
+    p.text = text_.substr(start, pos_ - start);
+    return p;
+  }
+  /// A name: stops at '=' too, so that `k=EXPR` reads like `k = EXPR`.
+  Piece name() {
+    skip_space();
+    Piece p{"", column()};
+    const size_t start = pos_;
+    while (pos_ < text_.size() && !is_space(text_[pos_]) && text_[pos_] != '=') ++pos_;
+    p.text = text_.substr(start, pos_ - start);
+    return p;
+  }
+  /// Everything left on the line.
+  Piece rest() {
+    skip_space();
+    Piece p{text_.substr(pos_), column()};
+    pos_ = text_.size();
+    return p;
+  }
+  bool accept(char c) {
+    skip_space();
+    if (pos_ < text_.size() && text_[pos_] == c) {
+      ++pos_;
+      return true;
+    }
+    return false;
+  }
+  [[noreturn]] void fail(int col, const std::string& message) const { throw Error(SourceLoc{file_, line_, col}, message); }
+  SourceLoc loc(int col) const { return SourceLoc{file_, line_, col}; }
+
+ private:
+  std::string file_;
+  int line_;
+  std::string text_;
+  size_t pos_ = 0;
+};
+
+/// An expression waiting for the second pass.
+struct PendingExpr {
+  Piece text;
+  int line = 0;
+  detail::ExprContext context = detail::ExprContext::Coefficient;
+};
+
+struct PendingParam {
+  size_t index;
+  PendingExpr value;
+  std::optional<PendingExpr> lo, hi;
+};
+
+struct PendingElement {
+  size_t index;
+  PendingExpr expr;
+  bool law = false;  ///< F = ... rather than a coefficient
+};
+
+struct PendingOutput {
+  size_t index;
+  PendingExpr expr;
+};
+
+const char* usage(const std::string& kw) {
+  if (kw == "network") return "network NAME";
+  if (kw == "param") return "param NAME = VALUE [LO, HI]";
+  if (kw == "mass") return "mass NAME NODE EXPR";
+  if (kw == "spring") return "spring NAME A B k = EXPR  or  spring NAME A B F = EXPR";
+  if (kw == "damper") return "damper NAME A B c = EXPR  or  damper NAME A B F = EXPR";
+  if (kw == "inerter") return "inerter NAME A B b = EXPR";
+  if (kw == "road") return "road NODE";
+  return "output NAME = EXPR";
+}
+
+class FileReader {
+ public:
+  FileReader(const std::string& text, const std::string& file) : text_(text) { net_.file = file; }
+
+  Network run() {
+    check_encoding();
+    first_pass();
+    finish_structure();
+    second_pass();
+    return std::move(net_);
+  }
+
+ private:
+  [[noreturn]] void fail(int line, int col, const std::string& message) const {
+    throw Error(SourceLoc{net_.file, line, col}, message);
+  }
+
+  void check_encoding() const {
+    const size_t bad = first_bad_byte(text_);
+    if (bad == std::string::npos) return;
+    const auto before = text_.begin() + static_cast<std::ptrdiff_t>(bad);
+    const int line = 1 + static_cast<int>(std::count(text_.begin(), before, '\n'));
+    const size_t nl = bad == 0 ? std::string::npos : text_.rfind('\n', bad - 1);
+    const size_t start = nl == std::string::npos ? 0 : nl + 1;
+    const unsigned char c = static_cast<unsigned char>(text_[bad]);
+    fail(line, static_cast<int>(bad - start) + 1,
+         c == 0 ? "NUL byte in the file (is it a text file?)" : "invalid UTF-8 byte (is it a text file?)");
+  }
+
+  void first_pass() {
+    size_t pos = 0;
+    int line = 0;
+    bool any = false;
+    while (pos <= text_.size()) {
+      size_t end = text_.find('\n', pos);
+      if (end == std::string::npos) end = text_.size();
+      ++line;
+      std::string content = text_.substr(pos, end - pos);
+      const size_t hash = content.find('#');
+      if (hash != std::string::npos) content.resize(hash);
+      LineCursor cur(net_.file, line, content);
+      if (!cur.at_end()) {
+        statement(cur, line, any);
+        any = true;
+      }
+      if (end == text_.size()) break;
+      pos = end + 1;
+    }
+    if (!any) fail(1, 1, "empty network file (expected 'network NAME')");
+  }
+
+  void statement(LineCursor& cur, int line, bool seen_any) {
+    const Piece kw = cur.word();
+    static const std::set<std::string> known{"network", "param", "mass", "spring", "damper", "inerter", "road", "output"};
+    if (!known.count(kw.text)) {
+      if (!seen_any) cur.fail(kw.column, "expected 'network NAME' as the first statement, found '" + kw.text + "'");
+      cur.fail(kw.column, "unknown statement '" + kw.text +
+                              "' (expected network, param, mass, spring, damper, inerter, road or output)");
+    }
+    if (!seen_any && kw.text != "network")
+      cur.fail(kw.column, "expected 'network NAME' as the first statement, found '" + kw.text + "'");
+    if (kw.text == "network") {
+      if (seen_any) cur.fail(kw.column, "a second 'network' statement (the first is at line " + std::to_string(net_.loc.line) + ")");
+      const Piece name = need_name(cur, kw.text, "NAME");
+      end_of_statement(cur, kw.text);
+      net_.name = name.text;
+      net_.loc = cur.loc(kw.column);
+    } else if (kw.text == "param") {
+      param(cur, line);
+    } else if (kw.text == "road") {
+      const Piece node = need_name(cur, kw.text, "NODE");
+      end_of_statement(cur, kw.text);
+      if (!net_.road_node.empty())
+        cur.fail(kw.column, "a second 'road' statement (the first is at line " + std::to_string(net_.road_loc.line) + ")");
+      if (node.text == "ground") cur.fail(node.column, "the road cannot be 'ground' (ground is fixed)");
+      net_.road_node = node.text;
+      net_.road_loc = cur.loc(node.column);
+    } else if (kw.text == "output") {
+      output(cur, line);
+    } else {
+      element(cur, line, kw);
+    }
+  }
+
+  Piece need_name(LineCursor& cur, const std::string& kw, const std::string& what, bool stop_at_equals = false) {
+    const Piece p = stop_at_equals ? cur.name() : cur.word();
+    if (p.text.empty())
+      cur.fail(p.column, "'" + kw + "' is missing " + what + " (expected '" + usage(kw) + "')");
+    if (!valid_name(p.text))
+      cur.fail(p.column, "invalid name '" + p.text + "' (names are letters, digits and '_', not starting with a digit)");
+    return p;
+  }
+
+  void end_of_statement(LineCursor& cur, const std::string& kw) {
+    if (cur.at_end()) return;
+    const Piece extra = cur.word();
+    cur.fail(extra.column, "unexpected '" + extra.text + "' after '" + usage(kw) + "'");
+  }
+
+  void need_equals(LineCursor& cur, const std::string& kw) {
+    cur.skip_space();
+    const int col = cur.column();
+    if (!cur.accept('=')) {
+      if (cur.at_end()) cur.fail(col, "'" + kw + "' is missing '=' (expected '" + usage(kw) + "')");
+      cur.fail(col, "expected '=' (expected '" + std::string(usage(kw)) + "')");
+    }
+  }
+
+  Piece need_expr(LineCursor& cur, const std::string& kw, const std::string& what) {
+    const Piece e = cur.rest();
+    if (e.text.empty()) cur.fail(e.column, "'" + kw + "' is missing " + what + " (expected '" + usage(kw) + "')");
+    return e;
+  }
+
+  void param(LineCursor& cur, int line) {
+    const Piece name = need_name(cur, "param", "NAME", true);
+    if (detail::is_reserved_name(name.text))
+      cur.fail(name.column, "'" + name.text + "' is reserved and cannot name a parameter");
+    if (auto it = param_line_.find(name.text); it != param_line_.end())
+      cur.fail(name.column, "duplicate parameter '" + name.text + "' (first defined at line " + std::to_string(it->second) + ")");
+    param_line_.emplace(name.text, line);
+    need_equals(cur, "param");
+    Piece rest = need_expr(cur, "param", "VALUE");
+    PendingParam pp{net_.params.size(), {}, {}, {}};
+    const size_t open = rest.text.find('[');
+    if (open == std::string::npos) {
+      if (const size_t close = rest.text.find(']'); close != std::string::npos)
+        cur.fail(rest.column + static_cast<int>(close), "']' without '[' (expected '[LO, HI]')");
+      pp.value = {rest, line, detail::ExprContext::Number};
+    } else {
+      Piece value{rest.text.substr(0, open), rest.column};
+      if (value.text.find_first_not_of(" \t\r\f\v") == std::string::npos)
+        cur.fail(rest.column, "'param' is missing VALUE (expected '" + std::string(usage("param")) + "')");
+      const size_t close = rest.text.find(']', open);
+      if (close == std::string::npos) cur.fail(rest.column + static_cast<int>(rest.text.size()), "expected ']' to close the bounds");
+      if (close + 1 != rest.text.size())
+        cur.fail(rest.column + static_cast<int>(close + 1 + rest.text.substr(close + 1).find_first_not_of(" \t\r\f\v")),
+                 "unexpected text after the bounds '[LO, HI]'");
+      const std::string inside = rest.text.substr(open + 1, close - open - 1);
+      // The comma that separates LO from HI is the one outside parentheses.
+      size_t comma = std::string::npos;
+      int depth = 0;
+      for (size_t i = 0; i < inside.size(); ++i) {
+        if (inside[i] == '(') ++depth;
+        if (inside[i] == ')') --depth;
+        if (inside[i] == ',' && depth == 0) {
+          comma = i;
+          break;
+        }
+      }
+      const int inside_col = rest.column + static_cast<int>(open) + 1;
+      if (comma == std::string::npos) cur.fail(inside_col, "expected '[LO, HI]': bounds are two numbers separated by ','");
+      Piece lo{inside.substr(0, comma), inside_col};
+      Piece hi{inside.substr(comma + 1), inside_col + static_cast<int>(comma) + 1};
+      for (Piece* p : {&lo, &hi}) {
+        const size_t first = p->text.find_first_not_of(" \t\r\f\v");
+        if (first == std::string::npos)
+          cur.fail(p == &lo ? inside_col : hi.column, std::string("missing ") + (p == &lo ? "LO" : "HI") + " in '[LO, HI]'");
+        p->column += static_cast<int>(first);
+        p->text = p->text.substr(first);
+      }
+      pp.value = {value, line, detail::ExprContext::Number};
+      pp.lo = PendingExpr{lo, line, detail::ExprContext::Number};
+      pp.hi = PendingExpr{hi, line, detail::ExprContext::Number};
+    }
+    Param p;
+    p.name = name.text;
+    p.symbol = GiNaC::symbol(name.text);
+    p.loc = cur.loc(name.column);
+    net_.params.push_back(std::move(p));
+    pending_params_.push_back(std::move(pp));
+  }
+
+  void note_node(const Piece& node) {
+    if (node_set_.insert(node.text).second) net_.nodes.push_back(node.text);
+  }
+
+  void element(LineCursor& cur, int line, const Piece& kw) {
+    const Piece name = need_name(cur, kw.text, "NAME");
+    if (auto it = element_line_.find(name.text); it != element_line_.end())
+      cur.fail(name.column, "duplicate element '" + name.text + "' (first defined at line " + std::to_string(it->second) + ")");
+    element_line_.emplace(name.text, line);
+    Element e;
+    e.name = name.text;
+    e.loc = cur.loc(kw.column);
+    PendingElement pe{net_.elements.size(), {}, false};
+    if (kw.text == "mass") {
+      e.kind = ElementKind::Mass;
+      const Piece node = need_name(cur, kw.text, "NODE");
+      e.a = node.text;
+      masses_at_.push_back({node.text, SourceLoc{net_.file, line, node.column}});
+      note_node(node);
+      pe.expr = {need_expr(cur, kw.text, "EXPR"), line, detail::ExprContext::Coefficient};
+    } else {
+      e.kind = kw.text == "spring" ? ElementKind::Spring : kw.text == "damper" ? ElementKind::Damper : ElementKind::Inerter;
+      const Piece a = need_name(cur, kw.text, "A");
+      const Piece b = need_name(cur, kw.text, "B", true);
+      if (a.text == b.text) cur.fail(b.column, "element '" + name.text + "' connects node '" + a.text + "' to itself");
+      e.a = a.text;
+      e.b = b.text;
+      note_node(a);
+      note_node(b);
+      const Piece which = cur.name();
+      const char* coef = e.kind == ElementKind::Spring ? "k" : e.kind == ElementKind::Damper ? "c" : "b";
+      const bool law_allowed = e.kind != ElementKind::Inerter;
+      if (which.text.empty()) cur.fail(which.column, "'" + kw.text + "' is missing its law (expected '" + usage(kw.text) + "')");
+      if (which.text == "F" && law_allowed) {
+        pe.law = true;
+      } else if (which.text != coef) {
+        cur.fail(which.column, "expected '" + std::string(coef) + " =" + (law_allowed ? "' or 'F =" : "") + "', found '" +
+                                   which.text + "' (expected '" + usage(kw.text) + "')");
+      }
+      need_equals(cur, kw.text);
+      const detail::ExprContext ctx = !pe.law ? detail::ExprContext::Coefficient
+                                      : e.kind == ElementKind::Spring ? detail::ExprContext::SpringLaw
+                                                                      : detail::ExprContext::DamperLaw;
+      pe.expr = {need_expr(cur, kw.text, "EXPR"), line, ctx};
+    }
+    net_.elements.push_back(std::move(e));
+    pending_elements_.push_back(std::move(pe));
+  }
+
+  void output(LineCursor& cur, int line) {
+    const Piece name = need_name(cur, "output", "NAME", true);
+    if (auto it = output_line_.find(name.text); it != output_line_.end())
+      cur.fail(name.column, "duplicate output '" + name.text + "' (first defined at line " + std::to_string(it->second) + ")");
+    output_line_.emplace(name.text, line);
+    need_equals(cur, "output");
+    PendingOutput po{net_.outputs.size(), {need_expr(cur, "output", "EXPR"), line, detail::ExprContext::Output}};
+    Output o;
+    o.name = name.text;
+    o.loc = cur.loc(name.column);
+    net_.outputs.push_back(std::move(o));
+    pending_outputs_.push_back(std::move(po));
+  }
+
+  // Checks that need the whole file: the road, masses on fixed nodes.
+  void finish_structure() {
+    if (net_.road_node.empty())
+      fail(net_.loc.line, net_.loc.column,
+           "network '" + net_.name + "' has no 'road' statement (name the node the road drives: 'road NODE')");
+    if (!node_set_.count(net_.road_node))
+      fail(net_.road_loc.line, net_.road_loc.column,
+           "unknown node '" + net_.road_node + "' in 'road' (nodes are introduced by elements)");
+    for (const auto& [node, loc] : masses_at_) {
+      if (node == "ground") fail(loc.line, loc.column, "a mass cannot sit on 'ground' (ground is fixed)");
+      if (node == net_.road_node)
+        fail(loc.line, loc.column, "a mass cannot sit on the road node '" + node + "' (its motion is prescribed)");
+    }
+  }
+
+  GiNaC::ex parse(const PendingExpr& pe) {
+    detail::ExprEnv env;
+    env.context = pe.context;
+    env.file = net_.file;
+    env.line = pe.line;
+    env.column = pe.text.column;
+    env.params = &param_table_;
+    env.x = &net_.x;
+    env.v = &net_.v;
+    env.is_node = [this](const std::string& n) { return n == "ground" || node_set_.count(n) > 0; };
+    env.is_element = [this](const std::string& n) { return element_line_.count(n) > 0; };
+    env.observables = &net_.observables;
+    return detail::parse_expression(pe.text.text, env);
+  }
+
+  double number(const PendingExpr& pe) {
+    const GiNaC::ex e = parse(pe).evalf();
+    if (!GiNaC::is_a<GiNaC::numeric>(e) || !GiNaC::ex_to<GiNaC::numeric>(e).is_real())
+      fail(pe.line, pe.text.column, "not a real number");
+    const double d = GiNaC::ex_to<GiNaC::numeric>(e).to_double();
+    if (!std::isfinite(d)) fail(pe.line, pe.text.column, "number out of range");
+    return d;
+  }
+
+  void second_pass() {
+    for (const Param& p : net_.params) param_table_.emplace(p.name, p.symbol);
+    for (const PendingParam& pp : pending_params_) {
+      Param& p = net_.params[pp.index];
+      p.value = number(pp.value);
+      if (pp.lo) {
+        const double lo = number(*pp.lo);
+        const double hi = number(*pp.hi);
+        if (lo > hi)
+          fail(pp.lo->line, pp.lo->text.column,
+               "lower bound " + show(lo) + " of '" + p.name + "' is above its upper bound " + show(hi));
+        if (p.value < lo || p.value > hi)
+          fail(pp.value.line, pp.value.text.column,
+               "default " + show(p.value) + " of '" + p.name + "' is outside its bounds [" + show(lo) + ", " + show(hi) + "]");
+        p.lo = lo;
+        p.hi = hi;
+      }
+    }
+    for (const PendingElement& pe : pending_elements_) {
+      Element& e = net_.elements[pe.index];
+      const GiNaC::ex value = parse(pe.expr);
+      if (pe.law) {
+        e.law = value;
+      } else {
+        e.coefficient = value;
+        e.law = e.kind == ElementKind::Spring ? value * net_.x : e.kind == ElementKind::Damper ? value * net_.v : value;
+      }
+    }
+    for (const PendingOutput& po : pending_outputs_) net_.outputs[po.index].expr = parse(po.expr);
+  }
+
+  static std::string show(double d) {
+    std::ostringstream o;
+    o << d;
+    return o.str();
+  }
+
+  const std::string& text_;
+  Network net_;
+  std::vector<PendingParam> pending_params_;
+  std::vector<PendingElement> pending_elements_;
+  std::vector<PendingOutput> pending_outputs_;
+  std::vector<std::pair<std::string, SourceLoc>> masses_at_;
+  std::map<std::string, GiNaC::symbol> param_table_;
+  std::set<std::string> node_set_;
+  std::map<std::string, int> param_line_, element_line_, output_line_;
+};
+
+}  // namespace
+
+Network parse_network(const std::string& text, const std::string& file) { return FileReader(text, file).run(); }
+
+Network parse_network_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw Error(SourceLoc{path, 0, 0}, "cannot open the network file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  return parse_network(buf.str(), path);
+}
+
+}  // namespace isd::synth
