@@ -1,1 +1,8 @@
-# reference: filled in by its step (see docs/architecture.md)
+# isd_reference: the seed paper's three quarter-car models written by hand in plain C++, filling the
+# same isd_model table as generated/ does. They are the independent check on the symbolic pipeline
+# and what sim/ benchmarks and tests run on. Uses isd_core only (docs/architecture.md).
+add_library(isd_reference STATIC src/reference.cpp)
+add_library(isd::reference ALIAS isd_reference)
+target_include_directories(isd_reference PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(isd_reference PUBLIC isd_core PRIVATE isd_warnings isd_fast)

@@ -83,4 +83,9 @@ struct TimeHistory {
 TimeHistory simulate(const Model& model, const std::vector<double>& p, const RoadSpec& road,
                      const SimOptions& options, int decimate = 1);
 
+/// Quantile t with P(T ≤ t) = prob of Student's t with `dof` ≥ 1 degrees of freedom (exact: the
+/// closed-form CDF for integer dof, Abramowitz & Stegun 26.7.3–4, inverted by bisection). The
+/// simulation's ci95 uses student_t_quantile(0.975, batches − 1).
+double student_t_quantile(double prob, int dof);
+
 }  // namespace isd::sim

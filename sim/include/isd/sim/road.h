@@ -43,6 +43,8 @@ class NormalSource {
  public:
   explicit NormalSource(std::uint64_t seed);
   double operator()();
+  /// out[i] = scale · (next variate), i = 0…n−1: the same sequence as n calls of operator().
+  void fill(double* out, std::size_t n, double scale = 1.0);
 
  private:
   std::mt19937_64 engine_;
