@@ -312,6 +312,15 @@ CalibrationResult calibrate(const std::vector<CalibrationCase>& cases, const sim
          "not one of the standard readings";
   res.notes.push_back(s.str());
   for (int k = 0; k < 4; ++k) {
+    const size_t K = static_cast<size_t>(k);
+    if (t[K] <= lo[K] + 1e-9 || t[K] >= hi[K] - 1e-9) {
+      std::ostringstream n;
+      n.precision(4);
+      n << kNames[k] << " = " << vals[k] << " lies on the " << (t[K] <= lo[K] + 1e-9 ? "lower" : "upper")
+        << " bound of its search range: it is a bound, not an interior optimum, and its standard error is not "
+           "meaningful; widen the range";
+      res.notes.push_back(n.str());
+    }
     const double rel = res.relative_standard_errors[kNames[k]];
     if (!(rel < 0.5)) {
       std::ostringstream n;

@@ -12,6 +12,11 @@ namespace isd::optim {
 
 namespace {
 
+// The refinement keeps u ≥ kMargin: many lower bounds are exactly 0 (k1 = 0 leaves the body
+// unsupported, b = 0 makes the series branch singular), the smooth part of J often improves towards
+// them, and a central difference there would step onto the singular point and fail the Jacobian.
+constexpr double kMargin = 1e-6;
+
 // softplus(z) = log(1 + e^z), evaluated without overflow.
 double softplus(double z) { return z > 30.0 ? z : std::log1p(std::exp(z)); }
 
@@ -30,8 +35,8 @@ struct Residuals {
     const auto& vars = scorer->problem().variables;
     std::vector<double> x(vars.size());
     for (size_t i = 0; i < vars.size(); ++i) {
-      // Central differences step just outside [0, 1] at a bound: evaluate the projected point.
-      const double ui = std::clamp(u[i], 0.0, 1.0);
+      // Central differences step just outside the box at a bound: evaluate the projected point.
+      const double ui = std::clamp(u[i], kMargin, 1.0);
       x[i] = vars[i].lo + ui * (vars[i].hi - vars[i].lo);
     }
     return x;
@@ -73,7 +78,7 @@ RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const 
   std::vector<double> u(n);
   for (size_t i = 0; i < n; ++i) {
     const double range = vars[i].hi - vars[i].lo;
-    u[i] = range > 0 ? std::clamp((result.best_x[i] - vars[i].lo) / range, 0.0, 1.0) : 0.0;
+    u[i] = range > 0 ? std::clamp((result.best_x[i] - vars[i].lo) / range, kMargin, 1.0) : kMargin;
   }
 
   const int n_res = problem.constraints.any() ? 7 : 6;
@@ -87,7 +92,7 @@ RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const 
   ceres::Problem cp;
   cp.AddResidualBlock(cost, nullptr, u.data());
   for (size_t i = 0; i < n; ++i) {
-    cp.SetParameterLowerBound(u.data(), static_cast<int>(i), 0.0);
+    cp.SetParameterLowerBound(u.data(), static_cast<int>(i), kMargin);
     cp.SetParameterUpperBound(u.data(), static_cast<int>(i), 1.0);
   }
 
@@ -110,7 +115,7 @@ RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const 
   rep.termination = std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " + summary.message;
 
   std::vector<double> x(n);
-  for (size_t i = 0; i < n; ++i) x[i] = vars[i].lo + std::clamp(u[i], 0.0, 1.0) * (vars[i].hi - vars[i].lo);
+  for (size_t i = 0; i < n; ++i) x[i] = vars[i].lo + std::clamp(u[i], kMargin, 1.0) * (vars[i].hi - vars[i].lo);
   const Score end = scorer.score(x);
   // Keep the refined point only if the true J (with the hard penalty) did not get worse: the
   // barrier is a smooth stand-in and must not trade a penalty for a smaller smooth part.

@@ -40,7 +40,9 @@ struct CalibrationOptions {
   double k1_lo = 5e3, k1_hi = 3e4;        ///< N/m (log-uniform search)
   double c_lo = 300, c_hi = 4000;         ///< N s/m
   double s_lo = 0.1, s_hi = 4.0;          ///< intensity scale
-  double f0_lo = 0.001, f0_hi = 1.0;      ///< Hz
+  /// Hz. The upper end is 3 Hz, not 1 Hz: with 1 Hz the paper's data put f0 on the bound (see
+  /// docs/calibration.md); the interior optimum is near 1.26 Hz.
+  double f0_lo = 0.001, f0_hi = 3.0;
   bool weight_by_precision = false;       ///< divide each residual by its printed relative precision
   sim::RmsMethod method = sim::RmsMethod::Covariance;  ///< covariance is adequate (see docs)
   unsigned population = 40;
