@@ -113,7 +113,9 @@ TEST(PaperNetworks, ModelsUseOnlyStatesInputsAndParameters) {
     for (const Param& p : net.params) allowed.insert(p.symbol);  // derive must use the network's own symbols
     auto check = [&](const ex& e) {
       for (auto it = e.preorder_begin(); it != e.preorder_end(); ++it) {
-        if (GiNaC::is_a<GiNaC::symbol>(*it)) EXPECT_TRUE(allowed.count(*it)) << name << ": " << *it << " in " << e;
+        if (GiNaC::is_a<GiNaC::symbol>(*it)) {
+          EXPECT_TRUE(allowed.count(*it)) << name << ": " << *it << " in " << e;
+        }
       }
     };
     for (const ex& f : m.rhs) check(f);
@@ -123,7 +125,9 @@ TEST(PaperNetworks, ModelsUseOnlyStatesInputsAndParameters) {
     for (const Param& p : net.params) tf_allowed.insert(p.symbol);
     for (const ex& h : m.transfer_functions)
       for (auto it = h.preorder_begin(); it != h.preorder_end(); ++it) {
-        if (GiNaC::is_a<GiNaC::symbol>(*it)) EXPECT_TRUE(tf_allowed.count(*it)) << name << ": " << *it;
+        if (GiNaC::is_a<GiNaC::symbol>(*it)) {
+          EXPECT_TRUE(tf_allowed.count(*it)) << name << ": " << *it;
+        }
       }
     EXPECT_EQ(m.param_names.size(), net.params.size());
     EXPECT_EQ(m.A.rows(), m.states.size());
