@@ -1,0 +1,9 @@
+# tests/report: the quick `isd reproduce` smoke run (label integration) and the headless-browser
+# check of report.html (label browser; needs /usr/bin/chromium, skipped with a message otherwise).
+add_executable(report_test_reproduce test_reproduce.cpp)
+target_link_libraries(report_test_reproduce PRIVATE isd_report nlohmann_json::nlohmann_json isd_warnings GTest::gtest_main)
+gtest_discover_tests(report_test_reproduce PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)
+
+add_executable(report_test_browser test_browser.cpp)
+target_link_libraries(report_test_browser PRIVATE isd_report isd_warnings GTest::gtest_main)
+gtest_discover_tests(report_test_browser PROPERTIES LABELS "browser" DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,187 @@
+// Smoke test of `isd reproduce --quick`: every file exists, the tables have their columns,
+// summary.json parses and names what the page shows, the page references every figure, a rerun
+// with the same seed gives the same tables, and a missing gnuplot fails before anything is written.
+#include "isd/report/reproduce.h"
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <set>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string slurp(const fs::path& p) {
+  std::ifstream is(p, std::ios::binary);
+  std::ostringstream os;
+  os << is.rdbuf();
+  return os.str();
+}
+
+std::string first_line(const fs::path& p) {
+  std::ifstream is(p);
+  std::string line;
+  std::getline(is, line);
+  return line;
+}
+
+fs::path scratch(const std::string& name) {
+  const fs::path d = fs::temp_directory_path() / ("isd-report-test-" + std::to_string(::getpid())) / name;
+  fs::remove_all(d);
+  fs::create_directories(d.parent_path());
+  return d;
+}
+
+isd::report::ReproduceOptions quick_options(const fs::path& out) {
+  isd::report::ReproduceOptions o;
+  o.out_dir = out.string();
+  o.seed = 7;
+  o.quick = true;
+  o.threads = 2;
+  o.log = &std::cerr;  // progress, as `isd reproduce` prints it
+  return o;
+}
+
+class QuickRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    out_ = new fs::path(scratch("quick"));
+    result_ = new isd::report::ReproduceResult(isd::report::run_reproduce(quick_options(*out_)));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(out_->parent_path());
+    delete out_;
+    delete result_;
+  }
+  static fs::path* out_;
+  static isd::report::ReproduceResult* result_;
+};
+fs::path* QuickRun::out_ = nullptr;
+isd::report::ReproduceResult* QuickRun::result_ = nullptr;
+
+TEST_F(QuickRun, WritesEveryTopLevelFileAndNoTemporaryDirectory) {
+  EXPECT_TRUE(fs::is_regular_file(*out_ / "report.html"));
+  EXPECT_TRUE(fs::is_regular_file(*out_ / "summary.json"));
+  EXPECT_TRUE(fs::is_directory(*out_ / "tables"));
+  EXPECT_TRUE(fs::is_directory(*out_ / "figures"));
+  for (const auto& e : fs::directory_iterator(out_->parent_path()))
+    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+  EXPECT_GE(result_->n_figures, 18);
+}
+
+TEST_F(QuickRun, TablesHaveTheExpectedColumns) {
+  const std::map<std::string, std::vector<std::string>> must{
+      {"passive", {"output", "paper", "ours_covariance", "diff_pct"}},
+      {"table3_designs", {"layout", "spring", "parameter", "paper", "ours"}},
+      {"table4_parallel", {"output", "passive_paper", "passive_ours", "linear_paper", "linear_ours", "linear_decrease_ours_pct",
+                           "nonlinear_paper", "nonlinear_ours", "nonlinear_ours_ci95", "paper_nonlinear_design_ours"}},
+      {"table5_series", {"output", "linear_paper", "linear_ours", "nonlinear_ours", "nonlinear_decrease_paper_pct"}},
+      {"calibration", {"quantity", "value"}},
+      {"cubic_term", {"layout", "design", "rms_cubic_over_rms_linear"}},
+      {"resonance_peaks", {"layout", "design", "method", "output", "peak_hz"}},
+      {"eps_sweep", {"layout", "design", "eps", "BA_sim", "BA_ci95", "BA_eql"}},
+      {"pareto", {"layout", "k1", "b", "c", "BA", "SWS", "DTL"}}};
+  for (const auto& [name, cols] : must) {
+    const fs::path f = *out_ / "tables" / (name + ".csv");
+    ASSERT_TRUE(fs::is_regular_file(f)) << f;
+    const std::string header = "," + first_line(f) + ",";
+    for (const auto& c : cols) EXPECT_NE(header.find("," + c + ","), std::string::npos) << name << " lacks " << c;
+    // Three output rows (plus J) in the RMS tables.
+    if (name.rfind("table4", 0) == 0 || name.rfind("table5", 0) == 0) {
+      const std::string body = slurp(f);
+      for (const char* o : {"\nBA,", "\nSWS,", "\nDTL,", "\nJ,"}) EXPECT_NE(body.find(o), std::string::npos) << name << o;
+      EXPECT_EQ(body.find("nan"), std::string::npos) << name << " has a NaN:\n" << body;
+    }
+  }
+}
+
+TEST_F(QuickRun, SummaryParsesAndRecordsSettingsAndVersions) {
+  const auto j = nlohmann::json::parse(slurp(*out_ / "summary.json"));
+  EXPECT_EQ(j.at("settings").at("seed").get<int>(), 7);
+  EXPECT_TRUE(j.at("settings").at("quick").get<bool>());
+  EXPECT_NE(j.at("versions").at("gnuplot").get<std::string>().find("gnuplot"), std::string::npos);
+  EXPECT_FALSE(j.at("versions").at("compiler").get<std::string>().empty());
+  EXPECT_FALSE(j.at("versions").at("isd").get<std::string>().empty());
+  EXPECT_GT(j.at("road").at("intensity_scale").get<double>(), 0.0);
+  EXPECT_GT(j.at("road").at("f0_hz").get<double>(), 0.0);
+  EXPECT_TRUE(j.at("calibration").contains("estimates"));
+  EXPECT_FALSE(j.at("findings").empty());
+  for (const char* layout : {"parallel", "series"}) EXPECT_EQ(j.at("layouts").at(layout).at("designs").size(), 4u);
+  // Every table and figure summary.json names exists.
+  for (const auto& t : j.at("tables")) EXPECT_TRUE(fs::is_regular_file(*out_ / "tables" / (t.get<std::string>() + ".csv")));
+  for (const auto& f : j.at("figures")) {
+    for (const char* ext : {".png", ".svg"}) {
+      const fs::path p = *out_ / "figures" / (f.get<std::string>() + ext);
+      ASSERT_TRUE(fs::is_regular_file(p)) << p;
+      EXPECT_GT(fs::file_size(p), 1000u) << p;
+    }
+    EXPECT_TRUE(fs::is_regular_file(*out_ / "figures" / "src" / (f.get<std::string>() + ".gp")));
+  }
+}
+
+TEST_F(QuickRun, ReportIsSelfContainedAndReferencesEveryFigure) {
+  const std::string html = slurp(*out_ / "report.html");
+  std::set<std::string> pngs;
+  for (const auto& e : fs::directory_iterator(*out_ / "figures"))
+    if (e.path().extension() == ".png") pngs.insert(e.path().stem().string());
+  EXPECT_GE(pngs.size(), 18u);
+  for (const auto& name : pngs) {
+    EXPECT_NE(html.find("figures/" + name + ".png"), std::string::npos) << name;
+    EXPECT_NE(html.find("id=\"" + name + "\""), std::string::npos) << name;
+  }
+  // Figures are embedded, not linked: one data: PNG per figure, and no external stylesheet or script.
+  size_t embedded = 0;
+  for (size_t at = html.find("src=\"data:image/png;base64,"); at != std::string::npos;
+       at = html.find("src=\"data:image/png;base64,", at + 1))
+    ++embedded;
+  EXPECT_EQ(embedded, pngs.size());
+  EXPECT_EQ(html.find("<link"), std::string::npos);
+  EXPECT_EQ(html.find("<script src"), std::string::npos);
+  for (const char* section : {"Findings", "Table 3", "Table 4", "Table 5", "Calibration"})
+    EXPECT_NE(html.find(section), std::string::npos) << section;
+}
+
+TEST_F(QuickRun, SameSeedGivesTheSameTables) {
+  const fs::path again = scratch("again");
+  isd::report::run_reproduce(quick_options(again));
+  for (const char* t : {"table3_designs", "table4_parallel", "table5_series", "pareto", "eps_sweep"})
+    EXPECT_EQ(slurp(*out_ / "tables" / (std::string(t) + ".csv")), slurp(again / "tables" / (std::string(t) + ".csv"))) << t;
+  fs::remove_all(again);
+}
+
+TEST(Reproduce, MissingGnuplotFailsBeforeWritingAnything) {
+  const fs::path out = scratch("no-gnuplot");
+  auto o = quick_options(out);
+  o.gnuplot = "/nonexistent/gnuplot-for-isd-test";
+  EXPECT_THROW(isd::report::run_reproduce(o), isd::report::ReproduceError);
+  EXPECT_FALSE(fs::exists(out));
+  std::ostringstream log;
+  o.log = &log;
+  EXPECT_EQ(isd::report::reproduce(o), 1);
+  EXPECT_NE(log.str().find("gnuplot"), std::string::npos) << log.str();
+  EXPECT_FALSE(fs::exists(out));
+  fs::remove_all(out.parent_path());
+}
+
+TEST(Reproduce, BadOptionsAreUsageErrors) {
+  auto o = quick_options(scratch("bad"));
+  o.speed_m_per_s = -3.0;
+  std::ostringstream log;
+  o.log = &log;
+  EXPECT_EQ(isd::report::reproduce(o), 2);
+  o.speed_m_per_s.reset();
+  o.road_class = 'Z';
+  EXPECT_EQ(isd::report::reproduce(o), 2);
+  EXPECT_FALSE(fs::exists(o.out_dir));
+}
+
+}  // namespace
