@@ -206,8 +206,8 @@ class FileReader {
   Network run() {
     check_encoding();
     first_pass();
+    second_pass();  // expression errors first: they are on earlier lines than most structural ones
     finish_structure();
-    second_pass();
     return std::move(net_);
   }
 

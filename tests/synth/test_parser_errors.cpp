@@ -1,0 +1,159 @@
+// Every class of network-file error, with the exact `FILE:LINE:COL: error: MESSAGE` text.
+#include "synth_test_util.h"
+
+namespace isd::synth::test {
+namespace {
+
+std::string error_of(const std::string& text) {
+  try {
+    parse_network(text, "bad.isd");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// A valid prefix: network line, a parameter, one spring (nodes p, ground) and the road.
+const std::string kHead = "network n\nparam k = 1\nspring s p ground k = k\nroad p\n";
+
+struct Case {
+  const char* name;
+  std::string text;
+  std::string message;
+};
+
+class ParserErrors : public ::testing::TestWithParam<Case> {};
+
+TEST_P(ParserErrors, ExactMessage) { EXPECT_EQ(error_of(GetParam().text), GetParam().message); }
+
+const Case kCases[] = {
+    {"EmptyFile", "", "bad.isd:1:1: error: empty network file (expected 'network NAME')"},
+    {"OnlyComments", "# nothing\n\n   \n", "bad.isd:1:1: error: empty network file (expected 'network NAME')"},
+    {"NetworkNotFirst", "param k = 1\nnetwork n\n",
+     "bad.isd:1:1: error: expected 'network NAME' as the first statement, found 'param'"},
+    {"SecondNetwork", kHead + "network m\n", "bad.isd:5:1: error: a second 'network' statement (the first is at line 1)"},
+    {"NetworkWithoutName", "network\n", "bad.isd:1:8: error: 'network' is missing NAME (expected 'network NAME')"},
+    {"NetworkExtraToken", "network a b\n", "bad.isd:1:11: error: unexpected 'b' after 'network NAME'"},
+    {"InvalidName", "network 9lives\n",
+     "bad.isd:1:9: error: invalid name '9lives' (names are letters, digits and '_', not starting with a digit)"},
+    {"UnknownStatement", kHead + "  spirng t p ground k = k\n",
+     "bad.isd:5:3: error: unknown statement 'spirng' (expected network, param, mass, spring, damper, inerter, road or "
+     "output)"},
+    {"MassMissingExpr", kHead + "mass body p\n",
+     "bad.isd:5:12: error: 'mass' is missing EXPR (expected 'mass NAME NODE EXPR')"},
+    {"SpringMissingLaw", kHead + "spring t p ground\n",
+     "bad.isd:5:18: error: 'spring' is missing its law (expected 'spring NAME A B k = EXPR  or  spring NAME A B F = "
+     "EXPR')"},
+    {"InerterWithForceLaw", kHead + "inerter i p ground F = k*x\n",
+     "bad.isd:5:20: error: expected 'b =', found 'F' (expected 'inerter NAME A B b = EXPR')"},
+    {"SpringWrongCoefficient", kHead + "spring t p ground c = k\n",
+     "bad.isd:5:19: error: expected 'k =' or 'F =', found 'c' (expected 'spring NAME A B k = EXPR  or  spring NAME A B "
+     "F = EXPR')"},
+    {"MissingEquals", kHead + "output y disp(p)\n", "bad.isd:5:10: error: expected '=' (expected 'output NAME = EXPR')"},
+    {"RoadExtraToken", "network n\nparam k = 1\nspring s p ground k = k\nroad p q\n",
+     "bad.isd:4:8: error: unexpected 'q' after 'road NODE'"},
+    {"DuplicateParam", kHead + "param k = 2\n", "bad.isd:5:7: error: duplicate parameter 'k' (first defined at line 2)"},
+    {"DuplicateElement", kHead + "damper s p ground c = k\n",
+     "bad.isd:5:8: error: duplicate element 's' (first defined at line 3)"},
+    {"DuplicateOutput", kHead + "output y = disp(p)\noutput y = vel(p)\n",
+     "bad.isd:6:8: error: duplicate output 'y' (first defined at line 5)"},
+    {"ReservedParamName", kHead + "param x = 1\n", "bad.isd:5:7: error: 'x' is reserved and cannot name a parameter"},
+    {"UndefinedParameter", kHead + "damper d p ground c = 2*kk\n", "bad.isd:5:25: error: unknown parameter 'kk'"},
+    {"UnknownFunction", kHead + "damper d p ground c = cosh(k)\n", "bad.isd:5:23: error: unknown function 'cosh'"},
+    {"BadNumberGlued", kHead + "damper d p ground c = 2k\n", "bad.isd:5:23: error: bad number '2k'"},
+    {"BadNumberTwoPoints", kHead + "damper d p ground c = 1.2.3\n", "bad.isd:5:23: error: bad number '1.2.3'"},
+    {"BadNumberExponent", kHead + "damper d p ground c = 1e+\n", "bad.isd:5:23: error: bad number '1e+'"},
+    {"NumberOutOfRange", kHead + "damper d p ground c = 1e999\n", "bad.isd:5:23: error: number out of range '1e999'"},
+    {"BadParamValue", "network n\nparam k = 1.5x\n", "bad.isd:2:11: error: bad number '1.5x'"},
+    {"ParamValueNotANumber", "network n\nparam k = 1\nparam j = k\n",
+     "bad.isd:3:11: error: expected a number, found 'k' (parameter values and bounds are numbers)"},
+    {"DoesNotParseTrailingOperator", kHead + "damper d p ground c = k *\n",
+     "bad.isd:5:26: error: expected an operand at the end of the expression"},
+    {"DoesNotParseTwoOperands", kHead + "damper d p ground c = k k\n",
+     "bad.isd:5:25: error: unexpected 'k' (expected an operator)"},
+    {"DoesNotParseDoubleOperator", kHead + "damper d p ground c = k * / k\n",
+     "bad.isd:5:27: error: expected an operand, found '/'"},
+    {"UnexpectedCharacter", kHead + "damper d p ground c = k % 2\n", "bad.isd:5:25: error: unexpected character '%'"},
+    {"UnclosedParenthesis", kHead + "damper d p ground c = (k * (2 + k)\n",
+     "bad.isd:5:23: error: unbalanced parentheses: '(' is never closed"},
+    {"StrayClosingParenthesis", kHead + "damper d p ground c = k * 2) + (1\n",
+     "bad.isd:5:28: error: unbalanced parentheses: ')' without '('"},
+    {"DeflectionOutsideSpringLaw", kHead + "damper d p ground F = k*x\n",
+     "bad.isd:5:25: error: 'x' (the deflection) can only be used in a spring's force law 'F = ...'"},
+    {"DeflectionInLinearSpring", kHead + "spring t p ground k = k*x\n",
+     "bad.isd:5:25: error: 'x' (the deflection) can only be used in a spring's force law 'F = ...'"},
+    {"VelocityOutsideDamperLaw", kHead + "spring t p ground F = k*v\n",
+     "bad.isd:5:25: error: 'v' (the relative velocity) can only be used in a damper's force law 'F = ...'"},
+    {"ObservableOutsideOutput", kHead + "mass body p disp(p)\n",
+     "bad.isd:5:13: error: 'disp(...)' can only be used in an output"},
+    {"UnknownNodeInOutput", kHead + "output y = disp(p) - vel(nowhere)\n",
+     "bad.isd:5:26: error: unknown node 'nowhere' (no element mentions it)"},
+    {"UnknownElementInOutput", kHead + "output y = force(t)\n", "bad.isd:5:18: error: unknown element 't'"},
+    {"ObservableWithoutArgument", kHead + "output y = acc + 1\n", "bad.isd:5:16: error: expected '(' after 'acc'"},
+    {"MissingRoad", "network n\nparam k = 1\nspring s p ground k = k\n",
+     "bad.isd:1:1: error: network 'n' has no 'road' statement (name the node the road drives: 'road NODE')"},
+    {"TwoRoads", kHead + "road ground\n", "bad.isd:5:1: error: a second 'road' statement (the first is at line 4)"},
+    {"RoadOnGround", "network n\nroad ground\n", "bad.isd:2:6: error: the road cannot be 'ground' (ground is fixed)"},
+    {"RoadUnknownNode", "network n\nparam k = 1\nspring s p ground k = k\nroad r\n",
+     "bad.isd:4:6: error: unknown node 'r' in 'road' (nodes are introduced by elements)"},
+    {"BoundsReversed", "network n\nparam k = 1 [3, 0]\n",
+     "bad.isd:2:14: error: lower bound 3 of 'k' is above its upper bound 0"},
+    {"DefaultOutsideBounds", "network n\nparam k = 5 [0, 3]\n",
+     "bad.isd:2:11: error: default 5 of 'k' is outside its bounds [0, 3]"},
+    {"BoundsWithoutComma", "network n\nparam k = 1 [0 3]\n",
+     "bad.isd:2:14: error: expected '[LO, HI]': bounds are two numbers separated by ','"},
+    {"BoundsUnclosed", "network n\nparam k = 1 [0, 3\n", "bad.isd:2:18: error: expected ']' to close the bounds"},
+    {"BoundsMissingHigh", "network n\nparam k = 1 [0, ]\n", "bad.isd:2:16: error: missing HI in '[LO, HI]'"},
+    {"TextAfterBounds", "network n\nparam k = 1 [0, 3] extra\n",
+     "bad.isd:2:20: error: unexpected text after the bounds '[LO, HI]'"},
+    {"MassOnGround", "network n\nparam m = 1\nmass body ground m\nspring s p ground k = m\nroad p\n",
+     "bad.isd:3:11: error: a mass cannot sit on 'ground' (ground is fixed)"},
+    {"MassOnRoad", kHead + "mass body p k\n",
+     "bad.isd:5:11: error: a mass cannot sit on the road node 'p' (its motion is prescribed)"},
+    {"ElementToItself", kHead + "damper d p p c = k\n", "bad.isd:5:12: error: element 'd' connects node 'p' to itself"},
+    {"NulByte", std::string("network n\nparam k = 1\0\n", 22), "bad.isd:2:12: error: NUL byte in the file (is it a text file?)"},
+    {"InvalidUtf8", "network n\n# caf\xc3\n", "bad.isd:2:6: error: invalid UTF-8 byte (is it a text file?)"},
+    {"OverlongUtf8", "network n\nparam k = 1 # \xc0\xaf\n", "bad.isd:2:15: error: invalid UTF-8 byte (is it a text file?)"},
+    {"NonAsciiInExpression", kHead + "damper d p ground c = k\xc2\xb7k\n",
+     "bad.isd:5:24: error: unexpected character '\\xc2'"},
+    {"PowerTooLarge", kHead + "damper d p ground c = 9^9^9\n",
+     "bad.isd:5:24: error: power too large: the number would have about 1.29011e+09 bits"},
+    {"DegreeTooLarge", kHead + "spring t p ground F = (x + k)^1000\n",
+     "bad.isd:5:30: error: power too large: degree 1000 (the limit is 100)"},
+    {"DivisionByZeroInConstant", kHead + "damper d p ground c = k/(1 - 1)\n",
+     "bad.isd:5:23: error: cannot evaluate expression: power::eval(): division by zero"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Golden, ParserErrors, ::testing::ValuesIn(kCases),
+                         [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
+
+TEST(ParserErrorsDeep, TenThousandDeepNestingFailsAtTheLimit) {
+  const std::string deep = std::string(10000, '(') + "k" + std::string(10000, ')');
+  EXPECT_EQ(error_of(kHead + "damper d p ground c = " + deep + "\n"),
+            "bad.isd:5:223: error: expression nested too deeply (more than 200 levels)");
+  // Unary signs and powers count as nesting too: they recurse just like parentheses.
+  EXPECT_EQ(error_of(kHead + "damper d p ground c = " + std::string(10000, '-') + "k\n"),
+            "bad.isd:5:223: error: expression nested too deeply (more than 200 levels)");
+  std::string tower = "k";
+  for (int i = 0; i < 5000; ++i) tower += "^k";
+  EXPECT_EQ(error_of(kHead + "damper d p ground c = " + tower + "\n"),
+            "bad.isd:5:423: error: expression nested too deeply (more than 200 levels)");
+}
+
+TEST(ParserErrorsDeep, MegabyteLineOfGarbageFailsAtItsFirstBadToken) {
+  const std::string junk(1 << 20, '@');
+  EXPECT_EQ(error_of(kHead + "damper d p ground c = k + " + junk + "\n"), "bad.isd:5:27: error: unexpected character '@'");
+}
+
+TEST(ParserErrorsDeep, FileThatCannotBeOpened) {
+  try {
+    parse_network_file("/nonexistent/dir/x.isd");
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_STREQ(e.what(), "/nonexistent/dir/x.isd: error: cannot open the network file");
+    EXPECT_EQ(e.loc().line, 0);
+  }
+}
+
+}  // namespace
+}  // namespace isd::synth::test
