@@ -8,6 +8,13 @@
 //   sine dwell        RK4 simulation to steady state, first harmonic by projection onto sin / cos.
 #include "isd/sim/freq.h"
 
+// GCC 12 with -march=native (AVX-512) warns "‘__Y’ may be used uninitialized" inside its own
+// avx512fintrin.h for every Eigen kernel (the intrinsics' deliberate _mm512_undefined_*): a known
+// false positive, silenced here so that the ci preset's -Werror sees only real warnings.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#endif
+
 #include <Eigen/Dense>
 #include <Eigen/Eigenvalues>
 
@@ -142,6 +149,7 @@ struct Spectrum {
   cd rightmost{};
   double slowest_decay = std::numeric_limits<double>::infinity();  // min −Re λ, 1/s
   double max_abs = 0.0;                                            // max |λ|, 1/s
+  double min_abs = std::numeric_limits<double>::infinity();        // min |λ|, 1/s
 };
 
 Spectrum spectrum(const Linearisation& lin) {
@@ -157,6 +165,7 @@ Spectrum spectrum(const Linearisation& lin) {
     }
     s.slowest_decay = std::min(s.slowest_decay, -l.real());
     s.max_abs = std::max(s.max_abs, std::abs(l));
+    s.min_abs = std::min(s.min_abs, std::abs(l));
   }
   return s;
 }
@@ -340,7 +349,7 @@ class HarmonicBalance {
 };
 
 FreqResult run_harmonic_balance(const Model& model, const Prepared& prep, const Linearisation& lin,
-                                const std::vector<double>& f_hz, const FreqOptions& opt, FreqResult r) {
+                                const Spectrum& spec, const std::vector<double>& f_hz, const FreqOptions& opt, FreqResult r) {
   const int n = lin.n, ny = lin.ny;
   HessenbergSolver lsolve(lin);
   HarmonicBalance hb(model, prep, opt.amplitude_m, opt.harmonic_samples);
@@ -366,6 +375,8 @@ FreqResult run_harmonic_balance(const Model& model, const Prepared& prep, const 
     return std::isfinite(big);
   };
 
+  // A quarter of the slowest mode's |λ|: below every resonance, where the orbit is nearly linear.
+  const double omega_low = 0.25 * spec.min_abs;
   Eigen::VectorXd z_prev, z, z_lin, scale;
   double omega_prev = 0.0;
   bool have_prev = false;
@@ -389,6 +400,27 @@ FreqResult run_harmonic_balance(const Model& model, const Prepared& prep, const 
     if (ok && !solved) {
       z = z_lin;
       solved = hb.newton(omega, z, scale);
+    }
+    if (ok && !solved && omega_low < omega) {
+      // Cold start far from the linear response (a strongly bent resonance whose only orbit is the
+      // large one): continue upward in frequency from well below the first mode, where the linear
+      // start is good, with adaptively shortened steps — the sweep a test rig would run.
+      Eigen::VectorXd scale_low;
+      linear_start(omega_low, z, scale_low);
+      solved = hb.newton(omega_low, z, scale_low);
+      double w = omega_low, ratio = std::pow(omega / omega_low, 1.0 / 32.0);
+      while (solved && w < omega) {
+        const double w_next = std::min(omega, w * ratio);
+        Eigen::VectorXd z_try = z;
+        if (hb.newton(w_next, z_try, scale)) {
+          z = z_try;
+          w = w_next;
+        } else {
+          ratio = std::sqrt(ratio);
+          solved = ratio > 1.0 + 1e-4;
+        }
+      }
+      linear_start(omega, z_lin, scale);  // restore this frequency's scales
     }
     if (solved) {
       hb.output_magnitudes(omega, z, mag);
@@ -613,7 +645,7 @@ FreqResult freq_response(const Model& model, const std::vector<double>& p, const
       }
       return r;
     }
-    case FreqMethod::HarmonicBalance: return run_harmonic_balance(model, prep, lin, f_hz, options, std::move(r));
+    case FreqMethod::HarmonicBalance: return run_harmonic_balance(model, prep, lin, spec, f_hz, options, std::move(r));
     case FreqMethod::SineDwell: return run_sine_dwell(model, prep, lin, spec, f_hz, options, std::move(r));
   }
   throw std::invalid_argument("frequency response: unknown method");

@@ -168,6 +168,23 @@ TEST(FreqResponse, HarmonicBalanceAgreesWithSineDwellWhenTheCubicMatters) {
   EXPECT_GT(max_nonlinear_effect, 0.2) << "the cubic term should change the response noticeably";
 }
 
+TEST(FreqResponse, HarmonicBalanceColdStartReachesAStronglyBentResonance) {
+  // Lighter damping: the hardening resonance bends far to the right, and at 3 Hz the only orbit has
+  // about twice the linear deflection. Newton from the linear solution fails there; the frequency
+  // ramp from below the mode must find the orbit that the simulation settles on.
+  const auto p = osc_params(300, 20000, 1e7, 1000, 1.0, 0.0);
+  FreqOptions opt;
+  opt.amplitude_m = 0.05;
+  const auto hb = isd::sim::freq_response(oscillator(), p, {3.0}, FreqMethod::HarmonicBalance, opt);
+  const auto sd = isd::sim::freq_response(oscillator(), p, {3.0}, FreqMethod::SineDwell, opt);
+  const auto lin = isd::sim::freq_response(oscillator(), p, {3.0}, FreqMethod::Linear, opt);
+  ASSERT_TRUE(hb.ok()) << hb.message;
+  ASSERT_TRUE(sd.ok()) << sd.message;
+  const int z = 1;
+  EXPECT_GT(sd.magnitude[z][0], 1.8 * lin.magnitude[z][0]);
+  EXPECT_LT(rel_err(hb.magnitude[z][0], sd.magnitude[z][0]), 0.04);
+}
+
 TEST(FindPeaks, OneDofResonanceAtTheDerivedFrequencies) {
   // Skyhook oscillator (α = 0, b = 0): X/Q = ωn² / (ωn² − ω² + 2jζωnω). |X/Q|² has its maximum
   // where d/dω[(ωn² − ω²)² + 4ζ²ωn²ω²] = 0, i.e. ω = ωn √(1 − 2ζ²); |ẍ/Q| = ω²|X/Q| peaks at
@@ -211,6 +228,7 @@ TEST(FreqResponse, InadmissibleParametersAreReported) {
   const auto r = isd::sim::freq_response(oscillator(), p, {1.0}, FreqMethod::Linear);
   EXPECT_EQ(r.status, Status::Inadmissible);
   EXPECT_NE(r.message.find("m + b must be > 0"), std::string::npos) << r.message;
+  EXPECT_TRUE(r.magnitude.empty()) << "no numbers for an inadmissible design";
   EXPECT_THROW(isd::sim::linear_response(oscillator(), p, {1.0}), isd::InadmissibleError);
 }
 
@@ -219,6 +237,7 @@ TEST(FreqResponse, UnstableLinearisationIsReported) {
     const auto r = isd::sim::freq_response(oscillator(), osc_params(300, 20000, 0, -100, 0.0, 0.0), {1.0}, m);
     EXPECT_EQ(r.status, Status::Unstable) << isd::sim::to_string(m);
     EXPECT_NE(r.message.find("eigenvalue"), std::string::npos) << r.message;
+    EXPECT_TRUE(r.magnitude.empty());
   }
   // No spring: the position is a cyclic coordinate (eigenvalue 0), no unique steady state.
   const auto r0 = isd::sim::freq_response(oscillator(), osc_params(300, 0, 0, 1500, 0.0, 0.0), {1.0}, FreqMethod::Linear);
