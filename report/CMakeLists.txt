@@ -6,9 +6,10 @@ add_library(isd::report ALIAS isd_report)
 target_include_directories(isd_report PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 set(ISD_REPORT_DEPS isd_optim isd_reference)
-if(TARGET isd_codegen)
-  list(APPEND ISD_REPORT_DEPS isd_codegen)
-  target_compile_definitions(isd_report PRIVATE ISD_REPORT_HAVE_CODEGEN=1)
+# codegen's loader turns networks/*.isd into compiled models; the reference models are the fallback.
+if(TARGET isd_loader)
+  list(APPEND ISD_REPORT_DEPS isd_loader)
+  target_compile_definitions(isd_report PRIVATE ISD_REPORT_HAVE_LOADER=1)
 endif()
 target_link_libraries(isd_report PUBLIC isd_sim PRIVATE ${ISD_REPORT_DEPS} nlohmann_json::nlohmann_json Ceres::ceres
   Threads::Threads isd_warnings)

@@ -3,6 +3,10 @@
 
 #include "isd/reference/reference.h"
 
+#ifdef ISD_REPORT_HAVE_LOADER
+#include "isd/codegen/loader.h"
+#endif
+
 #include <ceres/version.h>
 #include <Eigen/Core>
 
@@ -15,10 +19,22 @@
 namespace isd::report::detail {
 
 LoadedModel load_model(const std::string& name) {
-  // TODO(report): switch to codegen's load_network once it lands; the reference is the fallback.
+  std::string why;
+#ifdef ISD_REPORT_HAVE_LOADER
+  // The real pipeline: networks/NAME.isd → synth → codegen → built-in table or compiled object.
+  try {
+    codegen::LoadedNetwork ln = codegen::load_network(name);
+    return {ln.model, "networks/" + name + ".isd via synth + codegen (" + ln.origin + ")"};
+  } catch (const std::exception& e) {
+    why = e.what();
+  }
+#else
+  why = "this build has no codegen loader";
+#endif
+  // Fallback only: the hand-written model of the same network (reference/).
   const isd_model* m = isd_reference_model(name.c_str());
-  if (m == nullptr) throw std::runtime_error("no model for shipped network '" + name + "'");
-  return {Model(m), "reference (hand-written, reference/)"};
+  if (m == nullptr) throw std::runtime_error("cannot load shipped network '" + name + "': " + why);
+  return {Model(m), "hand-written reference model (loading the network failed: " + why + ")"};
 }
 
 std::map<std::string, std::string> build_versions() {

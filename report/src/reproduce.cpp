@@ -133,7 +133,8 @@ struct DesignResult {
   Eval cov;                          ///< covariance of the linearisation (for every design)
   double J = 0;                      ///< paper J of `eval`
   double J_ga = NAN;                 ///< ours: J after the GA alone (by the optimisation's method)
-  double J_refined = NAN;            ///< ours: J after Ceres (by the optimisation's method)
+  double J_refined = NAN;            ///< ours: J after Ceres (by the optimisation's method), the better start
+  double J_refine_from_ga = NAN, J_refine_from_paper = NAN;  ///< ours: J after Ceres from each start
   std::uint64_t evaluations = 0;
   std::string refine_note;
   std::vector<optim::BoundReport> bounds;
@@ -199,6 +200,8 @@ json design_json(const Model& m, const DesignResult& d) {
   j["J"] = d.J;
   if (std::isfinite(d.J_ga)) j["J_ga"] = d.J_ga;
   if (std::isfinite(d.J_refined)) j["J_refined"] = d.J_refined;
+  if (std::isfinite(d.J_refine_from_ga)) j["J_refined_from_ga_best"] = d.J_refine_from_ga;
+  if (std::isfinite(d.J_refine_from_paper)) j["J_refined_from_paper_design"] = d.J_refine_from_paper;
   if (d.evaluations) j["evaluations"] = d.evaluations;
   if (!d.refine_note.empty()) j["refine"] = d.refine_note;
   return j;
@@ -309,24 +312,40 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
                      {"intensity_scale", road.intensity_scale},
                      {"model", "q' = -2 pi f0 q + 2 pi n0 sqrt(s G0 v) w, E[w(t)w(t+tau)] = delta(tau)"}};
 
-  // The ISO 8608 factor-2 question, computed: the one-sided PSD of the spatial profile at n0 is
-  // G(f = n0 v)·v; ISO 8608 defines Gd(n0) = G0.
+  // The ISO 8608 factor-2 question, computed. ISO 8608 defines the spatial one-sided PSD
+  // Gd(n) = G0 (n/n0)^−2; the filter's spatial PSD is G(f = n v)·v. Their ratio, far above the
+  // cut-off (n ≫ f0/v), is the convention factor; at n0 itself the cut-off also matters.
   {
     sim::RoadSpec unit = road;
     unit.intensity_scale = 1.0;
-    const double f = road.n0_per_m * road.speed_m_per_s;
-    const double ratio_contract = unit.displacement_psd_one_sided(f) * road.speed_m_per_s / road.g0();
-    const double ratio_run = road.displacement_psd_one_sided(f) * road.speed_m_per_s / road.g0();
-    summary["iso8608"] = {{"psd_ratio_at_n0_s1", ratio_contract}, {"psd_ratio_at_n0_run", ratio_run}};
+    const double v = road.speed_m_per_s;
+    const double f_hi = 1000.0 * std::max(road.f0_hz, road.n0_per_m * v);
+    const double n_hi = f_hi / v;
+    const double iso_hi = road.g0() * std::pow(n_hi / road.n0_per_m, -2.0);
+    const double factor = unit.displacement_psd_one_sided(f_hi) * v / iso_hi;
+    const double ratio_run_n0 = road.displacement_psd_one_sided(road.n0_per_m * v) * v / road.g0();
+    summary["iso8608"] = {{"contract_over_iso_psd_far_above_cutoff_s1", factor},
+                          {"iso_equivalent_intensity_scale", 1.0 / factor},
+                          {"run_psd_over_g0_at_n0", ratio_run_n0}};
     std::ostringstream s;
-    s << "Road intensity: with s = 1 the contract's δ-correlated w gives a spatial PSD at n0 of "
-      << fmt(ratio_contract, 4) << " × G0, ISO 8608 defines Gd(n0) = G0, so s = " << fmt(1.0 / ratio_contract, 4)
-      << " is ISO 8608's road. This run uses s = " << fmt(road.intensity_scale, 4) << " (PSD "
-      << fmt(ratio_run, 4) << " × G0 at n0), which is "
-      << (std::fabs(ratio_run - 1.0) < std::fabs(ratio_run - ratio_contract)
-              ? "closer to ISO 8608's convention than to the contract's literal formula."
-              : "closer to the contract's literal formula than to ISO 8608's convention.");
+    s << "Road intensity (ISO 8608 factor 2): far above the cut-off the contract's δ-correlated w with s = 1 gives a "
+         "spatial PSD "
+      << fmt(factor, 4) << " × ISO 8608's Gd(n) = G0 (n/n0)^−2, so s = " << fmt(1.0 / factor, 4)
+      << " is ISO 8608's road. The calibrated s = " << fmt(road.intensity_scale, 4) << " is "
+      << (std::fabs(road.intensity_scale - 1.0 / factor) < std::fabs(road.intensity_scale - 1.0)
+              ? "closer to ISO 8608's convention than to the contract's literal formula (s = 1)"
+              : "closer to the contract's literal formula (s = 1) than to ISO 8608's convention")
+      << "; with the run's f0 = " << fmt(road.f0_hz, 3) << " Hz the PSD at n0 is " << fmt(ratio_run_n0, 4)
+      << " × G0 (Fig. 2, right).";
     findings.push_back(html_escape(s.str()));
+    if (!o.skip_calibration && !o.f0_hz) {
+      std::ostringstream f;
+      f << "Cut-off frequency: Table 1 prints f0 = 0.01 Hz, but the paper's RMS tables are matched with f0 = "
+        << fmt(road.f0_hz, 3) << " Hz (" << fmt(road.f0_hz / 0.01, 3)
+        << " × the printed value); the road that produced the paper's numbers was not the one Table 1 describes, "
+           "or the tables were computed with other parameters than printed.";
+      findings.push_back(html_escape(f.str()));
+    }
   }
 
   // ---- passive baseline -------------------------------------------------------------------
@@ -400,9 +419,30 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
       r.evaluations = res.evaluations;
       optim::RefineOptions ro;
       ro.max_solver_time_s = z.refine_seconds;
+      // Two Ceres starts: the GA's best, and the paper's own design of this layout and spring. J has
+      // corners at the bounds and the penalty's cliff, so one local start can stall on the wrong side
+      // of the cliff; the lower J of the two is kept (both are reported in summary.json).
+      optim::OptimizeResult from_paper = res;
+      {
+        const DesignResult& pd = nl ? L.paper_nl : L.paper_lin;
+        const optim::Scorer scorer(prob);
+        from_paper.best_x.clear();
+        for (const auto& v : prob.variables) from_paper.best_x.push_back(pd.p[static_cast<size_t>(v.index)]);
+        const optim::Score sc = scorer.score(from_paper.best_x);
+        from_paper.best_params = scorer.params(from_paper.best_x);
+        from_paper.J = sc.J;
+        from_paper.rms = sc.rms;
+        from_paper.bounds = optim::bound_report(prob.variables, from_paper.best_x);
+      }
       const optim::RefineReport rep = optim::refine(prob, res, ro);
+      const optim::RefineReport rep_p = optim::refine(prob, from_paper, ro);
+      r.J_refine_from_ga = res.J;
+      r.J_refine_from_paper = from_paper.J;
+      const bool paper_start_won = from_paper.J < res.J;
+      if (paper_start_won) res = from_paper;
       r.J_refined = res.J;
-      r.refine_note = rep.termination + (rep.accepted ? " (accepted)" : " (not accepted: GA point kept)");
+      r.refine_note = std::string("kept the start from ") + (paper_start_won ? "the paper's design" : "the GA's best") +
+                      "; " + (paper_start_won ? rep_p : rep).termination;
       r.bounds = res.bounds;
       r.p = res.best_params;
       r.cov = evaluate(m, r.p, road, sim::RmsMethod::Covariance, eval_so, r.label + " " + L.key);
@@ -558,11 +598,17 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
                  " s, dt " + fmt(cubic_so.dt_s, 2) + " s); Gaussian prediction √15·eps·k3·σ²/k1 since E[x⁶] = 15σ⁶.";
     tables.push_back(cubic);
     std::ostringstream s;
-    s << "The cubic term is negligible: RMS(eps·k3·x³)/RMS(k1·x) is " << cubic.rows[0][7] << " for the paper's nonlinear parallel "
-      << "design (eps = " << cubic.rows[0][3] << ", k3 = " << cubic.rows[0][4] << " N/m³, SWS RMS " << cubic.rows[0][5]
-      << " m) and " << cubic.rows[2][7] << " for its nonlinear series design; for ours " << cubic.rows[1][7] << " and "
-      << cubic.rows[3][7] << ". With k3 ≤ 300 N/m³ and centimetre deflections the \"nonlinear\" designs are linear designs "
-      << "with different k1, b and c.";
+    s << "Size of the cubic term: RMS(eps·k3·x³)/RMS(k1·x) is " << cubic.rows[0][7]
+      << " for the paper's nonlinear parallel design (eps = " << cubic.rows[0][3] << ", k3 = " << cubic.rows[0][4]
+      << " N/m³, SWS RMS " << cubic.rows[0][5] << " m) and " << cubic.rows[2][7]
+      << " for its nonlinear series design: with k3 ≤ 300 N/m³ and centimetre deflections the paper's \"nonlinear\" "
+         "designs are linear designs with different k1, b and c. For our nonlinear optima it is "
+      << cubic.rows[1][7] << " (parallel, k1 = " << cubic.rows[1][2] << " N/m) and " << cubic.rows[3][7]
+      << " (series, k1 = " << cubic.rows[3][2] << " N/m)";
+    const bool ours_large = std::stod(cubic.rows[1][7]) > 1e-3 || std::stod(cubic.rows[3][7]) > 1e-3;
+    s << (ours_large ? "; where it is not small, the linear stiffness k1 has been driven to its lower bound, so the "
+                       "tiny cubic spring is all that is left of the suspension spring."
+                     : ".");
     findings.push_back(html_escape(s.str()));
   }
 
@@ -629,6 +675,7 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
     for (int k = 0; k < 3; ++k) {
       Figure f;
       f.name = std::string(9 + k < 10 ? "fig0" : "fig") + std::to_string(9 + k) + "_" + paper::kOutputs[k] + "_freq";
+      f.height = 640;
       f.caption = std::string("Fig. ") + std::to_string(9 + k) + ": frequency response of " + paper::kLongNames[k] +
                   " per unit road amplitude, (a) parallel, (b) series ISD; linear method for every design, harmonic "
                   "balance (road amplitude " + fmt(fo.amplitude_m, 2) + " m) for our nonlinear design; ▲ resonance peaks.";
@@ -669,7 +716,9 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
         p.xlabel = "frequency f (Hz)";
         p.ylabel = k == 0 ? "|BA/q| (1/s^2)" : k == 1 ? "|SWS/q| (-)" : "|DTL/q| (N/m)";
         p.logx = true;
+        p.logy = true;
         p.extra.push_back("set xrange [0.1:30]");
+        p.extra.push_back("set key below maxrows 3 box");
         p.series = {{b0, "1:2", "passive", kPassiveStyle},
                     {b0, "1:3", "linear ISD (ours)", kLinearStyle},
                     {b0, "1:4", "nonlinear ISD (ours)", kNonlinStyle},
@@ -743,6 +792,7 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
                     L.key + " ISD, other parameters fixed at the paper's and at our nonlinear design; right: change from ε = 0 in "
                     "parts per million.";
         f.width = 1200;
+        f.height = 640;
         f.blocks = blocks_per_k[k];
         const double scale = k == 1 ? 1000.0 : 1.0;
         const std::string sc = scale == 1.0 ? "" : "*1000";
@@ -751,15 +801,20 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
         a.xlabel = "degree of nonlinearity ε (-)";
         a.ylabel = k == 0 ? "RMS BA (m/s^2)" : k == 1 ? "RMS SWS (mm)" : "RMS DTL (N)";
         a.extra.push_back("set xrange [-0.02:1.02]");
-        a.series = {{0, "1:($2" + sc + "):($3" + sc + ")", "paper design, simulation ±95 %", "yerrorbars pt 7 ps 0.6 lc rgb '#2ca02c'"},
+        const std::string lo = "1:(($2-$3)" + sc + "):(($2+$3)" + sc + ")";
+        a.extra.push_back("set key below maxrows 3 box");
+        a.series = {{0, lo, "paper design, simulation 95 % band", "filledcurves fc rgb '#2ca02c' fs transparent solid 0.15 noborder"},
+                    {0, "1:($2" + sc + ")", "paper design, simulation", "points pt 7 ps 0.6 lc rgb '#2ca02c'"},
                     {0, "1:($4" + sc + ")", "paper design, equivalent linearisation", "lines lw 1.5 lc rgb '#2ca02c'"},
-                    {1, "1:($2" + sc + "):($3" + sc + ")", "our design, simulation ±95 %", "yerrorbars pt 5 ps 0.6 lc rgb '#d62728'"},
+                    {1, lo, "our design, simulation 95 % band", "filledcurves fc rgb '#d62728' fs transparent solid 0.15 noborder"},
+                    {1, "1:($2" + sc + ")", "our design, simulation", "points pt 5 ps 0.6 lc rgb '#d62728'"},
                     {1, "1:($4" + sc + ")", "our design, equivalent linearisation", "lines lw 1.5 dt 2 lc rgb '#d62728'"}};
         Panel b;
         b.title = "relative change from ε = 0";
         b.xlabel = "degree of nonlinearity ε (-)";
         b.ylabel = "RMS(ε)/RMS(0) − 1 (ppm)";
         b.extra.push_back("set xrange [-0.02:1.02]");
+        b.extra.push_back("set key below maxrows 2 box");
         b.series = {{0, "1:5", "paper design, equivalent linearisation", "linespoints pt 7 ps 0.6 lc rgb '#2ca02c'"},
                     {0, "1:6", "paper design, simulation (common road)", "linespoints pt 6 ps 0.6 dt 3 lc rgb '#2ca02c'"},
                     {1, "1:5", "our design, equivalent linearisation", "linespoints pt 5 ps 0.6 lc rgb '#d62728'"},
@@ -799,11 +854,19 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
       f.width = 1200;
       f.height = 560;
       std::vector<std::vector<double>> front;
+      size_t shown = 0;
       for (const auto& p : L.front) {
-        front.push_back({p.rms[0], p.rms[1] * 1000, p.rms[2]});
+        // The front's extremes (no spring, no damper) are orders of magnitude worse than passive in
+        // some output; the figure shows the designs within 25 % of passive in every output.
+        if (p.rms[0] <= 1.25 * rms_pass[0] && p.rms[1] <= 1.25 * rms_pass[1] && p.rms[2] <= 1.25 * rms_pass[2]) {
+          front.push_back({p.rms[0], p.rms[1] * 1000, p.rms[2]});
+          ++shown;
+        }
         const auto get = [&](const char* n) { const auto it = p.params.find(n); return it == p.params.end() ? NAN : it->second; };
         pt.rows.push_back({L.key, fmt(get("k1")), fmt(get("b")), fmt(get("c")), fmt(p.rms[0]), fmt(p.rms[1]), fmt(p.rms[2]), fmt(p.J)});
       }
+      f.caption += " Shown: the " + std::to_string(shown) + " of " + std::to_string(L.front.size()) +
+                   " front members within 25 % of passive in every output (all are in pareto.csv).";
       f.blocks.push_back(front);
       const DesignResult* ds[] = {&L.paper_lin, &L.paper_nl, &L.ours_lin, &L.ours_nl};
       f.blocks.push_back({{rms_pass[0], rms_pass[1] * 1000, rms_pass[2]}});
@@ -835,10 +898,12 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
   for (const auto& L : layouts) {
     std::ostringstream s;
     const double dJ = L.ours_nl.J_refined - L.ours_lin.J_refined;
+    const bool infeasible = L.ours_nl.J_refined >= 100 || L.ours_lin.J_refined >= 100;
     s << "Linear vs nonlinear (" << L.key << "): after GA and Ceres our best linear design has J = "
       << fmt(L.ours_lin.J_refined, 7) << " (covariance) and our best nonlinear design J = " << fmt(L.ours_nl.J_refined, 7)
       << " (equivalent linearisation), a difference of " << fmt(dJ, 3) << "; "
-      << (std::fabs(dJ) < 1e-4 ? "the nonlinear spring brings no meaningful gain once both optimisations converge."
+      << (infeasible ? "one optimum still carries the penalty, so this comparison is not meaningful."
+          : std::fabs(dJ) < 1e-4 ? "the nonlinear spring brings no meaningful gain once both optimisations converge."
           : dJ < 0 ? "the nonlinear optimum is lower — compare the size of the cubic term before crediting ε."
                    : "the linear optimum is lower: the nonlinear GA, with two more variables, converged less far.");
     findings.push_back(html_escape(s.str()));
@@ -846,10 +911,27 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
     std::ostringstream g;
     g << "Convergence (" << L.key << "): the paper's GA budget (" << L.ours_lin.evaluations
       << " evaluations) reached J = " << fmt(L.ours_lin.J_ga, 6) << " (linear) and " << fmt(L.ours_nl.J_ga, 6)
-      << " (nonlinear); Ceres refinement lowered them to " << fmt(L.ours_lin.J_refined, 6) << " and "
-      << fmt(L.ours_nl.J_refined, 6) << ". The paper's own designs score J = " << fmt(L.paper_lin.J, 6) << " (linear) and "
+      << " (nonlinear); Ceres from the GA's best reached " << fmt(L.ours_lin.J_refine_from_ga, 6) << " and "
+      << fmt(L.ours_nl.J_refine_from_ga, 6) << ", Ceres from the paper's designs " << fmt(L.ours_lin.J_refine_from_paper, 6)
+      << " and " << fmt(L.ours_nl.J_refine_from_paper, 6) << "; the better of each pair is our design. The paper's own designs score J = " << fmt(L.paper_lin.J, 6) << " (linear) and "
       << fmt(L.paper_nl.J, 6) << " (nonlinear) under our models and our passive baseline.";
+    if (L.ours_lin.J_ga >= optim::Weights{}.penalty || L.ours_nl.J_ga >= optim::Weights{}.penalty)
+      g << " With the paper's budget the GA's best " << (L.ours_lin.J_ga >= 100 ? "linear " : "")
+        << (L.ours_lin.J_ga >= 100 && L.ours_nl.J_ga >= 100 ? "and " : "") << (L.ours_nl.J_ga >= 100 ? "nonlinear " : "")
+        << "design still carried the penalty (some RMS worse than passive): 1 200 evaluations did not converge.";
     findings.push_back(html_escape(g.str()));
+    std::ostringstream bd;
+    int n_on = 0;
+    for (const DesignResult* d : {&L.ours_lin, &L.ours_nl})
+      for (const auto& b : d->bounds)
+        if (b.position < 1e-3 || b.position > 1 - 1e-3) {
+          bd << (n_on++ ? "; " : "") << d->label << " " << b.name << " = " << fmt(b.value, 4) << " ("
+             << (b.position < 0.5 ? "lower" : "upper") << " bound " << fmt(b.position < 0.5 ? b.lo : b.hi, 4) << ")";
+        }
+    if (n_on > 0)
+      findings.push_back(html_escape("Active bounds (" + L.key + "): " + bd.str() +
+                                     ". The paper's problem has no static-deflection or natural-frequency constraint, so "
+                                     "the optimum is decided by Table 2's box, not by the physics of a usable suspension."));
 
     const auto& pl = L.key == "parallel" ? paper::kDesigns[0] : paper::kDesigns[2];
     const auto& pn = L.key == "parallel" ? paper::kDesigns[1] : paper::kDesigns[3];
