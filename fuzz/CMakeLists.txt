@@ -1,1 +1,13 @@
-# libFuzzer targets (preset fuzz)
+# libFuzzer targets (preset `fuzz`, clang only): run them with fuzz/run.sh SECONDS.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "ISD_BUILD_FUZZ needs clang with libFuzzer: use the 'fuzz' preset (cmake --preset fuzz)")
+endif()
+set(ISD_FUZZ_SANITIZERS address,undefined)
+# The library under test gets coverage instrumentation and the sanitizers too, or libFuzzer would be
+# blind inside the parser and the derivation, where the interesting branches are.
+target_compile_options(isd_synth PRIVATE -fsanitize=fuzzer-no-link,${ISD_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
+
+add_executable(fuzz_network fuzz_network.cpp)
+target_compile_options(fuzz_network PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
+target_link_options(fuzz_network PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS})
+target_link_libraries(fuzz_network PRIVATE isd_synth isd_warnings)
