@@ -1,7 +1,8 @@
-# Google Benchmark programs of the simulator step: one executable per *_bench.cpp in this folder.
-file(GLOB ISD_SIM_BENCHES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
-foreach(src IN LISTS ISD_SIM_BENCHES)
-  get_filename_component(name ${src} NAME_WE)
-  add_executable(sim_${name} ${src})
-  target_link_libraries(sim_${name} PRIVATE isd_sim isd_reference isd_warnings benchmark::benchmark_main)
-endforeach()
+# Benchmarks of the analyses (docs/analysis.md records the medians). Not part of the test run.
+add_executable(bench_sim bench_sim.cpp)
+target_link_libraries(bench_sim PRIVATE isd_sim isd_reference benchmark::benchmark isd_warnings)
+if(TARGET isd_generated)
+  # The checked-in generated models, benchmarked side by side when the registry has them.
+  target_link_libraries(bench_sim PRIVATE isd_generated)
+  target_compile_definitions(bench_sim PRIVATE ISD_BENCH_HAVE_GENERATED)
+endif()

@@ -171,56 +171,91 @@ constexpr int kStackMax = 12;
 
 template <int MaxN>
 struct LA {
-  static constexpr int MaxK = MaxN == Eigen::Dynamic ? Eigen::Dynamic : MaxN * (MaxN + 1) / 2;
   using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxN, MaxN>;
   using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxN, 1>;
-  using KMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxK, MaxK>;
-  using KVec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxK, 1>;
 
-  /// Solves A P + P Aᵀ + b bᵀ = 0 for symmetric P as the symmetric Kronecker system in the
-  /// n(n+1)/2 unknowns P_ij, i ≤ j: Σ_k A_ik P_kj + Σ_k A_jk P_ik = −b_i b_j. Unique when no two
-  /// eigenvalues of A sum to zero (in particular when A is stable).
-  static bool lyapunov(const Mat& A, const Vec& b, Mat& P) {
+  /// Solves A P + P Aᵀ + b bᵀ = 0 and, with the same factorisation, A X + X Aᵀ + I = 0, as the
+  /// symmetric Kronecker system in the n(n+1)/2 unknowns P_ij, i ≤ j:
+  ///   Σ_k A_ik P_kj + Σ_k A_jk P_ik = −Q_ij.
+  /// It is uniquely solvable iff no two eigenvalues of A sum to zero. X is the stability
+  /// certificate (Lyapunov's theorem: A is Hurwitz iff X is positive definite), which spares an
+  /// eigenvalue computation on the fast path. Gaussian elimination with partial pivoting on a
+  /// stack buffer (N ≤ 78 for MaxN = 12): Eigen's blocked LU costs more than the arithmetic here.
+  /// Returns false when the system is singular or the solution is not finite.
+  static bool lyapunov(const Mat& A, const Vec& b, Mat& P, Mat* X) {
     const int n = static_cast<int>(A.rows());
     const int N = n * (n + 1) / 2;
+    const int W = N + 2;  // [M | −b bᵀ | −I]
+    constexpr int kBuf = MaxN == Eigen::Dynamic ? 1 : (MaxN * (MaxN + 1) / 2) * (MaxN * (MaxN + 1) / 2 + 2);
+    double stack_buf[kBuf];
+    std::vector<double> heap_buf;
+    double* M = stack_buf;
+    if (MaxN == Eigen::Dynamic || N * W > kBuf) {
+      heap_buf.assign(static_cast<size_t>(N) * static_cast<size_t>(W), 0.0);
+      M = heap_buf.data();
+    } else {
+      std::fill(M, M + N * W, 0.0);
+    }
     auto idx = [n](int i, int j) {
       if (i > j) std::swap(i, j);
       return i * n - i * (i - 1) / 2 + (j - i);
     };
-    KMat M = KMat::Zero(N, N);
-    KVec rhs(N);
     for (int i = 0; i < n; ++i)
       for (int j = i; j < n; ++j) {
-        const int r = idx(i, j);
+        double* row = M + idx(i, j) * W;
         for (int k = 0; k < n; ++k) {
-          M(r, idx(k, j)) += A(i, k);
-          M(r, idx(i, k)) += A(j, k);
+          row[idx(k, j)] += A(i, k);
+          row[idx(i, k)] += A(j, k);
         }
-        rhs(r) = -b(i) * b(j);
+        row[N] = -b(i) * b(j);
+        row[N + 1] = i == j ? -1.0 : 0.0;
       }
-    Eigen::PartialPivLU<KMat> lu(M);
-    const KVec sol = lu.solve(rhs);
-    if (!sol.allFinite()) return false;
+    for (int c = 0; c < N; ++c) {
+      int piv = c;
+      double best = std::fabs(M[c * W + c]);
+      for (int r = c + 1; r < N; ++r)
+        if (std::fabs(M[r * W + c]) > best) best = std::fabs(M[r * W + c]), piv = r;
+      if (!(best > 0)) return false;
+      if (piv != c)
+        for (int k = c; k < W; ++k) std::swap(M[c * W + k], M[piv * W + k]);
+      const double inv = 1.0 / M[c * W + c];
+      for (int r = c + 1; r < N; ++r) {
+        const double f = M[r * W + c] * inv;
+        if (f == 0) continue;
+        for (int k = c + 1; k < W; ++k) M[r * W + k] -= f * M[c * W + k];
+      }
+    }
+    for (int c = N - 1; c >= 0; --c) {
+      const double* row = M + c * W;
+      double s0 = row[N], s1 = row[N + 1];
+      for (int k = c + 1; k < N; ++k) {
+        s0 -= row[k] * M[k * W + N];
+        s1 -= row[k] * M[k * W + N + 1];
+      }
+      M[c * W + N] = s0 / row[c];
+      M[c * W + N + 1] = s1 / row[c];
+    }
     P.resize(n, n);
+    if (X != nullptr) X->resize(n, n);
     for (int i = 0; i < n; ++i)
-      for (int j = i; j < n; ++j) P(i, j) = P(j, i) = sol(idx(i, j));
+      for (int j = i; j < n; ++j) {
+        const double pv = M[idx(i, j) * W + N], xv = M[idx(i, j) * W + N + 1];
+        if (!std::isfinite(pv) || !std::isfinite(xv)) return false;
+        P(i, j) = P(j, i) = pv;
+        if (X != nullptr) (*X)(i, j) = (*X)(j, i) = xv;
+      }
     return true;
   }
 
-  /// True when every eigenvalue of A has Re < 0; otherwise `bad` is the one with the largest real part.
-  static bool stable(const Mat& A, std::complex<double>& bad) {
-    if (A.rows() == 0) return true;
+  /// The eigenvalue of A with the largest real part (for the message of an unstable design).
+  static std::complex<double> rightmost_eigenvalue(const Mat& A) {
     Eigen::EigenSolver<Mat> es(A, /*computeEigenvectors=*/false);
-    if (es.info() != Eigen::Success) {
-      bad = {std::numeric_limits<double>::quiet_NaN(), 0.0};
-      return false;
-    }
+    if (es.info() != Eigen::Success || A.rows() == 0) return {std::numeric_limits<double>::quiet_NaN(), 0.0};
     const auto& ev = es.eigenvalues();
     int worst = 0;
     for (int i = 1; i < ev.size(); ++i)
       if (ev(i).real() > ev(worst).real()) worst = i;
-    bad = ev(worst);
-    return ev(worst).real() < 0;
+    return ev(worst);
   }
 
   /// The augmented system z = [x; q]: A_aug, the noise column b_w (unit-intensity w) and C_aug = [C, D_q].
@@ -247,14 +282,20 @@ struct LA {
     }
   }
 
-  static bool check_stable(const Model& model, const Aug& aug, int n, RmsMethod method, const char* what,
-                           RmsResult& out) {
-    std::complex<double> bad;
-    const Mat An = aug.A.topLeftCorner(n, n);
-    if (stable(An, bad)) return true;
-    out = failure(method, Status::Unstable,
-                  std::string(what) + " of '" + model.name() + "' is not asymptotically stable: eigenvalue " +
-                      format_complex(bad) + " has Re >= 0");
+  /// The stationary covariance of the augmented system, or a status: Unstable with the offending
+  /// eigenvalue when the Lyapunov certificate X is not positive definite (or the system is singular,
+  /// e.g. an eigenvalue at 0 from a cyclic coordinate).
+  static bool solve_stationary(const Model& model, const Aug& aug, RmsMethod method, const char* what, Mat& P,
+                               RmsResult& out) {
+    Mat X;
+    if (lyapunov(aug.A, aug.b, P, &X) && Eigen::LLT<Mat>(X).info() == Eigen::Success) return true;
+    const std::complex<double> bad = rightmost_eigenvalue(aug.A);
+    std::string msg = std::string(what) + " of '" + model.name() + "' is not asymptotically stable: eigenvalue " +
+                      format_complex(bad) + " has Re >= 0";
+    if (bad.real() < 0) msg = std::string(what) + " of '" + model.name() +
+                              "' is numerically marginal: the Lyapunov equation has no positive definite solution "
+                              "(rightmost eigenvalue " + format_complex(bad) + ")";
+    out = failure(method, Status::Unstable, msg);
     return false;
   }
 
@@ -277,10 +318,8 @@ struct LA {
     augment(n, ny, s.A.data(), s.B.data(), s.C.data(), s.D.data(), road.pole(), road.gain(), model->input_order, aug);
     RmsResult r;
     r.method = RmsMethod::Covariance;
-    if (!check_stable(model, aug, n, r.method, "the linearisation", r)) return r;
     Mat P;
-    if (!lyapunov(aug.A, aug.b, P))
-      return failure(r.method, Status::Unstable, "the Lyapunov equation of '" + model.name() + "' has no solution");
+    if (!solve_stationary(model, aug, r.method, "the linearisation", P, r)) return r;
     r.rms.resize(static_cast<size_t>(ny));
     output_rms(aug, P, r);
     mark_white_outputs(model, s.D.data(), r);
@@ -310,10 +349,8 @@ struct LA {
     augment(n, ny, s.A.data(), s.B.data(), s.C.data(), s.D.data(), a, g, model->input_order, aug);
     RmsResult r;
     r.method = method;
-    if (!check_stable(model, aug, n, method, "the linearisation about zero", r)) return r;
     Mat P;
-    if (!lyapunov(aug.A, aug.b, P))
-      return failure(method, Status::Unstable, "the Lyapunov equation of '" + model.name() + "' has no solution");
+    if (!solve_stationary(model, aug, method, "the linearisation about zero", P, r)) return r;
 
     std::vector<double> x(static_cast<size_t>(n));
     double rel = std::numeric_limits<double>::infinity();
@@ -342,14 +379,11 @@ struct LA {
           for (size_t k = 0; k < s.D.size(); ++k) s.D[k] += w * s.oju[k];
         }
       augment(n, ny, s.A.data(), s.B.data(), s.C.data(), s.D.data(), a, g, model->input_order, aug);
-      if (!check_stable(model, aug, n, method, "the equivalent linearisation", r)) {
+      Mat Pn;
+      if (!solve_stationary(model, aug, method, "the equivalent linearisation", Pn, r)) {
         r.message += " (iteration " + std::to_string(it) + ")";
         return r;
       }
-      Mat Pn;
-      if (!lyapunov(aug.A, aug.b, Pn))
-        return failure(method, Status::Unstable,
-                       "the Lyapunov equation of the equivalent linearisation of '" + model.name() + "' has no solution");
       const double scale = Pn.norm();
       rel = scale > 0 ? (Pn - P).norm() / scale : 0.0;
       P = Pn;

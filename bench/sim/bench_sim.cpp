@@ -1,0 +1,121 @@
+// Speed of the analyses on the reference models (and on the generated ones when available).
+// Targets (docs/analysis.md): covariance RMS of the 6-state augmented series model ≤ 5 µs;
+// single-trajectory RK4 ≥ 30 M steps/s; 100 s at 1 ms ≤ 5 ms including noise generation.
+//   bench_sim --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include "isd/reference/reference.h"
+#include "isd/sim/analysis.h"
+#ifdef ISD_BENCH_HAVE_GENERATED
+#include "isd/generated/registry.h"
+#endif
+
+#include <benchmark/benchmark.h>
+
+#include <string>
+#include <vector>
+
+using namespace isd::sim;
+
+namespace {
+
+const isd_model* find_model(const std::string& which) {
+  // "ref:NAME" or "gen:NAME"
+  const std::string name = which.substr(4);
+  if (which.rfind("ref:", 0) == 0) return isd_reference_model(name.c_str());
+#ifdef ISD_BENCH_HAVE_GENERATED
+  return isd_generated_model(name.c_str());
+#else
+  return nullptr;
+#endif
+}
+
+void covariance(benchmark::State& state, const std::string& which) {
+  const isd_model* t = find_model(which);
+  if (t == nullptr) return state.SkipWithError("model not available");
+  const isd::Model m(t);
+  auto p = m.defaults();
+  const RoadSpec road;
+  const int ic = m.param_index("c");
+  double sink = 0;
+  for (auto _ : state) {
+    p[static_cast<size_t>(ic)] += 1e-9;  // a fresh design each time, as an optimiser would
+    const RmsResult r = rms_covariance(m, p, road);
+    sink += r.rms[0];
+  }
+  benchmark::DoNotOptimize(sink);
+}
+
+void equivalent(benchmark::State& state, const std::string& which) {
+  const isd_model* t = find_model(which);
+  if (t == nullptr) return state.SkipWithError("model not available");
+  const isd::Model m(t);
+  auto p = m.defaults();
+  p[static_cast<size_t>(m.param_index("eps"))] = 1;
+  p[static_cast<size_t>(m.param_index("k3"))] = 2e7;
+  const RoadSpec road;
+  for (auto _ : state) benchmark::DoNotOptimize(rms_equivalent_linearization(m, p, road));
+}
+
+// 100 s after a 5 s transient at dt = 1 ms: 105 000 RK4 steps, noise generation included.
+void simulation(benchmark::State& state, const std::string& which) {
+  const isd_model* t = find_model(which);
+  if (t == nullptr) return state.SkipWithError("model not available");
+  const isd::Model m(t);
+  const auto p = m.defaults();
+  SimOptions o;
+  o.duration_s = 100;
+  o.dt_s = 1e-3;
+  for (auto _ : state) benchmark::DoNotOptimize(rms_simulation(m, p, RoadSpec{}, o));
+  const double steps = (o.duration_s + o.transient_s) / o.dt_s;
+  state.counters["steps_per_s"] = benchmark::Counter(steps * static_cast<double>(state.iterations()),
+                                                     benchmark::Counter::kIsRate);
+}
+
+// 64 parameter sets on one road, advanced together with rhs_batch.
+void batch(benchmark::State& state, const std::string& which) {
+  const isd_model* t = find_model(which);
+  if (t == nullptr) return state.SkipWithError("model not available");
+  const isd::Model m(t);
+  std::vector<std::vector<double>> ps;
+  for (int i = 0; i < 64; ++i) {
+    auto p = m.defaults();
+    p[static_cast<size_t>(m.param_index("c"))] *= 0.7 + 0.01 * i;
+    ps.push_back(p);
+  }
+  SimOptions o;
+  o.duration_s = 100;
+  for (auto _ : state) benchmark::DoNotOptimize(rms_simulation_batch(m, ps, RoadSpec{}, o));
+  const double steps = 64 * (o.duration_s + o.transient_s) / o.dt_s;
+  state.counters["member_steps_per_s"] = benchmark::Counter(steps * static_cast<double>(state.iterations()),
+                                                            benchmark::Counter::kIsRate);
+}
+
+void road_noise(benchmark::State& state) {
+  NormalSource src(1);
+  std::vector<double> buf(4096);
+  for (auto _ : state) {
+    src.fill(buf.data(), buf.size(), 1.0);
+    benchmark::DoNotOptimize(buf.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4096);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  for (const char* src : {"ref", "gen"})
+    for (const char* name : {"passive", "parallel_isd", "series_isd"}) {
+      const std::string which = std::string(src) + ":" + name;
+      if (find_model(which) == nullptr) continue;
+      benchmark::RegisterBenchmark(("covariance/" + which).c_str(), covariance, which)->Unit(benchmark::kMicrosecond);
+      benchmark::RegisterBenchmark(("equivalent_linearization/" + which).c_str(), equivalent, which)
+          ->Unit(benchmark::kMicrosecond);
+      benchmark::RegisterBenchmark(("simulation_100s_1ms/" + which).c_str(), simulation, which)
+          ->Unit(benchmark::kMillisecond);
+      benchmark::RegisterBenchmark(("batch64_100s_1ms/" + which).c_str(), batch, which)->Unit(benchmark::kMillisecond);
+    }
+  benchmark::RegisterBenchmark("normal_source_fill", road_noise)->Unit(benchmark::kMicrosecond);
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
