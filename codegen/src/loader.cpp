@@ -10,6 +10,7 @@
 #include <dlfcn.h>
 #include <filesystem>
 #include <fstream>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <system_error>
@@ -180,11 +181,19 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
 
 LoadedNetwork load_network(const std::string& name_or_path, const LoadOptions& options) {
   LoadedNetwork out;
-  out.network = isd::synth::parse_network_file(resolve_network(name_or_path));
-  out.derived = isd::synth::derive(out.network);
-  EmitOptions eo;
-  eo.shared_object_entry = true;
-  out.model = load_emitted(emit_model(out.derived, eo), options, &out.origin);
+  EmittedCode code;
+  {
+    // GiNaC is not thread-safe (plain reference counts, shared flyweight numbers): the symbolic
+    // steps of concurrent loads take turns; the compile, the slow part, runs in parallel.
+    static std::mutex ginac;
+    std::lock_guard<std::mutex> lock(ginac);
+    out.network = isd::synth::parse_network_file(resolve_network(name_or_path));
+    out.derived = isd::synth::derive(out.network);
+    EmitOptions eo;
+    eo.shared_object_entry = true;
+    code = emit_model(out.derived, eo);
+  }
+  out.model = load_emitted(code, options, &out.origin);
   return out;
 }
 

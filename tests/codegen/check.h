@@ -50,14 +50,30 @@ inline double ginac_value(const GiNaC::ex& e, const GiNaC::exmap& m) {
 
 /// |got − want| ≤ rel·max(|want|, floor), floor = 1e-9 of the largest |want| in the set: exact zeros
 /// of a Jacobian must come out (almost) zero, nothing is compared below the set's own rounding level.
+/// `term_scale` (Σ|terms| of the expanded expression) admits the rounding of a sum that cancels:
+/// synth hands over (x1−x2)^3 expanded, and x1^3 − 3x1^2x2 + … loses digits when x1 ≈ x2 in any
+/// double evaluation, GiNaC's 17-digit floats included.
+
+/// Σ |t| over the terms of e.expand() at the point: the scale of the rounding error of evaluating e.
+inline double term_scale(const GiNaC::ex& e, const GiNaC::exmap& m) {
+  const GiNaC::ex x = e.expand();
+  if (!GiNaC::is_a<GiNaC::add>(x)) return 0;
+  double s = 0;
+  for (size_t i = 0; i < x.nops(); ++i) {
+    const GiNaC::ex v = x.op(i).subs(m).evalf();
+    if (GiNaC::is_a<GiNaC::numeric>(v)) s += std::fabs(GiNaC::ex_to<GiNaC::numeric>(v).to_double());
+  }
+  return s;
+}
 inline void expect_close(const std::vector<double>& got, const std::vector<double>& want, double rel,
-                         const std::string& what) {
+                         const std::string& what, const std::vector<double>& term_scale = {}) {
   ASSERT_EQ(got.size(), want.size()) << what;
   double scale = 0;
   for (double w : want) scale = std::max(scale, std::fabs(w));
   const double floor = std::max(1e-9 * scale, 1e-300);
   for (size_t i = 0; i < got.size(); ++i)
-    EXPECT_LE(std::fabs(got[i] - want[i]), rel * std::max(std::fabs(want[i]), floor))
+    EXPECT_LE(std::fabs(got[i] - want[i]),
+              rel * std::max(std::fabs(want[i]), floor) + (term_scale.empty() ? 0.0 : 1e-14 * term_scale[i]))
         << what << "[" << i << "]: got " << got[i] << ", want " << want[i];
 }
 
@@ -90,22 +106,27 @@ inline void check_against_ginac(const isd::synth::DerivedModel& dm, const isd_mo
     std::vector<double> cache(static_cast<size_t>(std::max(m.n_cache, 1)));
     ASSERT_EQ(m.prepare(pt.p.data(), cache.data()), 0) << "trial " << t;
 
-    auto ginac_vec = [&](const std::vector<GiNaC::ex>& es) {
+    auto ginac_vec = [&](const std::vector<GiNaC::ex>& es, std::vector<double>* scale = nullptr) {
       std::vector<double> v;
-      for (const auto& e : es) v.push_back(ginac_value(e, sub));
+      for (const auto& e : es) {
+        v.push_back(ginac_value(e, sub));
+        if (scale) scale->push_back(term_scale(e, sub));
+      }
       return v;
     };
-    auto ginac_jac = [&](const std::vector<GiNaC::ex>& es, auto&& wrt) {
-      std::vector<double> v;
+    auto ginac_jac = [&](const std::vector<GiNaC::ex>& es, auto&& wrt, std::vector<double>* scale) {
+      std::vector<GiNaC::ex> d;
       for (const auto& e : es)
-        for (const auto& s : wrt) v.push_back(ginac_value(e.diff(s), sub));
-      return v;
+        for (const auto& s : wrt) d.push_back(e.diff(s));
+      return ginac_vec(d, scale);
     };
+    std::vector<double> sf, sy, sfx, sfu, sfp, shx, shu;
     std::vector<double> f(n), y(ny);
     m.rhs(cache.data(), pt.x.data(), pt.u.data(), f.data());
     m.outputs(cache.data(), pt.x.data(), pt.u.data(), y.data());
-    expect_close(f, ginac_vec(dm.rhs), 1e-12, "rhs");
-    expect_close(y, ginac_vec(dm.outputs), 1e-12, "outputs");
+    const std::vector<double> f_want = ginac_vec(dm.rhs, &sf), y_want = ginac_vec(dm.outputs, &sy);
+    expect_close(f, f_want, 1e-12, "rhs", sf);
+    expect_close(y, y_want, 1e-12, "outputs", sy);
 
     using JacFn = void (*)(const double*, const double*, const double*, const double*, double*);
     auto jac = [&](JacFn fn, size_t rows, size_t cols) {
@@ -115,11 +136,26 @@ inline void check_against_ginac(const isd::synth::DerivedModel& dm, const isd_mo
     };
     const std::vector<double> fx = jac(m.jac_x, n, n), fu = jac(m.jac_u, n, 3), fp = jac(m.jac_p, n, np);
     const std::vector<double> hx = jac(m.out_jac_x, ny, n), hu = jac(m.out_jac_u, ny, 3);
-    expect_close(fx, ginac_jac(dm.rhs, dm.states), 1e-12, "jac_x");
-    expect_close(fu, ginac_jac(dm.rhs, dm.inputs), 1e-12, "jac_u");
-    expect_close(fp, ginac_jac(dm.rhs, dm.params), 1e-12, "jac_p");
-    expect_close(hx, ginac_jac(dm.outputs, dm.states), 1e-12, "out_jac_x");
-    expect_close(hu, ginac_jac(dm.outputs, dm.inputs), 1e-12, "out_jac_u");
+    {
+      const std::vector<double> want = ginac_jac(dm.rhs, dm.states, &sfx);
+      expect_close(fx, want, 1e-12, "jac_x", sfx);
+    }
+    {
+      const std::vector<double> want = ginac_jac(dm.rhs, dm.inputs, &sfu);
+      expect_close(fu, want, 1e-12, "jac_u", sfu);
+    }
+    {
+      const std::vector<double> want = ginac_jac(dm.rhs, dm.params, &sfp);
+      expect_close(fp, want, 1e-12, "jac_p", sfp);
+    }
+    {
+      const std::vector<double> want = ginac_jac(dm.outputs, dm.states, &shx);
+      expect_close(hx, want, 1e-12, "out_jac_x", shx);
+    }
+    {
+      const std::vector<double> want = ginac_jac(dm.outputs, dm.inputs, &shu);
+      expect_close(hu, want, 1e-12, "out_jac_u", shu);
+    }
 
     // Central differences of the emitted functions themselves (∂/∂p re-runs prepare()). Their
     // rounding noise is ~ε·|f|/h per entry, so that (not the entry's own size) sets the tolerance.

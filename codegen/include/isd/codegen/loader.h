@@ -54,7 +54,8 @@ struct LoadedNetwork {
 /// up as NAME.isd in $ISD_NETWORKS_DIR, then the source tree's networks/, then the install share dir).
 /// Throws isd::synth::Error for a bad network file, std::runtime_error when the file is not found, the
 /// compiler cannot be run or fails (the message names the compiler and holds its stderr), or a freshly
-/// compiled object does not load.
+/// compiled object does not load. Concurrent calls are safe (the GiNaC steps are serialised, the
+/// compiles run in parallel); the returned GiNaC objects are, like all of GiNaC, not thread-safe.
 LoadedNetwork load_network(const std::string& name_or_path, const LoadOptions& options = {});
 
 /// The file load_network() would read for `name_or_path`; throws std::runtime_error listing the

@@ -1,0 +1,21 @@
+# Regenerate the shipped models into OUT with GENERATOR and compare them with the checked-in copy
+# in CHECKED_IN; a difference fails with a unified diff. Run by the `freshness` CTest test.
+file(MAKE_DIRECTORY "${OUT}")
+set(stale "")
+foreach(m IN LISTS MODELS)
+  execute_process(COMMAND "${GENERATOR}" "${NETWORKS}/${m}.isd" -o "${OUT}" RESULT_VARIABLE rc)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "isd-codegen failed on ${m}.isd (exit ${rc})")
+  endif()
+  foreach(ext IN ITEMS h cpp)
+    execute_process(COMMAND ${CMAKE_COMMAND} -E compare_files "${CHECKED_IN}/${m}.${ext}" "${OUT}/${m}.${ext}"
+                    RESULT_VARIABLE differ)
+    if(NOT differ EQUAL 0)
+      execute_process(COMMAND diff -u "${CHECKED_IN}/${m}.${ext}" "${OUT}/${m}.${ext}" OUTPUT_VARIABLE d)
+      string(APPEND stale "--- ${m}.${ext} differs:\n${d}\n")
+    endif()
+  endforeach()
+endforeach()
+if(stale)
+  message(FATAL_ERROR "generated/ is stale; run `cmake --build <build> --target regenerate` and commit.\n${stale}")
+endif()

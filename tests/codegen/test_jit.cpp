@@ -1,0 +1,187 @@
+// The run-time loader: compile, cache reuse, corrupt-cache rebuild, concurrency, compiler errors.
+#include "isd/codegen/emit.h"
+#include "isd/codegen/loader.h"
+#include "isd/generated/registry.h"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+namespace isd::codegen::test {
+namespace {
+
+namespace fs = std::filesystem;
+
+// A network no one ships, written by the test.
+// One mass: its singularity reason prints the same in every run (synth prints det = m1*m2 for two
+// masses in GiNaC's run-dependent order, which would change the hash between loads).
+constexpr const char* kNetwork = R"(network jit_car
+param m  = 300
+param k  = 16000 [0, 30000]
+param c  = 1400 [0, 3000]
+mass body sprung m
+spring suspension sprung road F = k*x + 2000*x^3
+damper damper     sprung road c = c
+road road
+output BA  = acc(sprung)
+output DEF = disp(sprung)
+)";
+
+class Jit : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    std::string t = (fs::temp_directory_path() / "isd-jit-test-XXXXXX").string();
+    ASSERT_NE(::mkdtemp(t.data()), nullptr);
+    root_ = t;
+    net_ = (root_ / "jit_car.isd").string();
+    std::ofstream(net_) << kNetwork;
+    options_.cache_dir = (root_ / "cache").string();
+    options_.on_compile = [this](const CompileEvent& e) {
+      ++compiles_;
+      EXPECT_EQ(e.model, "jit_car");
+      EXPECT_GT(e.seconds, 0.0);
+    };
+  }
+  void TearDown() override { fs::remove_all(root_); }
+
+  std::vector<fs::path> objects() const {
+    std::vector<fs::path> out;
+    for (const auto& e : fs::directory_iterator(options_.cache_dir))
+      if (e.path().extension() == ".so") out.push_back(e.path());
+    return out;
+  }
+
+  fs::path root_;
+  std::string net_;
+  LoadOptions options_;
+  std::atomic<int> compiles_{0};
+};
+
+void expect_usable(const isd::Model& m) {
+  const isd::Prepared p = isd::prepare(m, m.defaults());
+  std::vector<double> x(static_cast<size_t>(m.n_states()), 0.01), u{0.02, 0, 0}, f(x.size());
+  m->rhs(p.cache.data(), x.data(), u.data(), f.data());
+  for (double v : f) EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST_F(Jit, CompilesOnceThenReusesTheCache) {
+  {
+    const LoadedNetwork a = load_network(net_, options_);
+    EXPECT_EQ(a.origin, "compiled");
+    EXPECT_EQ(compiles_, 1);
+    expect_usable(a.model);
+    EXPECT_EQ(a.model.name(), "jit_car");
+  }
+  const LoadedNetwork b = load_network(net_, options_);
+  EXPECT_EQ(b.origin, "cache");
+  EXPECT_EQ(compiles_, 1) << "the second load recompiled";
+  expect_usable(b.model);
+  EXPECT_EQ(objects().size(), 1u);
+}
+
+TEST_F(Jit, TruncatedCacheEntryIsRebuilt) {
+  { load_network(net_, options_); }  // the handle is closed before the file is damaged
+  ASSERT_EQ(objects().size(), 1u);
+  fs::resize_file(objects()[0], 100);
+  const LoadedNetwork again = load_network(net_, options_);
+  EXPECT_EQ(again.origin, "compiled");
+  EXPECT_EQ(compiles_, 2);
+  expect_usable(again.model);
+}
+
+TEST_F(Jit, ConcurrentLoadsBothSucceed) {
+  // Both threads race through compile → rename → dlopen on an empty cache. The emitted code is
+  // made up front: the threads touch no GiNaC object (GiNaC is not thread-safe).
+  EmittedCode code;
+  {
+    const LoadedNetwork probe = load_network(net_, [&] {
+      LoadOptions o = options_;
+      o.cache_dir = (root_ / "probe").string();
+      o.on_compile = nullptr;
+      return o;
+    }());
+    EmitOptions eo;
+    eo.shared_object_entry = true;
+    code = emit_model(probe.derived, eo);
+  }
+  std::vector<std::string> origin(2), error(2);
+  std::vector<std::thread> threads;
+  for (int i = 0; i < 2; ++i)
+    threads.emplace_back([&, i] {
+      try {
+        std::string o;
+        const isd::Model m = load_emitted(code, options_, &o);
+        expect_usable(m);
+        origin[static_cast<size_t>(i)] = o;
+      } catch (const std::exception& e) {
+        error[static_cast<size_t>(i)] = e.what();
+      }
+    });
+  for (auto& t : threads) t.join();
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(error[static_cast<size_t>(i)], "");
+    EXPECT_TRUE(origin[static_cast<size_t>(i)] == "compiled" || origin[static_cast<size_t>(i)] == "cache");
+  }
+  EXPECT_EQ(objects().size(), 1u);
+  // No temporary build directory is left behind.
+  for (const auto& e : fs::directory_iterator(options_.cache_dir)) EXPECT_EQ(e.path().extension(), ".so") << e.path();
+}
+
+TEST_F(Jit, MissingCompilerIsAClearError) {
+  options_.compiler = "/nonexistent";
+  try {
+    load_network(net_, options_);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("'/nonexistent'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("No such file"), std::string::npos) << e.what();
+  }
+  EXPECT_TRUE(objects().empty());
+}
+
+TEST_F(Jit, EnvironmentChoosesTheCompiler) {
+  ::setenv("ISD_CXX", "/nonexistent", 1);
+  EXPECT_THROW(load_network(net_, options_), std::runtime_error);
+  ::unsetenv("ISD_CXX");
+}
+
+TEST_F(Jit, FailingCompilerReportsItsOutput) {
+  const fs::path fake = root_ / "fake-cxx";
+  std::ofstream(fake) << "#!/bin/sh\necho 'fake-cxx: error: this compiler only complains' >&2\nexit 3\n";
+  fs::permissions(fake, fs::perms::owner_all);
+  options_.compiler = fake.string();
+  try {
+    load_network(net_, options_);
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find(fake.string()), std::string::npos) << what;
+    EXPECT_NE(what.find("exit status 3"), std::string::npos) << what;
+    EXPECT_NE(what.find("this compiler only complains"), std::string::npos) << what;
+  }
+}
+
+TEST_F(Jit, ShippedNetworkIsBuiltInUnlessDisabled) {
+  if (isd_generated_model("passive") == nullptr) GTEST_SKIP() << "generated/ is bootstrapping";
+  EXPECT_EQ(load_network("passive", options_).origin, "built-in");
+  LoadOptions forced = options_;
+  forced.no_builtin = true;
+  EXPECT_EQ(load_network("passive", forced).origin, "compiled");
+}
+
+TEST(Resolve, UnknownNameListsThePlacesSearched) {
+  try {
+    resolve_network("no_such_network_here");
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("no_such_network_here.isd"), std::string::npos);
+  }
+  EXPECT_NE(resolve_network("series_isd").find("series_isd.isd"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace isd::codegen::test
