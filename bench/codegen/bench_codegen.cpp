@@ -1,0 +1,177 @@
+// Speed of the emitted code: generated/ (or, while bootstrapping, the same code compiled at run time)
+// against the hand-written reference and GiNaC interpretation of the DerivedModel, series ISD.
+#include "isd/codegen/loader.h"
+#include "isd/generated/registry.h"
+#include "isd/reference/reference.h"
+
+#include <benchmark/benchmark.h>
+
+#include <array>
+#include <random>
+#include <vector>
+
+namespace {
+
+constexpr int kSteps = 100000;
+constexpr double kDt = 1e-3;
+constexpr size_t kSets = 64;
+
+// The nonlinear spring switched on, so the cubic terms are exercised too.
+std::vector<double> params(const isd_model& m) {
+  std::vector<double> p(m.param_default, m.param_default + m.n_params);
+  for (int i = 0; i < m.n_params; ++i) {
+    if (std::string(m.param_names[i]) == "eps") p[static_cast<size_t>(i)] = 0.5;
+    if (std::string(m.param_names[i]) == "k3") p[static_cast<size_t>(i)] = 200;
+  }
+  return p;
+}
+
+const std::vector<double>& road() {
+  static const std::vector<double> q = [] {
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<double> U(-0.01, 0.01);
+    std::vector<double> v(kSteps);
+    double s = 0;
+    for (auto& x : v) x = s = 0.99 * s + U(rng);  // a smooth-ish seeded profile
+    return v;
+  }();
+  return q;
+}
+
+const isd_model& generated() {
+  static const isd::Model m = [] {
+    if (const isd_model* g = isd_generated_model("series_isd")) return isd::Model(g);
+    return isd::codegen::load_network("series_isd").model;  // same emitted code, compiled -O3 -march=native
+  }();
+  return m.raw();
+}
+const isd_model& reference() { return *isd_reference_model("series_isd"); }
+
+// RK4 with the road held over each step: the same loop for every model.
+template <class Rhs>
+double rk4(Rhs&& f, size_t n, int steps) {
+  std::array<double, 16> x{}, k1{}, k2{}, k3{}, k4{}, t{};
+  const auto& q = road();
+  for (int s = 0; s < steps; ++s) {
+    const double u[3] = {q[static_cast<size_t>(s) % q.size()], 0, 0};
+    f(x.data(), u, k1.data());
+    for (size_t j = 0; j < n; ++j) t[j] = x[j] + 0.5 * kDt * k1[j];
+    f(t.data(), u, k2.data());
+    for (size_t j = 0; j < n; ++j) t[j] = x[j] + 0.5 * kDt * k2[j];
+    f(t.data(), u, k3.data());
+    for (size_t j = 0; j < n; ++j) t[j] = x[j] + kDt * k3[j];
+    f(t.data(), u, k4.data());
+    for (size_t j = 0; j < n; ++j) x[j] += kDt / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+  }
+  return x[0];
+}
+
+void compiled_rhs(benchmark::State& state, const isd_model& m) {
+  const isd::Prepared p = isd::prepare(isd::Model(&m), params(m));
+  std::vector<double> x(static_cast<size_t>(m.n_states), 0.01), f(x.size());
+  const double u[3] = {0.005, 0, 0};
+  for (auto _ : state) {
+    m.rhs(p.cache.data(), x.data(), u, f.data());
+    benchmark::DoNotOptimize(f.data());
+    benchmark::ClobberMemory();
+  }
+}
+
+void compiled_rk4(benchmark::State& state, const isd_model& m) {
+  const isd::Prepared p = isd::prepare(isd::Model(&m), params(m));
+  const double* cache = p.cache.data();
+  for (auto _ : state)
+    benchmark::DoNotOptimize(rk4([&](const double* x, const double* u, double* d) { m.rhs(cache, x, u, d); },
+                                 static_cast<size_t>(m.n_states), kSteps));
+  state.counters["steps_per_s"] = benchmark::Counter(double(kSteps) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void compiled_rk4_batch(benchmark::State& state, const isd_model& m) {
+  const size_t n = static_cast<size_t>(m.n_states), nc = static_cast<size_t>(m.n_cache);
+  std::vector<double> cache(std::max<size_t>(nc, 1) * kSets);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(0.9, 1.1);
+  for (size_t i = 0; i < kSets; ++i) {
+    std::vector<double> p = params(m);
+    for (double& v : p) v *= U(rng);
+    const isd::Prepared pr = isd::prepare(isd::Model(&m), p);
+    for (size_t k = 0; k < nc; ++k) cache[k * kSets + i] = pr.cache[k];
+  }
+  const int steps = kSteps / 10;
+  std::vector<double> x(n * kSets), t(x.size()), k1(x.size()), k2(x.size()), k3(x.size()), k4(x.size()), u(3 * kSets, 0.0);
+  const auto& q = road();
+  for (auto _ : state) {
+    std::fill(x.begin(), x.end(), 0.0);
+    for (int s = 0; s < steps; ++s) {
+      std::fill(u.begin(), u.begin() + kSets, q[static_cast<size_t>(s)]);
+      m.rhs_batch(kSets, cache.data(), x.data(), u.data(), k1.data());
+      for (size_t j = 0; j < x.size(); ++j) t[j] = x[j] + 0.5 * kDt * k1[j];
+      m.rhs_batch(kSets, cache.data(), t.data(), u.data(), k2.data());
+      for (size_t j = 0; j < x.size(); ++j) t[j] = x[j] + 0.5 * kDt * k2[j];
+      m.rhs_batch(kSets, cache.data(), t.data(), u.data(), k3.data());
+      for (size_t j = 0; j < x.size(); ++j) t[j] = x[j] + kDt * k3[j];
+      m.rhs_batch(kSets, cache.data(), t.data(), u.data(), k4.data());
+      for (size_t j = 0; j < x.size(); ++j) x[j] += kDt / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+    }
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["set_steps_per_s"] =
+      benchmark::Counter(double(steps) * double(kSets) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+// GiNaC interpretation: substitute parameters once, then states and input per call, evalf.
+struct Interpreted {
+  isd::synth::DerivedModel dm;
+  std::vector<GiNaC::ex> rhs;
+  Interpreted() : dm(isd::codegen::load_network("series_isd").derived) {
+    const std::vector<double> p = params(generated());
+    GiNaC::exmap pm;
+    for (size_t i = 0; i < dm.params.size(); ++i) pm[dm.params[i]] = p[i];
+    for (const auto& e : dm.rhs) rhs.push_back(e.subs(pm));
+  }
+  void operator()(const double* x, const double* u, double* d) const {
+    GiNaC::exmap m;
+    for (size_t j = 0; j < dm.states.size(); ++j) m[dm.states[j]] = x[j];
+    for (size_t k = 0; k < 3; ++k) m[dm.inputs[k]] = u[k];
+    for (size_t j = 0; j < rhs.size(); ++j) d[j] = GiNaC::ex_to<GiNaC::numeric>(rhs[j].subs(m).evalf()).to_double();
+  }
+};
+const Interpreted& interpreted() {
+  static const Interpreted i;
+  return i;
+}
+
+void BM_Rhs_Generated(benchmark::State& s) { compiled_rhs(s, generated()); }
+void BM_Rhs_Reference(benchmark::State& s) { compiled_rhs(s, reference()); }
+void BM_Rhs_Interpreted(benchmark::State& s) {
+  const Interpreted& f = interpreted();
+  std::vector<double> x(f.dm.states.size(), 0.01), d(x.size());
+  const double u[3] = {0.005, 0, 0};
+  for (auto _ : s) {
+    f(x.data(), u, d.data());
+    benchmark::DoNotOptimize(d.data());
+  }
+}
+void BM_RK4_Generated(benchmark::State& s) { compiled_rk4(s, generated()); }
+void BM_RK4_Reference(benchmark::State& s) { compiled_rk4(s, reference()); }
+void BM_RK4_Interpreted(benchmark::State& s) {
+  const Interpreted& f = interpreted();
+  constexpr int steps = 200;  // per-step time is what is compared
+  for (auto _ : s) benchmark::DoNotOptimize(rk4(f, f.dm.states.size(), steps));
+  s.counters["steps_per_s"] = benchmark::Counter(double(steps) * double(s.iterations()), benchmark::Counter::kIsRate);
+}
+void BM_RK4Batch64_Generated(benchmark::State& s) { compiled_rk4_batch(s, generated()); }
+void BM_RK4Batch64_Reference(benchmark::State& s) { compiled_rk4_batch(s, reference()); }
+
+BENCHMARK(BM_Rhs_Generated);
+BENCHMARK(BM_Rhs_Reference);
+BENCHMARK(BM_Rhs_Interpreted);
+BENCHMARK(BM_RK4_Generated)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RK4_Reference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RK4_Interpreted)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RK4Batch64_Generated)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_RK4Batch64_Reference)->Unit(benchmark::kMillisecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();
