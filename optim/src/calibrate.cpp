@@ -228,7 +228,14 @@ CalibrationResult calibrate(const std::vector<CalibrationCase>& cases, const sim
   so.gradient_tolerance = 1e-16;
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
-  ceres::Solve(so, &cp, &summary);
+  {
+    // Ceres reports a failed evaluation through glog at ERROR level as well as in the summary; the
+    // summary's message goes into our report, so keep the duplicate off the user's stderr.
+    const int saved = FLAGS_minloglevel;
+    FLAGS_minloglevel = google::GLOG_FATAL;
+    ceres::Solve(so, &cp, &summary);
+    FLAGS_minloglevel = saved;
+  }
 
   CalibrationResult res;
   res.termination = std::string(ceres::TerminationTypeToString(summary.termination_type)) + ": " + summary.message;

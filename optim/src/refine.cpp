@@ -107,7 +107,14 @@ RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const 
   so.parameter_tolerance = 1e-10;
   so.gradient_tolerance = 1e-12;
   ceres::Solver::Summary summary;
-  ceres::Solve(so, &cp, &summary);
+  {
+    // Ceres reports a failed evaluation through glog at ERROR level as well as in the summary; the
+    // summary's message goes into our report, so keep the duplicate off the user's stderr.
+    const int saved = FLAGS_minloglevel;
+    FLAGS_minloglevel = google::GLOG_FATAL;
+    ceres::Solve(so, &cp, &summary);
+    FLAGS_minloglevel = saved;
+  }
 
   rep.initial_cost = summary.initial_cost;
   rep.final_cost = summary.final_cost;
