@@ -163,3 +163,22 @@ TEST(SimulationMethod, BatchedCommonRandomNumbersAreThreadIndependent) {
   expect_same(a, b);
   EXPECT_EQ(a.ci95.size(), 3u);
 }
+
+TEST(PaperGa, WithCalibratedBaselineBeatsTable3WithoutPenalty) {
+  // The baseline and road `isd calibrate paper` identifies (docs/calibration.md): the paper's
+  // Table 3 design is then unpenalised, and GA + refinement must beat it, unpenalised too.
+  DesignProblem P = test::paper_problem("parallel_isd");
+  P.baseline_params = test::with(P.baseline_model, P.baseline_params, "k1", 21770);
+  P.baseline_params = test::with(P.baseline_model, P.baseline_params, "c", 1023);
+  P.road.intensity_scale = 0.507;
+  P.road.f0_hz = 1.26;
+  GaOptions o;
+  o.seed = 1;
+  OptimizeResult r = optimize_paper_ga(P, o);
+  refine(P, r);
+  const double paper_J = Scorer(P).score({13005, 2.75, 1240}).J;
+  EXPECT_LT(paper_J, 100.0);
+  EXPECT_LT(r.J, paper_J);
+  EXPECT_FALSE(r.objective.worse_than_passive);
+  for (double d : r.decrease_percent) EXPECT_GE(d, 0.0);
+}
