@@ -521,7 +521,6 @@ bool run_scalar(const Model& model, const double* cache, const SimPlan& P, doubl
   double *k1 = x + n, *k2 = x + 2 * n, *k3 = x + 3 * n, *k4 = x + 4 * n, *xt = x + 5 * n;
   std::fill(x, x + n, 0.0);
   std::vector<double> y(static_cast<size_t>(ny));
-  double noise[kNoiseBlock];
   NormalSource src(seed);
   const double h = P.h, h2 = 0.5 * h, h6 = h / 6.0;
   const std::uint64_t total = P.transient + P.samples;
@@ -529,13 +528,8 @@ bool run_scalar(const Model& model, const double* cache, const SimPlan& P, doubl
   std::uint64_t batch = 0, next_boundary = P.samples / B;
   double q = P.q0;
   detail::RoadStages st;
-  std::size_t pos = kNoiseBlock;
   for (std::uint64_t i = 0; i < total; ++i) {
-    if (pos == kNoiseBlock) {
-      src.fill(noise, kNoiseBlock, P.wscale);
-      pos = 0;
-    }
-    detail::road_rk4(P.a, P.g * noise[pos++], h, q, st);
+    detail::road_rk4(P.a, P.g * (P.wscale * src()), h, q, st);
     if (i >= P.transient) {
       const std::uint64_t k = i - P.transient;
       if (k == next_boundary) {
