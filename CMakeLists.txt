@@ -32,6 +32,11 @@ find_package(Threads REQUIRED)
 # Warnings for the hand-written code, as an interface target (no global flags).
 add_library(isd_warnings INTERFACE)
 target_compile_options(isd_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow=local -Wnon-virtual-dtor)
+# GCC 12 reports a false "may be used uninitialized" inside its own AVX-512 intrinsics headers for
+# every Eigen kernel built with -march=native; it would drown real warnings (and break -Werror).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+  target_compile_options(isd_warnings INTERFACE -Wno-maybe-uninitialized)
+endif()
 if(ISD_WERROR)
   target_compile_options(isd_warnings INTERFACE -Werror)
 endif()

@@ -133,9 +133,9 @@ Loaded load(const std::string& network, const std::vector<std::string>& sets) {
 void message(const std::string& text) { std::cerr << "isd: " << text << '\n'; }
 void warning(const std::string& text) { std::cerr << "isd: warning: " << text << '\n'; }
 
-void print_json(const nlohmann::json& j) { std::cout << j.dump(2) << '\n'; }
+void print_json(const nlohmann::ordered_json& j) { std::cout << j.dump(2) << '\n'; }
 
-nlohmann::json number(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
+nlohmann::ordered_json number(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
 
 std::string fmt(double v, int significant) {
   std::ostringstream s;

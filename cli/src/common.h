@@ -62,13 +62,13 @@ void message(const std::string& text);
 void warning(const std::string& text);
 
 /// Prints JSON on stdout (2-space indent, newline). Non-finite numbers become null.
-void print_json(const nlohmann::json& j);
+void print_json(const nlohmann::ordered_json& j);
 
 /// Writes `text` to `path` atomically (temporary file beside it, then rename). Throws on failure.
 void write_file_atomic(const std::string& path, const std::string& text);
 
 /// JSON value of a double: null when not finite.
-nlohmann::json number(double v);
+nlohmann::ordered_json number(double v);
 
 /// Formats a double compactly for human-readable tables.
 std::string fmt(double v, int significant = 6);
