@@ -135,6 +135,7 @@ struct DesignResult {
   double J_ga = NAN;                 ///< ours: J after the GA alone (by the optimisation's method)
   double J_refined = NAN;            ///< ours: J after Ceres (by the optimisation's method), the better start
   double J_refine_from_ga = NAN, J_refine_from_paper = NAN;  ///< ours: J after Ceres from each start
+  std::vector<std::pair<std::string, double>> refine_starts;  ///< ours: every start and its refined J
   std::uint64_t evaluations = 0;
   std::string refine_note;
   std::vector<optim::BoundReport> bounds;
@@ -202,6 +203,7 @@ json design_json(const Model& m, const DesignResult& d) {
   if (std::isfinite(d.J_refined)) j["J_refined"] = d.J_refined;
   if (std::isfinite(d.J_refine_from_ga)) j["J_refined_from_ga_best"] = d.J_refine_from_ga;
   if (std::isfinite(d.J_refine_from_paper)) j["J_refined_from_paper_design"] = d.J_refine_from_paper;
+  for (const auto& [from, J] : d.refine_starts) j["refine_starts"].push_back({{"from", from}, {"J", J}});
   if (d.evaluations) j["evaluations"] = d.evaluations;
   if (!d.refine_note.empty()) j["refine"] = d.refine_note;
   return j;
@@ -279,7 +281,7 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
                 {"quantity", "paper", "model", "relative_residual_pct", "printed_precision_pct"}, {}, ""};
     for (const auto& r : cr.residuals)
       resid.rows.push_back({r.quantity, fmt(r.paper, 5), fmt(r.model, 5), pct(100 * r.relative),
-                            pct(100 * r.precision_relative)});
+                            fmt(100 * r.precision_relative, 2)});
     tables.push_back(cal_table);
     tables.push_back(resid);
     cal_json["estimates"] = cr.estimates;
@@ -390,7 +392,8 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
       r.J = paper_J(r.eval.rms);
     }
 
-    for (int nl = 0; nl < 2; ++nl) {
+    // Nonlinear first, so that its optimum can seed the linear refinement.
+    for (int nl = 1; nl >= 0; --nl) {
       DesignResult& r = nl ? L.ours_nl : L.ours_lin;
       r.label = nl ? "ours, nonlinear" : "ours, linear";
       optim::DesignProblem prob;
@@ -419,30 +422,38 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
       r.evaluations = res.evaluations;
       optim::RefineOptions ro;
       ro.max_solver_time_s = z.refine_seconds;
-      // Two Ceres starts: the GA's best, and the paper's own design of this layout and spring. J has
-      // corners at the bounds and the penalty's cliff, so one local start can stall on the wrong side
-      // of the cliff; the lower J of the two is kept (both are reported in summary.json).
-      optim::OptimizeResult from_paper = res;
-      {
-        const DesignResult& pd = nl ? L.paper_nl : L.paper_lin;
-        const optim::Scorer scorer(prob);
-        from_paper.best_x.clear();
-        for (const auto& v : prob.variables) from_paper.best_x.push_back(pd.p[static_cast<size_t>(v.index)]);
-        const optim::Score sc = scorer.score(from_paper.best_x);
-        from_paper.best_params = scorer.params(from_paper.best_x);
-        from_paper.J = sc.J;
-        from_paper.rms = sc.rms;
-        from_paper.bounds = optim::bound_report(prob.variables, from_paper.best_x);
+      // Several Ceres starts: the GA's best, the paper's own design of this layout and spring, and
+      // (linear designs) our nonlinear optimum's k1, b, c. J has corners at the bounds and the
+      // penalty's cliff, so one local start can stall on the wrong side of the cliff; the lowest J is
+      // kept (each start's result is in summary.json).
+      const optim::Scorer scorer(prob);
+      auto start_at = [&](const std::vector<double>& p_full) {
+        optim::OptimizeResult st = res;
+        st.best_x.clear();
+        for (const auto& v : prob.variables) st.best_x.push_back(p_full[static_cast<size_t>(v.index)]);
+        const optim::Score sc = scorer.score(st.best_x);
+        st.best_params = scorer.params(st.best_x);
+        st.J = sc.J;
+        st.rms = sc.rms;
+        st.bounds = optim::bound_report(prob.variables, st.best_x);
+        return st;
+      };
+      std::vector<std::pair<std::string, optim::OptimizeResult>> starts{{"the GA's best", res}};
+      starts.emplace_back("the paper's design", start_at((nl ? L.paper_nl : L.paper_lin).p));
+      if (!nl) starts.emplace_back("our nonlinear optimum's k1, b, c", start_at(L.ours_nl.p));
+      size_t best = 0;
+      std::vector<std::string> terms;
+      for (size_t i = 0; i < starts.size(); ++i) {
+        const optim::RefineReport rep = optim::refine(prob, starts[i].second, ro);
+        terms.push_back(rep.termination);
+        r.refine_starts.emplace_back(starts[i].first, starts[i].second.J);
+        if (starts[i].second.J < starts[best].second.J) best = i;
       }
-      const optim::RefineReport rep = optim::refine(prob, res, ro);
-      const optim::RefineReport rep_p = optim::refine(prob, from_paper, ro);
-      r.J_refine_from_ga = res.J;
-      r.J_refine_from_paper = from_paper.J;
-      const bool paper_start_won = from_paper.J < res.J;
-      if (paper_start_won) res = from_paper;
+      r.J_refine_from_ga = starts[0].second.J;
+      r.J_refine_from_paper = starts[1].second.J;
+      res = starts[best].second;
       r.J_refined = res.J;
-      r.refine_note = std::string("kept the start from ") + (paper_start_won ? "the paper's design" : "the GA's best") +
-                      "; " + (paper_start_won ? rep_p : rep).termination;
+      r.refine_note = "kept the start from " + starts[best].first + "; " + terms[best];
       r.bounds = res.bounds;
       r.p = res.best_params;
       r.cov = evaluate(m, r.p, road, sim::RmsMethod::Covariance, eval_so, r.label + " " + L.key);
@@ -719,6 +730,7 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
         p.logy = true;
         p.extra.push_back("set xrange [0.1:30]");
         p.extra.push_back("set key below maxrows 3 box");
+        p.extra.push_back("set bmargin 10");
         p.series = {{b0, "1:2", "passive", kPassiveStyle},
                     {b0, "1:3", "linear ISD (ours)", kLinearStyle},
                     {b0, "1:4", "nonlinear ISD (ours)", kNonlinStyle},
@@ -803,6 +815,7 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
         a.extra.push_back("set xrange [-0.02:1.02]");
         const std::string lo = "1:(($2-$3)" + sc + "):(($2+$3)" + sc + ")";
         a.extra.push_back("set key below maxrows 3 box");
+        a.extra.push_back("set bmargin 10");
         a.series = {{0, lo, "paper design, simulation 95 % band", "filledcurves fc rgb '#2ca02c' fs transparent solid 0.15 noborder"},
                     {0, "1:($2" + sc + ")", "paper design, simulation", "points pt 7 ps 0.6 lc rgb '#2ca02c'"},
                     {0, "1:($4" + sc + ")", "paper design, equivalent linearisation", "lines lw 1.5 lc rgb '#2ca02c'"},
@@ -815,6 +828,7 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
         b.ylabel = "RMS(ε)/RMS(0) − 1 (ppm)";
         b.extra.push_back("set xrange [-0.02:1.02]");
         b.extra.push_back("set key below maxrows 2 box");
+        b.extra.push_back("set bmargin 10");
         b.series = {{0, "1:5", "paper design, equivalent linearisation", "linespoints pt 7 ps 0.6 lc rgb '#2ca02c'"},
                     {0, "1:6", "paper design, simulation (common road)", "linespoints pt 6 ps 0.6 dt 3 lc rgb '#2ca02c'"},
                     {1, "1:5", "our design, equivalent linearisation", "linespoints pt 5 ps 0.6 lc rgb '#d62728'"},
@@ -913,7 +927,8 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
       << " evaluations) reached J = " << fmt(L.ours_lin.J_ga, 6) << " (linear) and " << fmt(L.ours_nl.J_ga, 6)
       << " (nonlinear); Ceres from the GA's best reached " << fmt(L.ours_lin.J_refine_from_ga, 6) << " and "
       << fmt(L.ours_nl.J_refine_from_ga, 6) << ", Ceres from the paper's designs " << fmt(L.ours_lin.J_refine_from_paper, 6)
-      << " and " << fmt(L.ours_nl.J_refine_from_paper, 6) << "; the better of each pair is our design. The paper's own designs score J = " << fmt(L.paper_lin.J, 6) << " (linear) and "
+      << " and " << fmt(L.ours_nl.J_refine_from_paper, 6) << (L.ours_lin.refine_starts.size() > 2 ? ", the linear one from our nonlinear optimum's k1, b, c " + fmt(L.ours_lin.refine_starts[2].second, 6) : std::string())
+      << "; the lowest of each is our design. The paper's own designs score J = " << fmt(L.paper_lin.J, 6) << " (linear) and "
       << fmt(L.paper_nl.J, 6) << " (nonlinear) under our models and our passive baseline.";
     if (L.ours_lin.J_ga >= optim::Weights{}.penalty || L.ours_nl.J_ga >= optim::Weights{}.penalty)
       g << " With the paper's budget the GA's best " << (L.ours_lin.J_ga >= 100 ? "linear " : "")

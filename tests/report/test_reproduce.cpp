@@ -51,24 +51,9 @@ isd::report::ReproduceOptions quick_options(const fs::path& out) {
   return o;
 }
 
-class QuickRun : public ::testing::Test {
- protected:
-  static void SetUpTestSuite() {
-    out_ = new fs::path(scratch("quick"));
-    result_ = new isd::report::ReproduceResult(isd::report::run_reproduce(quick_options(*out_)));
-  }
-  static void TearDownTestSuite() {
-    fs::remove_all(out_->parent_path());
-    delete out_;
-    delete result_;
-  }
-  static fs::path* out_;
-  static isd::report::ReproduceResult* result_;
-};
-fs::path* QuickRun::out_ = nullptr;
-isd::report::ReproduceResult* QuickRun::result_ = nullptr;
 
-TEST_F(QuickRun, WritesEveryTopLevelFileAndNoTemporaryDirectory) {
+void check_WritesEveryTopLevelFileAndNoTemporaryDirectory(const fs::path* out_, const isd::report::ReproduceResult* result_) {
+  (void)result_;
   EXPECT_TRUE(fs::is_regular_file(*out_ / "report.html"));
   EXPECT_TRUE(fs::is_regular_file(*out_ / "summary.json"));
   EXPECT_TRUE(fs::is_directory(*out_ / "tables"));
@@ -78,7 +63,8 @@ TEST_F(QuickRun, WritesEveryTopLevelFileAndNoTemporaryDirectory) {
   EXPECT_GE(result_->n_figures, 18);
 }
 
-TEST_F(QuickRun, TablesHaveTheExpectedColumns) {
+void check_TablesHaveTheExpectedColumns(const fs::path* out_, const isd::report::ReproduceResult* result_) {
+  (void)result_;
   const std::map<std::string, std::vector<std::string>> must{
       {"passive", {"output", "paper", "ours_covariance", "diff_pct"}},
       {"table3_designs", {"layout", "spring", "parameter", "paper", "ours"}},
@@ -104,7 +90,8 @@ TEST_F(QuickRun, TablesHaveTheExpectedColumns) {
   }
 }
 
-TEST_F(QuickRun, SummaryParsesAndRecordsSettingsAndVersions) {
+void check_SummaryParsesAndRecordsSettingsAndVersions(const fs::path* out_, const isd::report::ReproduceResult* result_) {
+  (void)result_;
   const auto j = nlohmann::json::parse(slurp(*out_ / "summary.json"));
   EXPECT_EQ(j.at("settings").at("seed").get<int>(), 7);
   EXPECT_TRUE(j.at("settings").at("quick").get<bool>());
@@ -128,7 +115,8 @@ TEST_F(QuickRun, SummaryParsesAndRecordsSettingsAndVersions) {
   }
 }
 
-TEST_F(QuickRun, ReportIsSelfContainedAndReferencesEveryFigure) {
+void check_ReportIsSelfContainedAndReferencesEveryFigure(const fs::path* out_, const isd::report::ReproduceResult* result_) {
+  (void)result_;
   const std::string html = slurp(*out_ / "report.html");
   std::set<std::string> pngs;
   for (const auto& e : fs::directory_iterator(*out_ / "figures"))
@@ -148,6 +136,44 @@ TEST_F(QuickRun, ReportIsSelfContainedAndReferencesEveryFigure) {
   EXPECT_EQ(html.find("<script src"), std::string::npos);
   for (const char* section : {"Findings", "Table 3", "Table 4", "Table 5", "Calibration"})
     EXPECT_NE(html.find(section), std::string::npos) << section;
+}
+
+class QuickRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    out_ = new fs::path(scratch("quick"));
+    result_ = new isd::report::ReproduceResult(isd::report::run_reproduce(quick_options(*out_)));
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(out_->parent_path());
+    delete out_;
+    delete result_;
+  }
+  static fs::path* out_;
+  static isd::report::ReproduceResult* result_;
+};
+fs::path* QuickRun::out_ = nullptr;
+isd::report::ReproduceResult* QuickRun::result_ = nullptr;
+
+// One quick run is shared by the checks below (each ctest entry is its own process, and a run
+// costs seconds of gnuplot): every file, the tables' columns, summary.json, the page.
+TEST_F(QuickRun, WritesEveryFileWithTheExpectedContent) {
+  {
+    SCOPED_TRACE("WritesEveryTopLevelFileAndNoTemporaryDirectory");
+    check_WritesEveryTopLevelFileAndNoTemporaryDirectory(out_, result_);
+  }
+  {
+    SCOPED_TRACE("TablesHaveTheExpectedColumns");
+    check_TablesHaveTheExpectedColumns(out_, result_);
+  }
+  {
+    SCOPED_TRACE("SummaryParsesAndRecordsSettingsAndVersions");
+    check_SummaryParsesAndRecordsSettingsAndVersions(out_, result_);
+  }
+  {
+    SCOPED_TRACE("ReportIsSelfContainedAndReferencesEveryFigure");
+    check_ReportIsSelfContainedAndReferencesEveryFigure(out_, result_);
+  }
 }
 
 TEST_F(QuickRun, SameSeedGivesTheSameTables) {
