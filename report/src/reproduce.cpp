@@ -541,7 +541,8 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
       t.note = "diff_pct = ours/paper − 1. Decreases are relative to each source's own passive RMS. Linear designs: exact "
                "covariance; nonlinear designs: simulation (RK4, dt " + fmt(eval_so.dt_s, 2) + " s, " +
                fmt(eval_so.duration_s, 3) + " s, seed " + std::to_string(o.seed) +
-               ") with 95 % half-widths. J: the paper's objective against the passive RMS of the same source.";
+               ") with 95 % half-widths. J: the paper's objective against the passive RMS of the same source (for simulated "
+               "designs it carries the simulation's noise; the optimisation's own J is in the findings).";
       tables.push_back(t);
     }
   }
@@ -796,6 +797,19 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
           blocks_per_k[k].push_back(blk);
         }
       }
+      if (L.key == "parallel" && eps.size() > 1) {
+        // The paper (Section 5) reads Figs. 12, 14, 16 as BA rising and SWS, DTL falling with ε.
+        const char* claimed[3] = {"rises", "falls", "falls"};
+        std::ostringstream sg;
+        sg << "ε trends of the paper's parallel nonlinear design (equivalent linearisation, ε 0 → 1): ";
+        for (int k = 0; k < 3; ++k) {
+          const double ppm = blocks_per_k[k][0].back()[4];
+          sg << (k ? "; " : "") << paper::kOutputs[k] << " " << (ppm > 0 ? "rises" : "falls") << " by " << fmt(std::fabs(ppm), 3)
+             << " ppm (paper: " << claimed[k] << ")";
+        }
+        sg << ". Whatever their signs, changes below a part per million cannot be what the paper's figures show.";
+        findings.push_back(html_escape(sg.str()));
+      }
       for (int k = 0; k < 3; ++k) {
         Figure f;
         const int no = fig_of[k][li];
@@ -917,9 +931,10 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
       << fmt(L.ours_lin.J_refined, 7) << " (covariance) and our best nonlinear design J = " << fmt(L.ours_nl.J_refined, 7)
       << " (equivalent linearisation), a difference of " << fmt(dJ, 3) << "; "
       << (infeasible ? "one optimum still carries the penalty, so this comparison is not meaningful."
-          : std::fabs(dJ) < 1e-4 ? "the nonlinear spring brings no meaningful gain once both optimisations converge."
-          : dJ < 0 ? "the nonlinear optimum is lower — compare the size of the cubic term before crediting ε."
-                   : "the linear optimum is lower: the nonlinear GA, with two more variables, converged less far.");
+          : std::fabs(dJ) < 1e-3 * L.ours_lin.J_refined
+              ? "less than 0.1 % of J: the nonlinear spring brings no meaningful gain once both optimisations converge."
+          : dJ < 0 ? "the nonlinear optimum is lower by more than 0.1 % — compare the size of its cubic term before crediting ε."
+                   : "the linear optimum is lower by more than 0.1 %: the nonlinear optimisation did not converge as far.");
     findings.push_back(html_escape(s.str()));
 
     std::ostringstream g;
