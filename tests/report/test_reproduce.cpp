@@ -208,6 +208,7 @@ TEST(Reproduce, BadOptionsAreUsageErrors) {
   o.road_class = 'Z';
   EXPECT_EQ(isd::report::reproduce(o), 2);
   EXPECT_FALSE(fs::exists(o.out_dir));
+  fs::remove_all(fs::path(o.out_dir).parent_path());
 }
 
 }  // namespace
