@@ -431,35 +431,47 @@ class Deriver {
   void transfer_functions() {
     const unsigned n = static_cast<unsigned>(m_.states.size());
     const ex& s = m_.s;
-    // Cramer's rule on (sI − A) X = B(s), each row first multiplied by the lcm of its denominators
-    // so that every determinant is of a polynomial matrix: GiNaC's matrix::solve on the rational
-    // matrix spends minutes in gcds for the 4-state parallel ISD; this takes milliseconds.
-    std::vector<ex> num(n);
-    ex den = 1;
-    if (n > 0) {
-      matrix sIA(n, n);
-      std::vector<ex> bs(n);
-      for (unsigned r = 0; r < n; ++r) {
-        for (unsigned c = 0; c < n; ++c) sIA(r, c) = ((r == c ? s : ex(0)) - m_.A(r, c)).normal();
-        bs[r] = (m_.B(r, 0) + m_.B(r, 1) * s + m_.B(r, 2) * s * s).normal();
-        ex l = bs[r].denom();
-        for (unsigned c = 0; c < n; ++c) l = GiNaC::lcm(l, sIA(r, c).denom());
-        for (unsigned c = 0; c < n; ++c) sIA(r, c) = (sIA(r, c) * l).normal();
-        bs[r] = (bs[r] * l).normal();
-      }
-      den = sIA.determinant();
-      for (unsigned c = 0; c < n; ++c) {
-        matrix Mc = sIA;
-        for (unsigned r = 0; r < n; ++r) Mc(r, c) = bs[r];
-        num[c] = Mc.determinant();
-      }
+    // With M = sI − A (each row of [M | B(s)] first multiplied by the lcm of its denominators, so
+    // every determinant below is of a polynomial matrix) the bordered determinant gives
+    //   c M⁻¹ b = −det [[M, b], [c, 0]] / det M,
+    // one determinant per output instead of a rational solve: GiNaC's matrix::solve on the rational
+    // sI − A spends minutes in polynomial gcds already for the 4-state parallel ISD.
+    matrix M(n, n);
+    std::vector<ex> bs(n);
+    for (unsigned r = 0; r < n; ++r) {
+      for (unsigned c = 0; c < n; ++c) M(r, c) = ((r == c ? s : ex(0)) - m_.A(r, c)).normal();
+      bs[r] = (m_.B(r, 0) + m_.B(r, 1) * s + m_.B(r, 2) * s * s).normal();
+      ex l = bs[r].denom();
+      for (unsigned c = 0; c < n; ++c) l = GiNaC::lcm(l, M(r, c).denom());
+      for (unsigned c = 0; c < n; ++c) M(r, c) = (M(r, c) * l).normal();
+      bs[r] = (bs[r] * l).normal();
     }
+    const ex den = n > 0 ? determinant(M) : ex(1);
     for (unsigned k = 0; k < m_.outputs.size(); ++k) {
-      ex h = (m_.D(k, 0) + m_.D(k, 1) * s + m_.D(k, 2) * s * s) * den;
-      for (unsigned c = 0; c < n; ++c) h += m_.C(k, c) * num[c];
-      m_.transfer_functions.push_back((h / den).normal());
+      ex h = m_.D(k, 0) + m_.D(k, 1) * s + m_.D(k, 2) * s * s;
+      bool any = false;
+      for (unsigned c = 0; c < n; ++c) any = any || !m_.C(k, c).is_zero();
+      if (any) {
+        matrix bordered(n + 1, n + 1);
+        for (unsigned r = 0; r < n; ++r) {
+          for (unsigned c = 0; c < n; ++c) bordered(r, c) = M(r, c);
+          bordered(r, n) = bs[r];
+        }
+        // The output row is scaled like the others, so the bordered matrix is polynomial too.
+        ex lc = 1;
+        for (unsigned c = 0; c < n; ++c) lc = GiNaC::lcm(lc, m_.C(k, c).normal().denom());
+        for (unsigned c = 0; c < n; ++c) bordered(n, c) = (m_.C(k, c) * lc).normal();
+        h -= determinant(bordered) / (den * lc);
+      }
+      m_.transfer_functions.push_back(h.normal());
     }
   }
+
+  /// GiNaC's automatic choice (minor expansion with memoised minors for these sparse polynomial
+  /// matrices) measured faster here than fraction-free Bareiss elimination, whose exact
+  /// multivariate divisions dominate.
+  static ex determinant(const matrix& m) { return m.determinant(); }
+
   const Network& net_;
   DerivedModel m_;
   symbol q_, qd_, qdd_;

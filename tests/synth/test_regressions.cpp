@@ -21,8 +21,8 @@ TEST(Regression, GinacRejectsPowerTowers) {
 }
 
 // matrix::solve on the rational (sI − A) of the parallel ISD spent minutes in polynomial gcds.
-// The transfer functions now come from Cramer's rule on row-scaled polynomial matrices; this pins
-// the result (the time is bounded by the test timeout, not measured here).
+// The transfer functions now come from bordered determinants of row-scaled polynomial matrices;
+// this pins the result (the time is bounded by the test timeout, not measured here).
 TEST(Regression, ParallelIsdTransferFunctionsSolveHung) {
   const Network net = parse_network_file(network_path("parallel_isd"));
   const DerivedModel m = derive(net);
