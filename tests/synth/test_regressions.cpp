@@ -1,5 +1,5 @@
 // Regression tests, each named after the bug it pins. Bugs found while building the reader and the
-// derivation, and (none so far, after 270 s of fuzz/run.sh) inputs the fuzzer turned up.
+// derivation, and (none so far, after about six minutes and 100 000 runs of fuzz/run.sh) inputs the fuzzer turned up.
 #include "synth_test_util.h"
 
 namespace isd::synth::test {
