@@ -166,25 +166,20 @@ int run_optimize(const OptimizeArgs& a) {
   optim::OptimizeResult r;
   optim::clear_stop();
   std::signal(SIGINT, on_sigint);
-  if (a.algorithm == "paper-ga") {
-    optim::GaOptions o;
+  // The two algorithms' option structs share these fields.
+  auto configure = [&a](auto o) {
     if (a.population) o.population = *a.population;
     if (a.generations) o.generations = *a.generations;
     o.seed = a.seed;
     o.threads = a.threads;
     auto printer = std::make_shared<ProgressPrinter>(o.generations);
     o.progress = [printer](const optim::Progress& p) { (*printer)(p); };
-    r = optim::optimize_paper_ga(pb, o);
-  } else {
-    optim::Nsga2Options o;
-    if (a.population) o.population = *a.population;
-    if (a.generations) o.generations = *a.generations;
-    o.seed = a.seed;
-    o.threads = a.threads;
-    auto printer = std::make_shared<ProgressPrinter>(o.generations);
-    o.progress = [printer](const optim::Progress& p) { (*printer)(p); };
-    r = optim::optimize_nsga2(pb, o);
-  }
+    return o;
+  };
+  if (a.algorithm == "paper-ga")
+    r = optim::optimize_paper_ga(pb, configure(optim::GaOptions{}));
+  else
+    r = optim::optimize_nsga2(pb, configure(optim::Nsga2Options{}));
   if (a.refine && !r.interrupted) {
     message("refining with Ceres from J = " + fmt(r.J, 7));
     optim::refine(pb, r);
