@@ -13,7 +13,7 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 const char* const kStateNames[] = {"x_sprung", "v_sprung", "x_unsprung", "v_unsprung"};
 const char* const kParamNames[] = {"m1", "m2", "k2", "k1", "b", "c", "eps", "k3"};
 const char* const kOutputNames[] = {"BA", "SWS", "DTL"};
-const char* const kReasons[] = {"inertance matrix is singular (det = b*m1+b*m2+m2*m1 = 0)", "a parameter-derived coefficient is not finite (a parameter is NaN, infinite or out of range)"};
+const char* const kReasons[] = {"inertance matrix is singular (det = b*m1 + b*m2 + m1*m2 = 0)", "a parameter-derived coefficient is not finite (a parameter is NaN, infinite or out of range)"};
 const double kParamDefault[] = {320.0, 45.0, 190000.0, 13005.0, 2.75, 1240.0, 0.0, 0.0};
 const double kParamLo[] = {kNaN, kNaN, kNaN, 0.0, 0.0, 0.0, 0.0, 0.0};
 const double kParamHi[] = {kNaN, kNaN, kNaN, 30000.0, 300.0, 3000.0, 1.0, 300.0};
@@ -24,111 +24,85 @@ int prepare(const double* p, double* cache) {
   (void)cache;
   const double r0 = p[0] * p[1] + p[0] * p[4] + p[1] * p[4];
   if (!(std::isfinite(r0) && r0 != 0.0)) return 1;
-  const double t0 = p[2] * p[4];
-  const double t1 = p[0] * p[1] + p[0] * p[4] + p[1] * p[4];
-  const double t2 = t0 / t1;
-  cache[0] = t2;
-  const double t3 = p[1] * p[3];
-  const double t4 = t3 / t1;
-  cache[1] = -t4;
-  cache[2] = -p[1] * p[5] / t1;
-  const double t5 = -t2;
-  cache[3] = t5 + t4;
-  cache[4] = -p[1] * p[6] * p[7] / t1;
-  cache[5] = -3.0 * p[1] * p[6] * p[7] / t1;
-  const double t6 = p[0] * p[2];
-  const double t7 = t6 / t1;
-  cache[6] = t7 + t2;
-  const double t8 = p[0] * p[3];
-  const double t9 = t8 / t1;
-  cache[7] = t9;
-  cache[8] = p[0] * p[5] / t1;
-  cache[9] = t5 - t7 - t9;
-  cache[10] = p[0] * p[6] * p[7] / t1;
-  cache[11] = 3.0 * p[0] * p[6] * p[7] / t1;
-  cache[12] = -p[2];
-  cache[13] = 6.0 * p[1] * p[6] * p[7] / t1;
-  cache[14] = -6.0 * p[0] * p[6] * p[7] / t1;
-  cache[15] = (t6 + t0) / t1;
-  const double t10 = p[1] + p[4];
-  const double t11 = t1 * t1;
-  const double t12 = p[2] * p[4] * t10 / t11;
-  const double t13 = -t12;
-  cache[16] = t13;
-  const double t14 = p[1] * p[3] * t10 / t11;
-  cache[17] = t14;
-  cache[18] = p[1] * p[5] * t10 / t11;
-  cache[19] = t12 - t14;
-  cache[20] = p[1] * p[6] * p[7] * t10 / t11;
-  cache[21] = 3.0 * p[1] * p[6] * p[7] * t10 / t11;
-  const double t15 = p[0] + p[4];
-  const double t16 = p[2] * p[4] * t15 / t11;
-  const double t17 = -t16;
-  cache[22] = t17;
-  const double t18 = p[3] / t1;
-  const double t19 = -t18;
-  const double t20 = p[1] * p[3] * t15 / t11;
-  cache[23] = t19 + t20;
-  const double t21 = p[5] / t1;
-  cache[24] = p[1] * p[5] * t15 / t11 - t21;
-  cache[25] = t18 + t16 - t20;
-  const double t22 = p[6] * p[7] / t1;
-  cache[26] = p[1] * p[6] * p[7] * t15 / t11 - t22;
-  const double t23 = 3.0 * p[6] * p[7] / t1;
-  cache[27] = 3.0 * p[1] * p[6] * p[7] * t15 / t11 - t23;
-  const double t24 = p[4] / t1;
-  cache[28] = t24;
-  cache[29] = -p[1] / t1;
-  const double t25 = p[0] + p[1];
-  const double t26 = p[2] * p[4] * t25 / t11;
-  const double t27 = -t26;
-  const double t28 = p[2] / t1;
-  cache[30] = t27 + t28;
-  const double t29 = p[1] * p[3] * t25 / t11;
-  cache[31] = t29;
-  cache[32] = p[1] * p[5] * t25 / t11;
-  const double t30 = -t28;
-  cache[33] = t30 + t26 - t29;
-  cache[34] = p[1] * p[6] * p[7] * t25 / t11;
-  cache[35] = 3.0 * p[1] * p[6] * p[7] * t25 / t11;
-  cache[36] = -p[1] * p[7] / t1;
-  cache[37] = -3.0 * p[1] * p[7] / t1;
-  cache[38] = -p[1] * p[6] / t1;
-  cache[39] = -3.0 * p[1] * p[6] / t1;
-  const double t31 = p[0] * p[2] * t10 / t11;
-  cache[40] = t13 + t28 - t31;
-  const double t32 = p[0] * p[3] * t10 / t11;
-  cache[41] = t18 - t32;
-  cache[42] = t21 - p[0] * p[5] * t10 / t11;
-  cache[43] = t30 + t19 + t31 + t32 + t12;
-  cache[44] = t22 - p[0] * p[6] * p[7] * t10 / t11;
-  cache[45] = t23 - 3.0 * p[0] * p[6] * p[7] * t10 / t11;
-  const double t33 = p[0] * p[2] * t15 / t11;
-  cache[46] = t17 - t33;
-  const double t34 = p[0] * p[3] * t15 / t11;
-  cache[47] = -t34;
-  cache[48] = -p[0] * p[5] * t15 / t11;
-  cache[49] = t33 + t34 + t16;
-  cache[50] = -p[0] * p[6] * p[7] * t15 / t11;
-  cache[51] = -3.0 * p[0] * p[6] * p[7] * t15 / t11;
-  const double t35 = p[0] / t1;
-  cache[52] = t35 + t24;
-  cache[53] = t35;
-  const double t36 = p[0] * p[2] * t25 / t11;
-  cache[54] = t27 + t28 - t36;
-  const double t37 = p[0] * p[3] * t25 / t11;
-  cache[55] = -t37;
-  cache[56] = -p[0] * p[5] * t25 / t11;
-  cache[57] = t30 + t36 + t37 + t26;
-  cache[58] = -p[0] * p[6] * p[7] * t25 / t11;
-  cache[59] = -3.0 * p[0] * p[6] * p[7] * t25 / t11;
-  cache[60] = p[0] * p[7] / t1;
-  cache[61] = 3.0 * p[0] * p[7] / t1;
-  cache[62] = p[0] * p[6] / t1;
-  cache[63] = 3.0 * p[0] * p[6] / t1;
-  cache[64] = (t3 - t0) / t1;
-  cache[65] = -(t6 + t8 + t0) / t1;
-  for (int k = 0; k < 66; ++k)
+  const double t0 = p[0] * p[1] + p[0] * p[4] + p[1] * p[4];
+  const double t1 = p[2] * p[4] / t0;
+  cache[0] = t1;
+  const double t2 = p[1] * p[3] / t0;
+  cache[1] = -t2;
+  cache[2] = -p[1] * p[5] / t0;
+  cache[3] = t2 - t1;
+  cache[4] = -p[1] * p[6] * p[7] / t0;
+  const double t3 = p[0] + p[4];
+  const double t4 = p[2] * t3 / t0;
+  cache[5] = t4;
+  const double t5 = p[0] * p[3] / t0;
+  cache[6] = t5;
+  cache[7] = p[0] * p[5] / t0;
+  cache[8] = -t5 - t4;
+  cache[9] = p[0] * p[6] * p[7] / t0;
+  cache[10] = -p[2];
+  cache[11] = -3.0 * p[1] * p[6] * p[7] / t0;
+  cache[12] = 3.0 * p[0] * p[6] * p[7] / t0;
+  const double t6 = p[1] + p[4];
+  const double t7 = t0 * t0;
+  const double t8 = p[2] * p[4] * t6 / t7;
+  cache[13] = -t8;
+  const double t9 = p[1] * p[3] * t6 / t7;
+  cache[14] = t9;
+  cache[15] = p[1] * p[5] * t6 / t7;
+  cache[16] = t8 - t9;
+  cache[17] = p[1] * p[6] * p[7] * t6 / t7;
+  const double t10 = p[2] * p[4] * t3 / t7;
+  cache[18] = -t10;
+  const double t11 = p[3] / t0;
+  const double t12 = -t11;
+  const double t13 = p[1] * p[3] * t3 / t7;
+  cache[19] = t12 + t13;
+  const double t14 = p[5] / t0;
+  cache[20] = p[1] * p[5] * t3 / t7 - t14;
+  cache[21] = t11 + t10 - t13;
+  const double t15 = p[6] * p[7] / t0;
+  cache[22] = p[1] * p[6] * p[7] * t3 / t7 - t15;
+  cache[23] = p[4] / t0;
+  cache[24] = -p[1] / t0;
+  const double t16 = p[0] + p[1];
+  const double t17 = p[2] * p[4] * t16 / t7;
+  const double t18 = p[2] / t0;
+  cache[25] = t18 - t17;
+  const double t19 = p[1] * p[3] * t16 / t7;
+  cache[26] = t19;
+  cache[27] = p[1] * p[5] * t16 / t7;
+  const double t20 = -t18;
+  cache[28] = t20 + t17 - t19;
+  cache[29] = p[1] * p[6] * p[7] * t16 / t7;
+  cache[30] = -p[1] * p[7] / t0;
+  cache[31] = -p[1] * p[6] / t0;
+  const double t21 = p[2] * t3 * t6 / t7;
+  cache[32] = t18 - t21;
+  const double t22 = p[0] * p[3] * t6 / t7;
+  cache[33] = t11 - t22;
+  cache[34] = t14 - p[0] * p[5] * t6 / t7;
+  cache[35] = t20 + t12 + t22 + t21;
+  cache[36] = t15 - p[0] * p[6] * p[7] * t6 / t7;
+  const double t23 = p[2] * t3 * t3 / t7;
+  cache[37] = -t23;
+  const double t24 = p[0] * p[3] * t3 / t7;
+  cache[38] = -t24;
+  cache[39] = -p[0] * p[5] * t3 / t7;
+  cache[40] = t24 + t23;
+  cache[41] = -p[0] * p[6] * p[7] * t3 / t7;
+  cache[42] = t3 / t0;
+  cache[43] = p[0] / t0;
+  const double t25 = p[2] * t16 * t3 / t7;
+  cache[44] = t18 - t25;
+  const double t26 = p[0] * p[3] * t16 / t7;
+  cache[45] = -t26;
+  cache[46] = -p[0] * p[5] * t16 / t7;
+  cache[47] = t20 + t26 + t25;
+  cache[48] = -p[0] * p[6] * p[7] * t16 / t7;
+  cache[49] = p[0] * p[7] / t0;
+  cache[50] = p[0] * p[6] / t0;
+  for (int k = 0; k < 51; ++k)
     if (!std::isfinite(cache[k])) return 2;
   return 0;
 }
@@ -138,24 +112,21 @@ void rhs(const double* cache, const double* x, const double* u, double* dxdt) {
   (void)x;
   (void)u;
   dxdt[0] = x[1];
-  const double t0 = x[0] * x[0];
-  const double t1 = x[0] * t0;
-  const double t2 = x[2] * x[2];
-  const double t3 = x[2] * t2;
-  dxdt[1] = cache[0] * u[0] + cache[1] * x[0] + cache[2] * x[1] + cache[3] * x[2] + cache[4] * t1 + cache[5] * x[0] * t2 - cache[2] * x[3] - cache[4] * t3 - cache[5] * x[2] * t0;
+  const double t0 = x[0] - x[2];
+  const double t1 = t0 * t0 * t0;
+  dxdt[1] = cache[0] * u[0] + cache[1] * x[0] + cache[2] * x[1] + cache[3] * x[2] + cache[4] * t1 - cache[2] * x[3];
   dxdt[2] = x[3];
-  dxdt[3] = cache[10] * t1 + cache[11] * x[0] * t2 + cache[6] * u[0] + cache[7] * x[0] + cache[8] * x[1] + cache[9] * x[2] - cache[10] * t3 - cache[11] * x[2] * t0 - cache[8] * x[3];
+  dxdt[3] = cache[5] * u[0] + cache[6] * x[0] + cache[7] * x[1] + cache[8] * x[2] + cache[9] * t1 - cache[7] * x[3];
 }
 
 void outputs(const double* cache, const double* x, const double* u, double* y) {
   (void)cache;
   (void)x;
   (void)u;
-  const double t0 = x[0] * x[0];
-  const double t1 = x[2] * x[2];
-  y[0] = cache[0] * u[0] + cache[1] * x[0] + cache[2] * x[1] + cache[3] * x[2] + cache[4] * x[0] * t0 + cache[5] * x[0] * t1 - cache[2] * x[3] - cache[4] * x[2] * t1 - cache[5] * x[2] * t0;
-  y[1] = x[0] - x[2];
-  y[2] = cache[12] * u[0] - cache[12] * x[2];
+  const double t0 = x[0] - x[2];
+  y[0] = cache[0] * u[0] + cache[1] * x[0] + cache[2] * x[1] + cache[3] * x[2] + cache[4] * t0 * t0 * t0 - cache[2] * x[3];
+  y[1] = t0;
+  y[2] = cache[10] * u[0] - cache[10] * x[2];
 }
 
 void jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -167,26 +138,22 @@ void jac_x(const double* p, const double* cache, const double* x, const double* 
   J[1] = 1.0;
   J[2] = 0.0;
   J[3] = 0.0;
-  const double t0 = cache[13] * x[0] * x[2];
-  const double t1 = x[0] * x[0];
-  const double t2 = cache[5] * t1;
-  const double t3 = x[2] * x[2];
-  const double t4 = cache[5] * t3;
-  J[4] = cache[1] + t0 + t2 + t4;
+  const double t0 = x[0] - x[2];
+  const double t1 = t0 * t0;
+  const double t2 = cache[11] * t1;
+  J[4] = cache[1] + t2;
   J[5] = cache[2];
-  J[6] = cache[3] - t0 - t2 - t4;
+  J[6] = cache[3] - t2;
   J[7] = -cache[2];
   J[8] = 0.0;
   J[9] = 0.0;
   J[10] = 0.0;
   J[11] = 1.0;
-  const double t5 = cache[11] * t1;
-  const double t6 = cache[11] * t3;
-  const double t7 = cache[14] * x[0] * x[2];
-  J[12] = cache[7] + t5 + t6 + t7;
-  J[13] = cache[8];
-  J[14] = cache[9] - t5 - t6 - t7;
-  J[15] = -cache[8];
+  const double t3 = cache[12] * t1;
+  J[12] = cache[6] + t3;
+  J[13] = cache[7];
+  J[14] = cache[8] - t3;
+  J[15] = -cache[7];
 }
 
 void jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -203,7 +170,7 @@ void jac_u(const double* p, const double* cache, const double* x, const double* 
   J[6] = 0.0;
   J[7] = 0.0;
   J[8] = 0.0;
-  J[9] = cache[15];
+  J[9] = cache[5];
   J[10] = 0.0;
   J[11] = 0.0;
 }
@@ -221,18 +188,16 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[5] = 0.0;
   J[6] = 0.0;
   J[7] = 0.0;
-  const double t0 = x[0] * x[0];
-  const double t1 = x[0] * t0;
-  const double t2 = x[2] * x[2];
-  const double t3 = x[2] * t2;
-  J[8] = cache[16] * u[0] + cache[17] * x[0] + cache[18] * x[1] + cache[19] * x[2] + cache[20] * t1 + cache[21] * x[0] * t2 - cache[18] * x[3] - cache[20] * t3 - cache[21] * x[2] * t0;
-  J[9] = cache[22] * u[0] + cache[23] * x[0] + cache[24] * x[1] + cache[25] * x[2] + cache[26] * t1 + cache[27] * x[0] * t2 - cache[24] * x[3] - cache[26] * t3 - cache[27] * x[2] * t0;
-  J[10] = cache[28] * u[0] - cache[28] * x[2];
-  J[11] = cache[29] * x[0] - cache[29] * x[2];
-  J[12] = cache[30] * u[0] + cache[31] * x[0] + cache[32] * x[1] + cache[33] * x[2] + cache[34] * t1 + cache[35] * x[0] * t2 - cache[32] * x[3] - cache[34] * t3 - cache[35] * x[2] * t0;
-  J[13] = cache[29] * x[1] - cache[29] * x[3];
-  J[14] = cache[36] * t1 + cache[37] * x[0] * t2 - cache[36] * t3 - cache[37] * x[2] * t0;
-  J[15] = cache[38] * t1 + cache[39] * x[0] * t2 - cache[38] * t3 - cache[39] * x[2] * t0;
+  const double t0 = x[0] - x[2];
+  const double t1 = t0 * t0 * t0;
+  J[8] = cache[13] * u[0] + cache[14] * x[0] + cache[15] * x[1] + cache[16] * x[2] + cache[17] * t1 - cache[15] * x[3];
+  J[9] = cache[18] * u[0] + cache[19] * x[0] + cache[20] * x[1] + cache[21] * x[2] + cache[22] * t1 - cache[20] * x[3];
+  J[10] = cache[23] * u[0] - cache[23] * x[2];
+  J[11] = cache[24] * x[0] - cache[24] * x[2];
+  J[12] = cache[25] * u[0] + cache[26] * x[0] + cache[27] * x[1] + cache[28] * x[2] + cache[29] * t1 - cache[27] * x[3];
+  J[13] = cache[24] * x[1] - cache[24] * x[3];
+  J[14] = cache[30] * t1;
+  J[15] = cache[31] * t1;
   J[16] = 0.0;
   J[17] = 0.0;
   J[18] = 0.0;
@@ -241,14 +206,14 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[21] = 0.0;
   J[22] = 0.0;
   J[23] = 0.0;
-  J[24] = cache[40] * u[0] + cache[41] * x[0] + cache[42] * x[1] + cache[43] * x[2] + cache[44] * t1 + cache[45] * x[0] * t2 - cache[42] * x[3] - cache[44] * t3 - cache[45] * x[2] * t0;
-  J[25] = cache[46] * u[0] + cache[47] * x[0] + cache[48] * x[1] + cache[49] * x[2] + cache[50] * t1 + cache[51] * x[0] * t2 - cache[48] * x[3] - cache[50] * t3 - cache[51] * x[2] * t0;
-  J[26] = cache[52] * u[0] - cache[52] * x[2];
-  J[27] = cache[53] * x[0] - cache[53] * x[2];
-  J[28] = cache[54] * u[0] + cache[55] * x[0] + cache[56] * x[1] + cache[57] * x[2] + cache[58] * t1 + cache[59] * x[0] * t2 - cache[56] * x[3] - cache[58] * t3 - cache[59] * x[2] * t0;
-  J[29] = cache[53] * x[1] - cache[53] * x[3];
-  J[30] = cache[60] * t1 + cache[61] * x[0] * t2 - cache[60] * t3 - cache[61] * x[2] * t0;
-  J[31] = cache[62] * t1 + cache[63] * x[0] * t2 - cache[62] * t3 - cache[63] * x[2] * t0;
+  J[24] = cache[32] * u[0] + cache[33] * x[0] + cache[34] * x[1] + cache[35] * x[2] + cache[36] * t1 - cache[34] * x[3];
+  J[25] = cache[37] * u[0] + cache[38] * x[0] + cache[39] * x[1] + cache[40] * x[2] + cache[41] * t1 - cache[39] * x[3];
+  J[26] = cache[42] * u[0] - cache[42] * x[2];
+  J[27] = cache[43] * x[0] - cache[43] * x[2];
+  J[28] = cache[44] * u[0] + cache[45] * x[0] + cache[46] * x[1] + cache[47] * x[2] + cache[48] * t1 - cache[46] * x[3];
+  J[29] = cache[43] * x[1] - cache[43] * x[3];
+  J[30] = cache[49] * t1;
+  J[31] = cache[50] * t1;
 }
 
 void out_jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -256,12 +221,11 @@ void out_jac_x(const double* p, const double* cache, const double* x, const doub
   (void)cache;
   (void)x;
   (void)u;
-  const double t0 = cache[13] * x[0] * x[2];
-  const double t1 = cache[5] * x[0] * x[0];
-  const double t2 = cache[5] * x[2] * x[2];
-  J[0] = cache[1] + t0 + t1 + t2;
+  const double t0 = x[0] - x[2];
+  const double t1 = cache[11] * t0 * t0;
+  J[0] = cache[1] + t1;
   J[1] = cache[2];
-  J[2] = cache[3] - t0 - t1 - t2;
+  J[2] = cache[3] - t1;
   J[3] = -cache[2];
   J[4] = 1.0;
   J[5] = 0.0;
@@ -269,7 +233,7 @@ void out_jac_x(const double* p, const double* cache, const double* x, const doub
   J[7] = 0.0;
   J[8] = 0.0;
   J[9] = 0.0;
-  J[10] = -cache[12];
+  J[10] = -cache[10];
   J[11] = 0.0;
 }
 
@@ -284,7 +248,7 @@ void out_jac_u(const double* p, const double* cache, const double* x, const doub
   J[3] = 0.0;
   J[4] = 0.0;
   J[5] = 0.0;
-  J[6] = cache[12];
+  J[6] = cache[10];
   J[7] = 0.0;
   J[8] = 0.0;
 }
@@ -298,16 +262,16 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   A[3] = 0.0;
   A[4] = cache[1];
   A[5] = cache[2];
-  A[6] = cache[64];
+  A[6] = cache[3];
   A[7] = -cache[2];
   A[8] = 0.0;
   A[9] = 0.0;
   A[10] = 0.0;
   A[11] = 1.0;
-  A[12] = cache[7];
-  A[13] = cache[8];
-  A[14] = cache[65];
-  A[15] = -cache[8];
+  A[12] = cache[6];
+  A[13] = cache[7];
+  A[14] = cache[8];
+  A[15] = -cache[7];
   B[0] = 0.0;
   B[1] = 0.0;
   B[2] = 0.0;
@@ -317,12 +281,12 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   B[6] = 0.0;
   B[7] = 0.0;
   B[8] = 0.0;
-  B[9] = cache[15];
+  B[9] = cache[5];
   B[10] = 0.0;
   B[11] = 0.0;
   C[0] = cache[1];
   C[1] = cache[2];
-  C[2] = cache[64];
+  C[2] = cache[3];
   C[3] = -cache[2];
   C[4] = 1.0;
   C[5] = 0.0;
@@ -330,7 +294,7 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   C[7] = 0.0;
   C[8] = 0.0;
   C[9] = 0.0;
-  C[10] = -cache[12];
+  C[10] = -cache[10];
   C[11] = 0.0;
   D[0] = cache[0];
   D[1] = 0.0;
@@ -338,7 +302,7 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   D[3] = 0.0;
   D[4] = 0.0;
   D[5] = 0.0;
-  D[6] = cache[12];
+  D[6] = cache[10];
   D[7] = 0.0;
   D[8] = 0.0;
 }
@@ -349,13 +313,11 @@ void rhs_batch(size_t count, const double* __restrict cache, const double* __res
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     dxdt[i] = x[1 * count + i];
-    const double t0 = x[i] * x[i];
-    const double t1 = x[i] * t0;
-    const double t2 = x[2 * count + i] * x[2 * count + i];
-    const double t3 = x[2 * count + i] * t2;
-    dxdt[1 * count + i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * x[1 * count + i] + cache[3 * count + i] * x[2 * count + i] + cache[4 * count + i] * t1 + cache[5 * count + i] * x[i] * t2 + cache[i] * u[i] - cache[2 * count + i] * x[3 * count + i] - cache[4 * count + i] * t3 - cache[5 * count + i] * x[2 * count + i] * t0;
+    const double t0 = x[2 * count + i] - x[i];
+    const double t1 = t0 * t0 * t0;
+    dxdt[1 * count + i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * x[1 * count + i] + cache[3 * count + i] * x[2 * count + i] + cache[i] * u[i] - cache[2 * count + i] * x[3 * count + i] - cache[4 * count + i] * t1;
     dxdt[2 * count + i] = x[3 * count + i];
-    dxdt[3 * count + i] = cache[10 * count + i] * t1 + cache[11 * count + i] * x[i] * t2 + cache[6 * count + i] * u[i] + cache[7 * count + i] * x[i] + cache[8 * count + i] * x[1 * count + i] + cache[9 * count + i] * x[2 * count + i] - cache[10 * count + i] * t3 - cache[11 * count + i] * x[2 * count + i] * t0 - cache[8 * count + i] * x[3 * count + i];
+    dxdt[3 * count + i] = cache[5 * count + i] * u[i] + cache[6 * count + i] * x[i] + cache[7 * count + i] * x[1 * count + i] + cache[8 * count + i] * x[2 * count + i] - cache[7 * count + i] * x[3 * count + i] - cache[9 * count + i] * t1;
   }
 }
 
@@ -364,24 +326,209 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   (void)x;
   (void)u;
   for (size_t i = 0; i < count; ++i) {
-    const double t0 = x[i] * x[i];
-    const double t1 = x[2 * count + i] * x[2 * count + i];
-    y[i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * x[1 * count + i] + cache[3 * count + i] * x[2 * count + i] + cache[4 * count + i] * x[i] * t0 + cache[5 * count + i] * x[i] * t1 + cache[i] * u[i] - cache[2 * count + i] * x[3 * count + i] - cache[4 * count + i] * x[2 * count + i] * t1 - cache[5 * count + i] * x[2 * count + i] * t0;
+    const double t0 = x[2 * count + i] - x[i];
+    y[i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * x[1 * count + i] + cache[3 * count + i] * x[2 * count + i] + cache[i] * u[i] - cache[2 * count + i] * x[3 * count + i] - cache[4 * count + i] * t0 * t0 * t0;
     y[1 * count + i] = x[i] - x[2 * count + i];
-    y[2 * count + i] = cache[12 * count + i] * u[i] - cache[12 * count + i] * x[2 * count + i];
+    y[2 * count + i] = cache[10 * count + i] * u[i] - cache[10 * count + i] * x[2 * count + i];
   }
+}
+
+template <bool Record>
+inline size_t simulate_road_t(const double* __restrict cache, double* __restrict z, const double* __restrict w,
+                              size_t steps, double dt, double a, double g, double blowup,
+                              double* __restrict sum_y, double* __restrict sum_y2) {
+  const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;
+  double x[4];
+  for (int j = 0; j < 4; ++j) x[j] = z[j];
+  double q = z[4];
+  double sy[3] = {}, sy2[3] = {};
+  if (Record)
+    for (int o = 0; o < 3; ++o) sy[o] = sum_y[o], sy2[o] = sum_y2[o];
+  size_t step = 0;
+  for (; step < steps; ++step) {
+    const double gw = g * w[step];
+    const double q1 = q, qd1 = -a * q1 + gw;
+    const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;
+    const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;
+    const double q4 = q + h * qd3, qd4 = -a * q4 + gw;
+    const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);
+    const double u1[3] = {q1, qd1, 0.0}, u2[3] = {q2, qd2, 0.0}, u3[3] = {q3, qd3, 0.0}, u4[3] = {q4, qd4, 0.0};
+    (void)u1, (void)u2, (void)u3, (void)u4;
+    if (Record) {
+      double y[3];
+      const double t0 = x[0] - x[2];
+      y[0] = cache[0] * u1[0] + cache[1] * x[0] + cache[2] * x[1] + cache[3] * x[2] + cache[4] * t0 * t0 * t0 - cache[2] * x[3];
+      y[1] = t0;
+      y[2] = cache[10] * u1[0] - cache[10] * x[2];
+      for (int o = 0; o < 3; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];
+    }
+    double k1[4], k2[4], k3[4], k4[4], xt[4];
+    {
+      k1[0] = x[1];
+      const double t0 = x[0] - x[2];
+      const double t1 = t0 * t0 * t0;
+      k1[1] = cache[0] * u1[0] + cache[1] * x[0] + cache[2] * x[1] + cache[3] * x[2] + cache[4] * t1 - cache[2] * x[3];
+      k1[2] = x[3];
+      k1[3] = cache[5] * u1[0] + cache[6] * x[0] + cache[7] * x[1] + cache[8] * x[2] + cache[9] * t1 - cache[7] * x[3];
+    }
+    for (int j = 0; j < 4; ++j) xt[j] = x[j] + h2 * k1[j];
+    {
+      k2[0] = xt[1];
+      const double t0 = xt[0] - xt[2];
+      const double t1 = t0 * t0 * t0;
+      k2[1] = cache[0] * u2[0] + cache[1] * xt[0] + cache[2] * xt[1] + cache[3] * xt[2] + cache[4] * t1 - cache[2] * xt[3];
+      k2[2] = xt[3];
+      k2[3] = cache[5] * u2[0] + cache[6] * xt[0] + cache[7] * xt[1] + cache[8] * xt[2] + cache[9] * t1 - cache[7] * xt[3];
+    }
+    for (int j = 0; j < 4; ++j) xt[j] = x[j] + h2 * k2[j];
+    {
+      k3[0] = xt[1];
+      const double t0 = xt[0] - xt[2];
+      const double t1 = t0 * t0 * t0;
+      k3[1] = cache[0] * u3[0] + cache[1] * xt[0] + cache[2] * xt[1] + cache[3] * xt[2] + cache[4] * t1 - cache[2] * xt[3];
+      k3[2] = xt[3];
+      k3[3] = cache[5] * u3[0] + cache[6] * xt[0] + cache[7] * xt[1] + cache[8] * xt[2] + cache[9] * t1 - cache[7] * xt[3];
+    }
+    for (int j = 0; j < 4; ++j) xt[j] = x[j] + h * k3[j];
+    {
+      k4[0] = xt[1];
+      const double t0 = xt[0] - xt[2];
+      const double t1 = t0 * t0 * t0;
+      k4[1] = cache[0] * u4[0] + cache[1] * xt[0] + cache[2] * xt[1] + cache[3] * xt[2] + cache[4] * t1 - cache[2] * xt[3];
+      k4[2] = xt[3];
+      k4[3] = cache[5] * u4[0] + cache[6] * xt[0] + cache[7] * xt[1] + cache[8] * xt[2] + cache[9] * t1 - cache[7] * xt[3];
+    }
+    bool bad = false;
+    for (int j = 0; j < 4; ++j) {
+      x[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+      bad |= !(std::fabs(x[j]) <= blowup);  // also catches NaN
+    }
+    q = q_next;
+    if (bad || !(std::fabs(q) <= blowup)) break;
+  }
+  for (int j = 0; j < 4; ++j) z[j] = x[j];
+  z[4] = q;
+  if (Record)
+    for (int o = 0; o < 3; ++o) sum_y[o] = sy[o], sum_y2[o] = sy2[o];
+  return step;
+}
+
+size_t simulate_road(const double* cache, double* z, const double* w, size_t steps, double dt, double a, double g,
+                     double blowup, double* sum_y, double* sum_y2) {
+  if (sum_y != nullptr && sum_y2 != nullptr)
+    return simulate_road_t<true>(cache, z, w, steps, dt, a, g, blowup, sum_y, sum_y2);
+  return simulate_road_t<false>(cache, z, w, steps, dt, a, g, blowup, nullptr, nullptr);
+}
+
+template <bool Record>
+inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache, double* __restrict x,
+                                    double* __restrict qp, const double* __restrict w, size_t steps, double dt,
+                                    double a, double g, double blowup, const unsigned char* __restrict alive,
+                                    double* __restrict sum_y, double* __restrict sum_y2) {
+  const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;
+  double q = *qp;
+  size_t step = 0;
+  for (; step < steps; ++step) {
+    const double gw = g * w[step];
+    const double q1 = q, qd1 = -a * q1 + gw;
+    const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;
+    const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;
+    const double q4 = q + h * qd3, qd4 = -a * q4 + gw;
+    const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);
+    const double u1[3] = {q1, qd1, 0.0}, u2[3] = {q2, qd2, 0.0}, u3[3] = {q3, qd3, 0.0}, u4[3] = {q4, qd4, 0.0};
+    (void)u1, (void)u2, (void)u3, (void)u4;
+    int bad = 0;
+    // Rows j·count + i of x and o·count + i of the sums never overlap across members; the
+    // compiler cannot prove it for a run-time count, so say it (else it gives up vectorising).
+#if defined(__clang__)
+#pragma clang loop vectorize(assume_safety)
+#elif defined(__GNUC__)
+#pragma GCC ivdep
+#endif
+    for (size_t i = 0; i < count; ++i) {
+      double xi[4];
+      for (int j = 0; j < 4; ++j) xi[j] = x[j * count + i];
+      if (Record) {
+        double y[3];
+        const double t0 = xi[0] - xi[2];
+        y[0] = cache[1 * count + i] * xi[0] + cache[2 * count + i] * xi[1] + cache[3 * count + i] * xi[2] + cache[4 * count + i] * t0 * t0 * t0 + cache[i] * u1[0] - cache[2 * count + i] * xi[3];
+        y[1] = t0;
+        y[2] = cache[10 * count + i] * u1[0] - cache[10 * count + i] * xi[2];
+        for (int o = 0; o < 3; ++o) {
+          sum_y[o * count + i] += y[o];
+          sum_y2[o * count + i] += y[o] * y[o];
+        }
+      }
+      double k1[4], k2[4], k3[4], k4[4], xt[4];
+      {
+        k1[0] = xi[1];
+        const double t0 = xi[0] - xi[2];
+        const double t1 = t0 * t0 * t0;
+        k1[1] = cache[1 * count + i] * xi[0] + cache[2 * count + i] * xi[1] + cache[3 * count + i] * xi[2] + cache[4 * count + i] * t1 + cache[i] * u1[0] - cache[2 * count + i] * xi[3];
+        k1[2] = xi[3];
+        k1[3] = cache[5 * count + i] * u1[0] + cache[6 * count + i] * xi[0] + cache[7 * count + i] * xi[1] + cache[8 * count + i] * xi[2] + cache[9 * count + i] * t1 - cache[7 * count + i] * xi[3];
+      }
+      for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k1[j];
+      {
+        k2[0] = xt[1];
+        const double t0 = xt[0] - xt[2];
+        const double t1 = t0 * t0 * t0;
+        k2[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * xt[1] + cache[3 * count + i] * xt[2] + cache[4 * count + i] * t1 + cache[i] * u2[0] - cache[2 * count + i] * xt[3];
+        k2[2] = xt[3];
+        k2[3] = cache[5 * count + i] * u2[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * xt[1] + cache[8 * count + i] * xt[2] + cache[9 * count + i] * t1 - cache[7 * count + i] * xt[3];
+      }
+      for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k2[j];
+      {
+        k3[0] = xt[1];
+        const double t0 = xt[0] - xt[2];
+        const double t1 = t0 * t0 * t0;
+        k3[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * xt[1] + cache[3 * count + i] * xt[2] + cache[4 * count + i] * t1 + cache[i] * u3[0] - cache[2 * count + i] * xt[3];
+        k3[2] = xt[3];
+        k3[3] = cache[5 * count + i] * u3[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * xt[1] + cache[8 * count + i] * xt[2] + cache[9 * count + i] * t1 - cache[7 * count + i] * xt[3];
+      }
+      for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h * k3[j];
+      {
+        k4[0] = xt[1];
+        const double t0 = xt[0] - xt[2];
+        const double t1 = t0 * t0 * t0;
+        k4[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * xt[1] + cache[3 * count + i] * xt[2] + cache[4 * count + i] * t1 + cache[i] * u4[0] - cache[2 * count + i] * xt[3];
+        k4[2] = xt[3];
+        k4[3] = cache[5 * count + i] * u4[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * xt[1] + cache[8 * count + i] * xt[2] + cache[9 * count + i] * t1 - cache[7 * count + i] * xt[3];
+      }
+      int out = 0;
+      for (int j = 0; j < 4; ++j) {
+        xi[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        out |= !(std::fabs(xi[j]) <= blowup);
+        x[j * count + i] = xi[j];
+      }
+      bad |= out & (alive[i] != 0);
+    }
+    q = q_next;
+    if (bad || !(std::fabs(q) <= blowup)) break;
+  }
+  *qp = q;
+  return step;
+}
+
+size_t simulate_road_batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps,
+                           double dt, double a, double g, double blowup, const unsigned char* alive,
+                           double* sum_y, double* sum_y2) {
+  if (sum_y != nullptr && sum_y2 != nullptr)
+    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, sum_y, sum_y2);
+  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, nullptr, nullptr);
 }
 
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "parallel_isd",
-    "56bad14eb1efd09d",
-    4, 8, 3, 66,  // n_states, n_params, n_outputs, n_cache
+    "6a109e46689d8daa",
+    4, 8, 3, 51,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,
     0, kOutputInputOrder, 1,  // input_order, output_input_order, is_nonlinear
     prepare, 2, kReasons,
-    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch};
+    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch,
+    simulate_road, simulate_road_batch};
 
 }  // namespace
 

@@ -14,7 +14,7 @@ const char* const kStateNames[] = {"x_sprung", "v_sprung", "x_unsprung", "v_unsp
 const char* const kParamNames[] = {"m1", "m2", "k2", "k1", "c", "eps", "k3"};
 const char* const kOutputNames[] = {"BA", "SWS", "DTL"};
 const char* const kReasons[] = {"inertance matrix is singular (det = m1*m2 = 0)", "a parameter-derived coefficient is not finite (a parameter is NaN, infinite or out of range)"};
-const double kParamDefault[] = {320.0, 45.0, 190000.0, 20000.0, 1500.0, 0.0, 0.0};
+const double kParamDefault[] = {320.0, 45.0, 190000.0, 21770.0, 1023.0, 0.0, 0.0};
 const double kParamLo[] = {kNaN, kNaN, kNaN, 0.0, 0.0, kNaN, kNaN};
 const double kParamHi[] = {kNaN, kNaN, kNaN, 30000.0, 3000.0, kNaN, kNaN};
 const int kOutputInputOrder[] = {-1, -1, 0};
@@ -28,48 +28,37 @@ int prepare(const double* p, double* cache) {
   cache[1] = -p[4] / p[0];
   const double t0 = p[5] * p[6];
   cache[2] = -t0 / p[0];
-  const double t1 = 3.0 * p[5] * p[6];
-  cache[3] = -t1 / p[0];
-  const double t2 = p[2] / p[1];
+  const double t1 = p[2] / p[1];
+  cache[3] = t1;
+  const double t2 = p[3] / p[1];
   cache[4] = t2;
-  const double t3 = p[3] / p[1];
-  cache[5] = t3;
-  cache[6] = p[4] / p[1];
-  cache[7] = -t2 - t3;
-  cache[8] = t0 / p[1];
-  cache[9] = t1 / p[1];
-  cache[10] = -p[2];
-  const double t4 = 6.0 * p[5] * p[6];
-  cache[11] = t4 / p[0];
-  cache[12] = -t4 / p[1];
-  const double t5 = p[0] * p[0];
-  cache[13] = p[3] / t5;
-  cache[14] = p[4] / t5;
-  cache[15] = t0 / t5;
-  cache[16] = t1 / t5;
-  cache[17] = -1.0 / p[0];
-  cache[18] = -p[6] / p[0];
-  const double t6 = 3.0 * p[6];
-  cache[19] = -t6 / p[0];
-  cache[20] = -p[5] / p[0];
-  const double t7 = 3.0 * p[5];
-  cache[21] = -t7 / p[0];
-  const double t8 = p[1] * p[1];
-  const double t9 = p[2] / t8;
-  cache[22] = -t9;
-  const double t10 = p[3] / t8;
-  cache[23] = -t10;
-  cache[24] = -p[4] / t8;
-  cache[25] = t9 + t10;
-  cache[26] = -t0 / t8;
-  cache[27] = -t1 / t8;
-  cache[28] = 1.0 / p[1];
-  cache[29] = p[6] / p[1];
-  cache[30] = t6 / p[1];
-  cache[31] = p[5] / p[1];
-  cache[32] = t7 / p[1];
-  cache[33] = -(p[2] + p[3]) / p[1];
-  for (int k = 0; k < 34; ++k)
+  cache[5] = p[4] / p[1];
+  cache[6] = -t1 - t2;
+  cache[7] = t0 / p[1];
+  cache[8] = -p[2];
+  const double t3 = 3.0 * p[5] * p[6];
+  cache[9] = -t3 / p[0];
+  cache[10] = t3 / p[1];
+  const double t4 = p[0] * p[0];
+  cache[11] = p[3] / t4;
+  cache[12] = p[4] / t4;
+  cache[13] = t0 / t4;
+  cache[14] = -1.0 / p[0];
+  cache[15] = -p[6] / p[0];
+  cache[16] = -p[5] / p[0];
+  const double t5 = p[1] * p[1];
+  const double t6 = p[2] / t5;
+  cache[17] = -t6;
+  const double t7 = p[3] / t5;
+  cache[18] = -t7;
+  cache[19] = -p[4] / t5;
+  cache[20] = t6 + t7;
+  cache[21] = -t0 / t5;
+  cache[22] = 1.0 / p[1];
+  cache[23] = p[6] / p[1];
+  cache[24] = p[5] / p[1];
+  cache[25] = -(p[2] + p[3]) / p[1];
+  for (int k = 0; k < 26; ++k)
     if (!std::isfinite(cache[k])) return 2;
   return 0;
 }
@@ -79,24 +68,21 @@ void rhs(const double* cache, const double* x, const double* u, double* dxdt) {
   (void)x;
   (void)u;
   dxdt[0] = x[1];
-  const double t0 = x[0] * x[0];
-  const double t1 = x[0] * t0;
-  const double t2 = x[2] * x[2];
-  const double t3 = x[2] * t2;
-  dxdt[1] = cache[0] * x[0] + cache[1] * x[1] + cache[2] * t1 + cache[3] * x[0] * t2 - cache[0] * x[2] - cache[1] * x[3] - cache[2] * t3 - cache[3] * x[2] * t0;
+  const double t0 = x[0] - x[2];
+  const double t1 = t0 * t0 * t0;
+  dxdt[1] = cache[0] * x[0] + cache[1] * x[1] + cache[2] * t1 - cache[0] * x[2] - cache[1] * x[3];
   dxdt[2] = x[3];
-  dxdt[3] = cache[4] * u[0] + cache[5] * x[0] + cache[6] * x[1] + cache[7] * x[2] + cache[8] * t1 + cache[9] * x[0] * t2 - cache[6] * x[3] - cache[8] * t3 - cache[9] * x[2] * t0;
+  dxdt[3] = cache[3] * u[0] + cache[4] * x[0] + cache[5] * x[1] + cache[6] * x[2] + cache[7] * t1 - cache[5] * x[3];
 }
 
 void outputs(const double* cache, const double* x, const double* u, double* y) {
   (void)cache;
   (void)x;
   (void)u;
-  const double t0 = x[0] * x[0];
-  const double t1 = x[2] * x[2];
-  y[0] = cache[0] * x[0] + cache[1] * x[1] + cache[2] * x[0] * t0 + cache[3] * x[0] * t1 - cache[0] * x[2] - cache[1] * x[3] - cache[2] * x[2] * t1 - cache[3] * x[2] * t0;
-  y[1] = x[0] - x[2];
-  y[2] = cache[10] * u[0] - cache[10] * x[2];
+  const double t0 = x[0] - x[2];
+  y[0] = cache[0] * x[0] + cache[1] * x[1] + cache[2] * t0 * t0 * t0 - cache[0] * x[2] - cache[1] * x[3];
+  y[1] = t0;
+  y[2] = cache[8] * u[0] - cache[8] * x[2];
 }
 
 void jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -108,26 +94,22 @@ void jac_x(const double* p, const double* cache, const double* x, const double* 
   J[1] = 1.0;
   J[2] = 0.0;
   J[3] = 0.0;
-  const double t0 = cache[11] * x[0] * x[2];
-  const double t1 = x[0] * x[0];
-  const double t2 = cache[3] * t1;
-  const double t3 = x[2] * x[2];
-  const double t4 = cache[3] * t3;
-  J[4] = cache[0] + t0 + t2 + t4;
+  const double t0 = x[0] - x[2];
+  const double t1 = t0 * t0;
+  const double t2 = cache[9] * t1;
+  J[4] = cache[0] + t2;
   J[5] = cache[1];
-  J[6] = -cache[0] - t0 - t2 - t4;
+  J[6] = -cache[0] - t2;
   J[7] = -cache[1];
   J[8] = 0.0;
   J[9] = 0.0;
   J[10] = 0.0;
   J[11] = 1.0;
-  const double t5 = cache[12] * x[0] * x[2];
-  const double t6 = cache[9] * t1;
-  const double t7 = cache[9] * t3;
-  J[12] = cache[5] + t5 + t6 + t7;
-  J[13] = cache[6];
-  J[14] = cache[7] - t5 - t6 - t7;
-  J[15] = -cache[6];
+  const double t3 = cache[10] * t1;
+  J[12] = cache[4] + t3;
+  J[13] = cache[5];
+  J[14] = cache[6] - t3;
+  J[15] = -cache[5];
 }
 
 void jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -144,7 +126,7 @@ void jac_u(const double* p, const double* cache, const double* x, const double* 
   J[6] = 0.0;
   J[7] = 0.0;
   J[8] = 0.0;
-  J[9] = cache[4];
+  J[9] = cache[3];
   J[10] = 0.0;
   J[11] = 0.0;
 }
@@ -161,17 +143,15 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[4] = 0.0;
   J[5] = 0.0;
   J[6] = 0.0;
-  const double t0 = x[0] * x[0];
-  const double t1 = x[0] * t0;
-  const double t2 = x[2] * x[2];
-  const double t3 = x[2] * t2;
-  J[7] = cache[13] * x[0] + cache[14] * x[1] + cache[15] * t1 + cache[16] * x[0] * t2 - cache[13] * x[2] - cache[14] * x[3] - cache[15] * t3 - cache[16] * x[2] * t0;
+  const double t0 = x[0] - x[2];
+  const double t1 = t0 * t0 * t0;
+  J[7] = cache[11] * x[0] + cache[12] * x[1] + cache[13] * t1 - cache[11] * x[2] - cache[12] * x[3];
   J[8] = 0.0;
   J[9] = 0.0;
-  J[10] = cache[17] * x[0] - cache[17] * x[2];
-  J[11] = cache[17] * x[1] - cache[17] * x[3];
-  J[12] = cache[18] * t1 + cache[19] * x[0] * t2 - cache[18] * t3 - cache[19] * x[2] * t0;
-  J[13] = cache[20] * t1 + cache[21] * x[0] * t2 - cache[20] * t3 - cache[21] * x[2] * t0;
+  J[10] = cache[14] * x[0] - cache[14] * x[2];
+  J[11] = cache[14] * x[1] - cache[14] * x[3];
+  J[12] = cache[15] * t1;
+  J[13] = cache[16] * t1;
   J[14] = 0.0;
   J[15] = 0.0;
   J[16] = 0.0;
@@ -180,13 +160,13 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[19] = 0.0;
   J[20] = 0.0;
   J[21] = 0.0;
-  J[22] = cache[22] * u[0] + cache[23] * x[0] + cache[24] * x[1] + cache[25] * x[2] + cache[26] * t1 + cache[27] * x[0] * t2 - cache[24] * x[3] - cache[26] * t3 - cache[27] * x[2] * t0;
-  const double t4 = -cache[28] * x[2];
-  J[23] = cache[28] * u[0] + t4;
-  J[24] = cache[28] * x[0] + t4;
-  J[25] = cache[28] * x[1] - cache[28] * x[3];
-  J[26] = cache[29] * t1 + cache[30] * x[0] * t2 - cache[29] * t3 - cache[30] * x[2] * t0;
-  J[27] = cache[31] * t1 + cache[32] * x[0] * t2 - cache[31] * t3 - cache[32] * x[2] * t0;
+  J[22] = cache[17] * u[0] + cache[18] * x[0] + cache[19] * x[1] + cache[20] * x[2] + cache[21] * t1 - cache[19] * x[3];
+  const double t2 = -cache[22] * x[2];
+  J[23] = cache[22] * u[0] + t2;
+  J[24] = cache[22] * x[0] + t2;
+  J[25] = cache[22] * x[1] - cache[22] * x[3];
+  J[26] = cache[23] * t1;
+  J[27] = cache[24] * t1;
 }
 
 void out_jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -194,12 +174,11 @@ void out_jac_x(const double* p, const double* cache, const double* x, const doub
   (void)cache;
   (void)x;
   (void)u;
-  const double t0 = cache[11] * x[0] * x[2];
-  const double t1 = cache[3] * x[0] * x[0];
-  const double t2 = cache[3] * x[2] * x[2];
-  J[0] = cache[0] + t0 + t1 + t2;
+  const double t0 = x[0] - x[2];
+  const double t1 = cache[9] * t0 * t0;
+  J[0] = cache[0] + t1;
   J[1] = cache[1];
-  J[2] = -cache[0] - t0 - t1 - t2;
+  J[2] = -cache[0] - t1;
   J[3] = -cache[1];
   J[4] = 1.0;
   J[5] = 0.0;
@@ -207,7 +186,7 @@ void out_jac_x(const double* p, const double* cache, const double* x, const doub
   J[7] = 0.0;
   J[8] = 0.0;
   J[9] = 0.0;
-  J[10] = -cache[10];
+  J[10] = -cache[8];
   J[11] = 0.0;
 }
 
@@ -222,7 +201,7 @@ void out_jac_u(const double* p, const double* cache, const double* x, const doub
   J[3] = 0.0;
   J[4] = 0.0;
   J[5] = 0.0;
-  J[6] = cache[10];
+  J[6] = cache[8];
   J[7] = 0.0;
   J[8] = 0.0;
 }
@@ -242,10 +221,10 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   A[9] = 0.0;
   A[10] = 0.0;
   A[11] = 1.0;
-  A[12] = cache[5];
-  A[13] = cache[6];
-  A[14] = cache[33];
-  A[15] = -cache[6];
+  A[12] = cache[4];
+  A[13] = cache[5];
+  A[14] = cache[25];
+  A[15] = -cache[5];
   B[0] = 0.0;
   B[1] = 0.0;
   B[2] = 0.0;
@@ -255,7 +234,7 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   B[6] = 0.0;
   B[7] = 0.0;
   B[8] = 0.0;
-  B[9] = cache[4];
+  B[9] = cache[3];
   B[10] = 0.0;
   B[11] = 0.0;
   C[0] = cache[0];
@@ -268,7 +247,7 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   C[7] = 0.0;
   C[8] = 0.0;
   C[9] = 0.0;
-  C[10] = -cache[10];
+  C[10] = -cache[8];
   C[11] = 0.0;
   D[0] = 0.0;
   D[1] = 0.0;
@@ -276,7 +255,7 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   D[3] = 0.0;
   D[4] = 0.0;
   D[5] = 0.0;
-  D[6] = cache[10];
+  D[6] = cache[8];
   D[7] = 0.0;
   D[8] = 0.0;
 }
@@ -287,13 +266,11 @@ void rhs_batch(size_t count, const double* __restrict cache, const double* __res
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     dxdt[i] = x[1 * count + i];
-    const double t0 = x[i] * x[i];
-    const double t1 = x[i] * t0;
-    const double t2 = x[2 * count + i] * x[2 * count + i];
-    const double t3 = x[2 * count + i] * t2;
-    dxdt[1 * count + i] = cache[1 * count + i] * x[1 * count + i] + cache[2 * count + i] * t1 + cache[3 * count + i] * x[i] * t2 + cache[i] * x[i] - cache[1 * count + i] * x[3 * count + i] - cache[2 * count + i] * t3 - cache[3 * count + i] * x[2 * count + i] * t0 - cache[i] * x[2 * count + i];
+    const double t0 = x[2 * count + i] - x[i];
+    const double t1 = t0 * t0 * t0;
+    dxdt[1 * count + i] = cache[1 * count + i] * x[1 * count + i] + cache[i] * x[i] - cache[1 * count + i] * x[3 * count + i] - cache[2 * count + i] * t1 - cache[i] * x[2 * count + i];
     dxdt[2 * count + i] = x[3 * count + i];
-    dxdt[3 * count + i] = cache[4 * count + i] * u[i] + cache[5 * count + i] * x[i] + cache[6 * count + i] * x[1 * count + i] + cache[7 * count + i] * x[2 * count + i] + cache[8 * count + i] * t1 + cache[9 * count + i] * x[i] * t2 - cache[6 * count + i] * x[3 * count + i] - cache[8 * count + i] * t3 - cache[9 * count + i] * x[2 * count + i] * t0;
+    dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + cache[5 * count + i] * x[1 * count + i] + cache[6 * count + i] * x[2 * count + i] - cache[5 * count + i] * x[3 * count + i] - cache[7 * count + i] * t1;
   }
 }
 
@@ -302,24 +279,209 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   (void)x;
   (void)u;
   for (size_t i = 0; i < count; ++i) {
-    const double t0 = x[i] * x[i];
-    const double t1 = x[2 * count + i] * x[2 * count + i];
-    y[i] = cache[1 * count + i] * x[1 * count + i] + cache[2 * count + i] * x[i] * t0 + cache[3 * count + i] * x[i] * t1 + cache[i] * x[i] - cache[1 * count + i] * x[3 * count + i] - cache[2 * count + i] * x[2 * count + i] * t1 - cache[3 * count + i] * x[2 * count + i] * t0 - cache[i] * x[2 * count + i];
+    const double t0 = x[2 * count + i] - x[i];
+    y[i] = cache[1 * count + i] * x[1 * count + i] + cache[i] * x[i] - cache[1 * count + i] * x[3 * count + i] - cache[2 * count + i] * t0 * t0 * t0 - cache[i] * x[2 * count + i];
     y[1 * count + i] = x[i] - x[2 * count + i];
-    y[2 * count + i] = cache[10 * count + i] * u[i] - cache[10 * count + i] * x[2 * count + i];
+    y[2 * count + i] = cache[8 * count + i] * u[i] - cache[8 * count + i] * x[2 * count + i];
   }
+}
+
+template <bool Record>
+inline size_t simulate_road_t(const double* __restrict cache, double* __restrict z, const double* __restrict w,
+                              size_t steps, double dt, double a, double g, double blowup,
+                              double* __restrict sum_y, double* __restrict sum_y2) {
+  const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;
+  double x[4];
+  for (int j = 0; j < 4; ++j) x[j] = z[j];
+  double q = z[4];
+  double sy[3] = {}, sy2[3] = {};
+  if (Record)
+    for (int o = 0; o < 3; ++o) sy[o] = sum_y[o], sy2[o] = sum_y2[o];
+  size_t step = 0;
+  for (; step < steps; ++step) {
+    const double gw = g * w[step];
+    const double q1 = q, qd1 = -a * q1 + gw;
+    const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;
+    const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;
+    const double q4 = q + h * qd3, qd4 = -a * q4 + gw;
+    const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);
+    const double u1[3] = {q1, qd1, 0.0}, u2[3] = {q2, qd2, 0.0}, u3[3] = {q3, qd3, 0.0}, u4[3] = {q4, qd4, 0.0};
+    (void)u1, (void)u2, (void)u3, (void)u4;
+    if (Record) {
+      double y[3];
+      const double t0 = x[0] - x[2];
+      y[0] = cache[0] * x[0] + cache[1] * x[1] + cache[2] * t0 * t0 * t0 - cache[0] * x[2] - cache[1] * x[3];
+      y[1] = t0;
+      y[2] = cache[8] * u1[0] - cache[8] * x[2];
+      for (int o = 0; o < 3; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];
+    }
+    double k1[4], k2[4], k3[4], k4[4], xt[4];
+    {
+      k1[0] = x[1];
+      const double t0 = x[0] - x[2];
+      const double t1 = t0 * t0 * t0;
+      k1[1] = cache[0] * x[0] + cache[1] * x[1] + cache[2] * t1 - cache[0] * x[2] - cache[1] * x[3];
+      k1[2] = x[3];
+      k1[3] = cache[3] * u1[0] + cache[4] * x[0] + cache[5] * x[1] + cache[6] * x[2] + cache[7] * t1 - cache[5] * x[3];
+    }
+    for (int j = 0; j < 4; ++j) xt[j] = x[j] + h2 * k1[j];
+    {
+      k2[0] = xt[1];
+      const double t0 = xt[0] - xt[2];
+      const double t1 = t0 * t0 * t0;
+      k2[1] = cache[0] * xt[0] + cache[1] * xt[1] + cache[2] * t1 - cache[0] * xt[2] - cache[1] * xt[3];
+      k2[2] = xt[3];
+      k2[3] = cache[3] * u2[0] + cache[4] * xt[0] + cache[5] * xt[1] + cache[6] * xt[2] + cache[7] * t1 - cache[5] * xt[3];
+    }
+    for (int j = 0; j < 4; ++j) xt[j] = x[j] + h2 * k2[j];
+    {
+      k3[0] = xt[1];
+      const double t0 = xt[0] - xt[2];
+      const double t1 = t0 * t0 * t0;
+      k3[1] = cache[0] * xt[0] + cache[1] * xt[1] + cache[2] * t1 - cache[0] * xt[2] - cache[1] * xt[3];
+      k3[2] = xt[3];
+      k3[3] = cache[3] * u3[0] + cache[4] * xt[0] + cache[5] * xt[1] + cache[6] * xt[2] + cache[7] * t1 - cache[5] * xt[3];
+    }
+    for (int j = 0; j < 4; ++j) xt[j] = x[j] + h * k3[j];
+    {
+      k4[0] = xt[1];
+      const double t0 = xt[0] - xt[2];
+      const double t1 = t0 * t0 * t0;
+      k4[1] = cache[0] * xt[0] + cache[1] * xt[1] + cache[2] * t1 - cache[0] * xt[2] - cache[1] * xt[3];
+      k4[2] = xt[3];
+      k4[3] = cache[3] * u4[0] + cache[4] * xt[0] + cache[5] * xt[1] + cache[6] * xt[2] + cache[7] * t1 - cache[5] * xt[3];
+    }
+    bool bad = false;
+    for (int j = 0; j < 4; ++j) {
+      x[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+      bad |= !(std::fabs(x[j]) <= blowup);  // also catches NaN
+    }
+    q = q_next;
+    if (bad || !(std::fabs(q) <= blowup)) break;
+  }
+  for (int j = 0; j < 4; ++j) z[j] = x[j];
+  z[4] = q;
+  if (Record)
+    for (int o = 0; o < 3; ++o) sum_y[o] = sy[o], sum_y2[o] = sy2[o];
+  return step;
+}
+
+size_t simulate_road(const double* cache, double* z, const double* w, size_t steps, double dt, double a, double g,
+                     double blowup, double* sum_y, double* sum_y2) {
+  if (sum_y != nullptr && sum_y2 != nullptr)
+    return simulate_road_t<true>(cache, z, w, steps, dt, a, g, blowup, sum_y, sum_y2);
+  return simulate_road_t<false>(cache, z, w, steps, dt, a, g, blowup, nullptr, nullptr);
+}
+
+template <bool Record>
+inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache, double* __restrict x,
+                                    double* __restrict qp, const double* __restrict w, size_t steps, double dt,
+                                    double a, double g, double blowup, const unsigned char* __restrict alive,
+                                    double* __restrict sum_y, double* __restrict sum_y2) {
+  const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;
+  double q = *qp;
+  size_t step = 0;
+  for (; step < steps; ++step) {
+    const double gw = g * w[step];
+    const double q1 = q, qd1 = -a * q1 + gw;
+    const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;
+    const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;
+    const double q4 = q + h * qd3, qd4 = -a * q4 + gw;
+    const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);
+    const double u1[3] = {q1, qd1, 0.0}, u2[3] = {q2, qd2, 0.0}, u3[3] = {q3, qd3, 0.0}, u4[3] = {q4, qd4, 0.0};
+    (void)u1, (void)u2, (void)u3, (void)u4;
+    int bad = 0;
+    // Rows j·count + i of x and o·count + i of the sums never overlap across members; the
+    // compiler cannot prove it for a run-time count, so say it (else it gives up vectorising).
+#if defined(__clang__)
+#pragma clang loop vectorize(assume_safety)
+#elif defined(__GNUC__)
+#pragma GCC ivdep
+#endif
+    for (size_t i = 0; i < count; ++i) {
+      double xi[4];
+      for (int j = 0; j < 4; ++j) xi[j] = x[j * count + i];
+      if (Record) {
+        double y[3];
+        const double t0 = xi[0] - xi[2];
+        y[0] = cache[1 * count + i] * xi[1] + cache[2 * count + i] * t0 * t0 * t0 + cache[i] * xi[0] - cache[1 * count + i] * xi[3] - cache[i] * xi[2];
+        y[1] = t0;
+        y[2] = cache[8 * count + i] * u1[0] - cache[8 * count + i] * xi[2];
+        for (int o = 0; o < 3; ++o) {
+          sum_y[o * count + i] += y[o];
+          sum_y2[o * count + i] += y[o] * y[o];
+        }
+      }
+      double k1[4], k2[4], k3[4], k4[4], xt[4];
+      {
+        k1[0] = xi[1];
+        const double t0 = xi[0] - xi[2];
+        const double t1 = t0 * t0 * t0;
+        k1[1] = cache[1 * count + i] * xi[1] + cache[2 * count + i] * t1 + cache[i] * xi[0] - cache[1 * count + i] * xi[3] - cache[i] * xi[2];
+        k1[2] = xi[3];
+        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * xi[1] + cache[6 * count + i] * xi[2] + cache[7 * count + i] * t1 - cache[5 * count + i] * xi[3];
+      }
+      for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k1[j];
+      {
+        k2[0] = xt[1];
+        const double t0 = xt[0] - xt[2];
+        const double t1 = t0 * t0 * t0;
+        k2[1] = cache[1 * count + i] * xt[1] + cache[2 * count + i] * t1 + cache[i] * xt[0] - cache[1 * count + i] * xt[3] - cache[i] * xt[2];
+        k2[2] = xt[3];
+        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[1] + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t1 - cache[5 * count + i] * xt[3];
+      }
+      for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k2[j];
+      {
+        k3[0] = xt[1];
+        const double t0 = xt[0] - xt[2];
+        const double t1 = t0 * t0 * t0;
+        k3[1] = cache[1 * count + i] * xt[1] + cache[2 * count + i] * t1 + cache[i] * xt[0] - cache[1 * count + i] * xt[3] - cache[i] * xt[2];
+        k3[2] = xt[3];
+        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[1] + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t1 - cache[5 * count + i] * xt[3];
+      }
+      for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h * k3[j];
+      {
+        k4[0] = xt[1];
+        const double t0 = xt[0] - xt[2];
+        const double t1 = t0 * t0 * t0;
+        k4[1] = cache[1 * count + i] * xt[1] + cache[2 * count + i] * t1 + cache[i] * xt[0] - cache[1 * count + i] * xt[3] - cache[i] * xt[2];
+        k4[2] = xt[3];
+        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[1] + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t1 - cache[5 * count + i] * xt[3];
+      }
+      int out = 0;
+      for (int j = 0; j < 4; ++j) {
+        xi[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+        out |= !(std::fabs(xi[j]) <= blowup);
+        x[j * count + i] = xi[j];
+      }
+      bad |= out & (alive[i] != 0);
+    }
+    q = q_next;
+    if (bad || !(std::fabs(q) <= blowup)) break;
+  }
+  *qp = q;
+  return step;
+}
+
+size_t simulate_road_batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps,
+                           double dt, double a, double g, double blowup, const unsigned char* alive,
+                           double* sum_y, double* sum_y2) {
+  if (sum_y != nullptr && sum_y2 != nullptr)
+    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, sum_y, sum_y2);
+  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, nullptr, nullptr);
 }
 
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "passive",
-    "15ce12c953e5cc15",
-    4, 7, 3, 34,  // n_states, n_params, n_outputs, n_cache
+    "b337019448139ddc",
+    4, 7, 3, 26,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,
     0, kOutputInputOrder, 1,  // input_order, output_input_order, is_nonlinear
     prepare, 2, kReasons,
-    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch};
+    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch,
+    simulate_road, simulate_road_batch};
 
 }  // namespace
 

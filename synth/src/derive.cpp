@@ -8,6 +8,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -18,36 +19,27 @@ using GiNaC::ex;
 using GiNaC::ex_to;
 using GiNaC::exmap;
 using GiNaC::is_a;
+using GiNaC::is_exactly_a;
 using GiNaC::matrix;
 using GiNaC::symbol;
 
 enum class NodeClass { Ground, Road, Inertial, FirstOrder, SpringOnly };
-
-std::string str(const ex& e) {
-  std::ostringstream o;
-  o << e;
-  return o.str();
-}
 
 /// True when `e` contains none of the symbols in `syms`.
 bool free_of(const ex& e, const std::vector<symbol>& syms) {
   return std::none_of(syms.begin(), syms.end(), [&](const symbol& s) { return e.has(s); });
 }
 
-/// Solve the square linear system Jac·z = rhs for z (Jac is ∂residual/∂z, rhs = −residual(z = 0)).
-std::vector<ex> solve_linear(const matrix& jac, const std::vector<ex>& rhs, const std::vector<symbol>& unknowns) {
-  const unsigned n = static_cast<unsigned>(unknowns.size());
-  matrix vars(n, 1), b(n, 1);
-  for (unsigned i = 0; i < n; ++i) {
-    vars(i, 0) = unknowns[i];
-    b(i, 0) = rhs[i];
-  }
-  const matrix z = jac.solve(vars, b);
-  std::vector<ex> out(n);
-  for (unsigned i = 0; i < n; ++i) out[i] = z(i, 0).normal();
-  return out;
-}
-
+// How the element forces stay factored (docs/derivation.md, "Force placeholders"):
+// every spring and damper between two nodes whose displacement (spring) or velocity (damper) is
+// known in states and inputs gets a placeholder symbol F_e for its force, and every nonlinear spring
+// one more, K_e, for its tangent stiffness dF/dx. The node balances are solved with those
+// placeholders: all quantities are then polynomials in the *atoms* (states, q, q̇, q̈, F_e, K_e) with
+// coefficients rational in the parameters, which can be expanded and collected safely (expanding
+// never touches a force law) and whose coefficients alone are brought to normal form. Only at the
+// end are the placeholders replaced by the laws at the deflection x_A − x_B kept as a difference,
+// without expand(): the cubic spring stays eps*k3*(x_sprung - x_unsprung)^3, one term, instead of
+// eight monomials that cancel when x_sprung ≈ x_unsprung.
 class Deriver {
  public:
   explicit Deriver(const Network& net) : net_(net) {}
@@ -69,6 +61,7 @@ class Deriver {
     check_floating();
     classify();
     choose_states();
+    force_placeholders();
     solve_spring_only();
     solve_first_order();
     solve_inertial();
@@ -149,6 +142,13 @@ class Deriver {
     }
   }
 
+  /// A massless node touched only by inerters: nothing reads its velocity (no damper), so a state
+  /// v_n would be a cyclic coordinate, an eigenvalue 0 of A. Its acceleration still joins M a = r;
+  /// its velocity is algebraic, Σ b·(V_n − V_j) = 0 (the inerter balance integrated once).
+  bool inerter_only(size_t i) const {
+    return cls_[i] == NodeClass::Inertial && !has_mass_[i] && !spring_[i] && !damper_[i];
+  }
+
   // A displacement is a state only where a spring reads it; otherwise it is cyclic (PITFALLS.md).
   void choose_states() {
     x_state_.assign(names_.size(), -1);
@@ -160,32 +160,128 @@ class Deriver {
         m_.state_names.push_back("x_" + names_[i]);
         m_.states.emplace_back("x_" + names_[i]);
       }
-      if (cls_[i] == NodeClass::Inertial) {
+      if (cls_[i] == NodeClass::Inertial && !inerter_only(i)) {
         v_state_[i] = static_cast<int>(m_.states.size());
         m_.state_names.push_back("v_" + names_[i]);
         m_.states.emplace_back("v_" + names_[i]);
       }
     }
+    disp_.assign(names_.size(), std::nullopt);
+    vel_.assign(names_.size(), std::nullopt);
+    acc_.assign(names_.size(), std::nullopt);
     for (size_t i = 0; i < names_.size(); ++i) {
-      if (cls_[i] == NodeClass::Ground) disp_[X_[i]] = 0, vel_[V_[i]] = 0, acc_[A_[i]] = 0;
-      if (cls_[i] == NodeClass::Road) disp_[X_[i]] = q_, vel_[V_[i]] = qd_, acc_[A_[i]] = qdd_;
-      if (x_state_[i] >= 0) disp_[X_[i]] = m_.states[static_cast<size_t>(x_state_[i])];
-      if (v_state_[i] >= 0) vel_[V_[i]] = m_.states[static_cast<size_t>(v_state_[i])];
+      if (cls_[i] == NodeClass::Ground) disp_[i] = 0, vel_[i] = 0, acc_[i] = 0;
+      if (cls_[i] == NodeClass::Road) disp_[i] = q_, vel_[i] = qd_, acc_[i] = qdd_;
+      if (x_state_[i] >= 0) disp_[i] = m_.states[static_cast<size_t>(x_state_[i])];
+      if (v_state_[i] >= 0) vel_[i] = m_.states[static_cast<size_t>(v_state_[i])];
+    }
+    for (const symbol& x : m_.states) atoms_.append(x);
+    for (const symbol& u : m_.inputs) atoms_.append(u);
+  }
+
+  // Placeholders F_e (and K_e) for the springs and dampers whose deflection or relative velocity is
+  // already known in states and inputs; the others (at eliminated massless nodes, linear by the
+  // refusals below) get their force as a linear expression once their node is solved.
+  void force_placeholders() {
+    const size_t ne = net_.elements.size();
+    force_.assign(ne, std::nullopt);
+    for (size_t k = 0; k < ne; ++k) {
+      const Element& e = net_.elements[k];
+      if (e.kind != ElementKind::Spring && e.kind != ElementKind::Damper) continue;
+      const size_t a = index_.at(e.a), b = index_.at(e.b);
+      const bool spring = e.kind == ElementKind::Spring;
+      const NodeClass eliminated = spring ? NodeClass::SpringOnly : NodeClass::FirstOrder;
+      if (cls_[a] == eliminated || cls_[b] == eliminated) continue;
+      const symbol F("F_" + e.name);
+      atoms_.append(F);
+      force_[k] = F;
+      // The relative displacement or velocity as a difference of two states/inputs, never expanded.
+      const ex rel = spring ? *disp_[a] - *disp_[b] : *vel_[a] - *vel_[b];
+      realise_[F] = e.law.subs(spring ? net_.x == rel : net_.v == rel);
+      if (spring) {
+        const ex dF = e.law.diff(net_.x);
+        if (!free_of(dF, {net_.x})) {
+          const symbol K("K_" + e.name);
+          atoms_.append(K);
+          realise_[K] = dF.subs(net_.x == rel);
+          tangent_[k] = K;
+        } else {
+          tangent_[k] = dF;
+        }
+      }
     }
   }
 
-  // Force of element e on node i (−F on A, +F on B), in the node placeholders X_, V_, A_.
-  ex force_on(const Element& e, size_t i) const {
-    const size_t a = index_.at(e.a), b = index_.at(e.b);
-    ex f;
-    switch (e.kind) {
-      case ElementKind::Spring: f = e.law.subs(net_.x == X_[a] - X_[b]); break;
-      case ElementKind::Damper: f = e.law.subs(net_.v == V_[a] - V_[b]); break;
-      case ElementKind::Inerter: f = e.law * (A_[a] - A_[b]); break;
-      case ElementKind::Mass: return 0;
-    }
-    return i == a ? -f : (i == b ? f : ex(0));
+  bool is_atom_free(const ex& e) const {
+    for (const ex& a : atoms_)
+      if (e.has(a)) return false;
+    return true;
   }
+
+  /// e as Σ c_m·μ_m: μ_m monomials in the atoms, c_m in normal form (exact cancellation). Expanding
+  /// is safe here because no force law has been substituted yet. Not polynomial in the atoms (an
+  /// output dividing by a state, say): e expanded and unchanged otherwise.
+  ex tidy(const ex& e) const {
+    const ex x = e.expand();
+    if (!x.is_polynomial(atoms_)) return x;
+    std::map<ex, ex, GiNaC::ex_is_less> terms;
+    auto add_term = [&](const ex& t) {
+      ex mono = 1, coeff = 1;
+      if (is_exactly_a<GiNaC::mul>(t)) {
+        for (size_t i = 0; i < t.nops(); ++i) (is_atom_free(t.op(i)) ? coeff : mono) *= t.op(i);
+      } else {
+        (is_atom_free(t) ? coeff : mono) = t;
+      }
+      terms[mono] += coeff;
+    };
+    if (is_exactly_a<GiNaC::add>(x)) {
+      for (size_t i = 0; i < x.nops(); ++i) add_term(x.op(i));
+    } else {
+      add_term(x);
+    }
+    ex out = 0;
+    for (const auto& [mono, c] : terms) out += c.normal() * mono;
+    return out;
+  }
+
+  /// The final form of a tidy expression: monomials with equal coefficients (up to sign) share that
+  /// coefficient, −(F_spring + F_damper)/m1 rather than −F_spring/m1 − F_damper/m1, and the
+  /// placeholders become the laws at the unexpanded deflections. The sign of each shared coefficient
+  /// is chosen by its canonical text, so the result does not depend on GiNaC's term order.
+  ex present(const ex& tidy_e) const {
+    if (!tidy_e.is_polynomial(atoms_)) return tidy_e.subs(realise_).normal();
+    struct Group {
+      ex coeff, sum;
+    };
+    std::vector<Group> groups;
+    auto add_term = [&](const ex& t) {
+      ex mono = 1, coeff = 1;
+      if (is_exactly_a<GiNaC::mul>(t)) {
+        for (size_t i = 0; i < t.nops(); ++i) (is_atom_free(t.op(i)) ? coeff : mono) *= t.op(i);
+      } else {
+        (is_atom_free(t) ? coeff : mono) = t;
+      }
+      if (canonical_string(coeff).rfind('-', 0) == 0) coeff = -coeff, mono = -mono;
+      for (Group& g : groups)
+        if ((g.coeff - coeff).normal().is_zero()) {
+          g.sum += mono;
+          return;
+        }
+      groups.push_back({coeff, mono});
+    };
+    if (is_exactly_a<GiNaC::add>(tidy_e)) {
+      for (size_t i = 0; i < tidy_e.nops(); ++i) add_term(tidy_e.op(i));
+    } else {
+      add_term(tidy_e);
+    }
+    ex out = 0;
+    for (const Group& g : groups) out += g.coeff * g.sum;
+    return out.subs(realise_);
+  }
+
+  static ex signed_force(const Element& e, const std::string& node, const ex& f) { return e.a == node ? -f : f; }
+
+  bool touches(const Element& e, size_t i) const { return e.a == names_[i] || e.b == names_[i]; }
 
   bool law_is_linear(const Element& e) const {
     const symbol& var = e.kind == ElementKind::Spring ? net_.x : net_.v;
@@ -213,127 +309,198 @@ class Deriver {
     }
   }
 
+  /// z = Jac⁻¹·rhs with the parameter-only inverse in normal form and each z tidy: the atoms never
+  /// enter a gcd computation.
+  std::vector<ex> solve(const matrix& jac, const std::vector<ex>& rhs) const {
+    const unsigned n = jac.rows();
+    const matrix inv = jac.inverse();
+    std::vector<ex> z(n);
+    for (unsigned r = 0; r < n; ++r) {
+      ex sum = 0;
+      for (unsigned c = 0; c < n; ++c) sum += inv(r, c).normal() * rhs[c];
+      z[r] = tidy(sum);
+    }
+    return z;
+  }
+
   /// det J must not vanish identically; where it depends on parameters it becomes a condition.
   void check_det(const matrix& jac, const std::string& what, const SourceLoc& loc, const std::vector<size_t>& nodes) {
     const ex det = jac.determinant().normal();
     std::string list;
     for (size_t i : nodes) list += (list.empty() ? "'" : ", '") + names_[i] + "'";
     if (det.is_zero()) throw Error(loc, "singular " + what + " matrix: the motion of node(s) " + list + " is not determined");
-    if (!is_a<GiNaC::numeric>(det)) m_.conditions.push_back({det, what + " matrix is singular (det = " + str(det) + " = 0)"});
+    if (!is_a<GiNaC::numeric>(det))
+      m_.conditions.push_back({det, what + " matrix is singular (det = " + canonical_string(det) + " = 0)"});
   }
 
   // Massless nodes touched only by springs: their displacement from the spring balance.
   void solve_spring_only() {
     const std::vector<size_t> S = nodes_of(NodeClass::SpringOnly);
     if (S.empty()) return;
+    // Unknown displacements are the placeholders X_, known ones their states or inputs.
+    auto X = [&](size_t j) { return cls_[j] == NodeClass::SpringOnly ? ex(X_[j]) : *disp_[j]; };
     std::vector<symbol> z;
     std::vector<ex> residual;
     for (size_t i : S) {
       z.push_back(X_[i]);
       ex r = 0;
       for (const Element& e : net_.elements) {
-        if (e.kind != ElementKind::Spring || (e.a != names_[i] && e.b != names_[i])) continue;
+        if (e.kind != ElementKind::Spring || !touches(e, i)) continue;
         if (!law_is_linear(e))
           throw Error(e.loc, "spring '" + e.name + "' has a nonlinear law at the massless node '" + names_[i] +
                                  "' (its displacement would need an implicit solve; give the node a mass)");
-        r += force_on(e, i);
+        r += signed_force(e, names_[i], e.law.subs(net_.x == X(index_.at(e.a)) - X(index_.at(e.b))));
       }
-      residual.push_back(r.subs(disp_));
+      residual.push_back(r);
     }
     matrix jac;
     std::vector<ex> rhs;
     linear_system(residual, z, jac, rhs);
     check_det(jac, "stiffness", node_loc(S[0]), S);
-    const std::vector<ex> sol = solve_linear(jac, rhs, z);
-    for (size_t k = 0; k < S.size(); ++k) disp_[X_[S[k]]] = sol[k];
+    const std::vector<ex> sol = solve(jac, rhs);
+    for (size_t k = 0; k < S.size(); ++k) disp_[S[k]] = sol[k];
+    for (size_t k = 0; k < net_.elements.size(); ++k) {
+      const Element& e = net_.elements[k];
+      if (e.kind == ElementKind::Spring && !force_[k])
+        force_[k] = tidy(e.law.subs(net_.x == *disp_[index_.at(e.a)] - *disp_[index_.at(e.b)]));
+    }
   }
 
   // Massless nodes with dampers and no inerter: their velocity from the damper/spring balance.
   void solve_first_order() {
     const std::vector<size_t> F = nodes_of(NodeClass::FirstOrder);
     if (F.empty()) return;
+    auto V = [&](size_t j) { return cls_[j] == NodeClass::FirstOrder ? ex(V_[j]) : *vel_[j]; };
     std::vector<symbol> z;
     std::vector<ex> residual;
     for (size_t i : F) {
       z.push_back(V_[i]);
       ex r = 0;
-      for (const Element& e : net_.elements) {
-        if (e.kind == ElementKind::Mass || (e.a != names_[i] && e.b != names_[i])) continue;
-        if (e.kind == ElementKind::Damper && !law_is_linear(e))
-          throw Error(e.loc, "damper '" + e.name + "' has a nonlinear law at the massless node '" + names_[i] +
-                                 "' (its velocity would need an implicit solve; give the node a mass)");
-        r += force_on(e, i);
+      for (size_t k = 0; k < net_.elements.size(); ++k) {
+        const Element& e = net_.elements[k];
+        if (e.kind == ElementKind::Mass || !touches(e, i)) continue;
+        if (e.kind == ElementKind::Damper) {
+          if (!law_is_linear(e))
+            throw Error(e.loc, "damper '" + e.name + "' has a nonlinear law at the massless node '" + names_[i] +
+                                   "' (its velocity would need an implicit solve; give the node a mass)");
+          r += signed_force(e, names_[i], e.law.subs(net_.v == V(index_.at(e.a)) - V(index_.at(e.b))));
+        } else {
+          r += signed_force(e, names_[i], *force_[k]);  // a spring: first-order nodes have no inerter
+        }
       }
-      // Known velocities in, unknown ones (other first-order nodes) stay as placeholders.
-      residual.push_back(r.subs(disp_).subs(vel_));
+      residual.push_back(r);
     }
     matrix jac;
     std::vector<ex> rhs;
     linear_system(residual, z, jac, rhs);
     check_det(jac, "damping", node_loc(F[0]), F);
-    const std::vector<ex> sol = solve_linear(jac, rhs, z);
-    for (size_t k = 0; k < F.size(); ++k) vel_[V_[F[k]]] = sol[k];
+    const std::vector<ex> sol = solve(jac, rhs);
+    for (size_t k = 0; k < F.size(); ++k) vel_[F[k]] = sol[k];
+    for (size_t k = 0; k < net_.elements.size(); ++k) {
+      const Element& e = net_.elements[k];
+      if (e.kind == ElementKind::Damper && !force_[k])
+        force_[k] = tidy(e.law.subs(net_.v == *vel_[index_.at(e.a)] - *vel_[index_.at(e.b)]));
+    }
   }
 
   // Nodes with mass or an inerter: M a = r(x, v, u).
   void solve_inertial() {
     const std::vector<size_t> I = nodes_of(NodeClass::Inertial);
     if (I.empty()) return;
+    auto A = [&](size_t j) { return cls_[j] == NodeClass::Inertial ? ex(A_[j]) : *acc_[j]; };
     std::vector<symbol> z;
     std::vector<ex> residual;
     for (size_t i : I) {
       z.push_back(A_[i]);
       ex r = mass_[i] * A_[i];
-      for (const Element& e : net_.elements)
-        if (e.kind != ElementKind::Mass && (e.a == names_[i] || e.b == names_[i])) r -= force_on(e, i);
-      // Accelerations of ground and road are known; those of inertial nodes are the unknowns.
-      exmap known_acc;
-      for (const auto& [k, val] : acc_) known_acc[k] = val;
-      residual.push_back(r.subs(disp_).subs(vel_).subs(known_acc));
+      for (size_t k = 0; k < net_.elements.size(); ++k) {
+        const Element& e = net_.elements[k];
+        if (e.kind == ElementKind::Mass || !touches(e, i)) continue;
+        const ex f = e.kind == ElementKind::Inerter ? e.law * (A(index_.at(e.a)) - A(index_.at(e.b))) : *force_[k];
+        r -= signed_force(e, names_[i], f);
+      }
+      residual.push_back(r);
     }
     matrix jac;
     std::vector<ex> rhs;
     linear_system(residual, z, jac, rhs);
     check_det(jac, "inertance", net_.loc, I);
-    const std::vector<ex> sol = solve_linear(jac, rhs, z);
-    for (size_t k = 0; k < I.size(); ++k) acc_[A_[I[k]]] = sol[k];
+    const std::vector<ex> sol = solve(jac, rhs);
+    for (size_t k = 0; k < I.size(); ++k) acc_[I[k]] = sol[k];
+    solve_inerter_only();
+  }
+
+  // Velocities of the inerter-only nodes from Σ b·(V_n − V_j) = 0, solved jointly (chains of
+  // inerters). Their neighbours are inertial nodes with a velocity state, other inerter-only nodes,
+  // or ground and the road; nothing else reads these velocities but vel() outputs.
+  void solve_inerter_only() {
+    std::vector<size_t> N;
+    for (size_t i = 0; i < names_.size(); ++i)
+      if (inerter_only(i)) N.push_back(i);
+    if (N.empty()) return;
+    auto V = [&](size_t j) { return inerter_only(j) ? ex(V_[j]) : *vel_[j]; };
+    std::vector<symbol> z;
+    std::vector<ex> residual;
+    for (size_t i : N) {
+      z.push_back(V_[i]);
+      ex r = 0;
+      for (const Element& e : net_.elements)
+        if (e.kind == ElementKind::Inerter && touches(e, i))
+          r += signed_force(e, names_[i], e.law * (V(index_.at(e.a)) - V(index_.at(e.b))));
+      residual.push_back(r);
+    }
+    matrix jac;
+    std::vector<ex> rhs;
+    linear_system(residual, z, jac, rhs);
+    check_det(jac, "inerter balance", node_loc(N[0]), N);
+    const std::vector<ex> sol = solve(jac, rhs);
+    for (size_t k = 0; k < N.size(); ++k) vel_[N[k]] = sol[k];
   }
 
   void state_equations() {
-    m_.rhs.assign(m_.states.size(), 0);
+    rhs_atoms_.assign(m_.states.size(), 0);
     for (size_t i = 0; i < names_.size(); ++i) {
-      if (x_state_[i] >= 0) m_.rhs[static_cast<size_t>(x_state_[i])] = ex(V_[i]).subs(vel_);
-      if (v_state_[i] >= 0) m_.rhs[static_cast<size_t>(v_state_[i])] = ex(A_[i]).subs(acc_);
+      if (x_state_[i] >= 0) rhs_atoms_[static_cast<size_t>(x_state_[i])] = *vel_[i];
+      if (v_state_[i] >= 0) rhs_atoms_[static_cast<size_t>(v_state_[i])] = *acc_[i];
     }
-    for (size_t k = 0; k < m_.states.size(); ++k) state_index_[m_.states[k]] = k;
+    for (const ex& f : rhs_atoms_) m_.rhs.push_back(present(f));
   }
 
   // ---- outputs ------------------------------------------------------------------------------
-  /// d/dt g(x, q, q̇) along the state equations; throws a message if g depends on q̈.
+  /// d/dt of a tidy g(x, q, q̇, F) along the state equations; throws a message if g depends on q̈.
+  /// A spring force changes as dF/dt = K·(v_A − v_B), K its tangent stiffness.
   ex ddt(const ex& g, const SourceLoc& loc, const std::string& what) const {
     if (g.has(qdd_)) throw Error(loc, what + " would need the third derivative of the road profile");
     ex d = g.diff(q_) * qd_ + g.diff(qd_) * qdd_;
-    for (size_t k = 0; k < m_.states.size(); ++k) d += g.diff(m_.states[k]) * m_.rhs[k];
-    return d.normal();
+    for (size_t k = 0; k < m_.states.size(); ++k) d += g.diff(m_.states[k]) * rhs_atoms_[k];
+    for (size_t k = 0; k < net_.elements.size(); ++k) {
+      const Element& e = net_.elements[k];
+      if (!force_[k] || !is_a<symbol>(*force_[k]) || !g.has(*force_[k])) continue;
+      const size_t a = index_.at(e.a), b = index_.at(e.b);
+      // Only spring forces reach here: velocities of massless nodes read springs, not dampers.
+      if (e.kind != ElementKind::Spring || g.diff(ex_to<symbol>(*force_[k])).has(*force_[k]))
+        throw Error(loc, "internal error: " + what + " differentiates the force of '" + e.name + "'");
+      d += g.diff(ex_to<symbol>(*force_[k])) * tangent_.at(k) * (*vel_[a] - *vel_[b]);
+    }
+    for (const auto& [k, K] : tangent_)
+      if (g.has(K)) throw Error(loc, "internal error: " + what + " differentiates the stiffness of '" + net_.elements[k].name + "'");
+    return tidy(d);
   }
 
   ex disp_of(size_t i, const SourceLoc& loc) const {
-    auto it = disp_.find(X_[i]);
-    if (it == disp_.end())
+    if (!disp_[i])
       throw Error(loc, "disp(" + names_[i] + ") is undefined: no spring depends on the position of node '" + names_[i] +
                            "', so its displacement is a cyclic coordinate and not part of the model");
-    return it->second;
+    return *disp_[i];
   }
 
   ex vel_of(size_t i, const SourceLoc& loc) const {
-    auto it = vel_.find(V_[i]);
-    if (it != vel_.end()) return it->second;
+    if (vel_[i]) return *vel_[i];
     return ddt(disp_of(i, loc), loc, "vel(" + names_[i] + ")");  // spring-only node
   }
 
   ex acc_of(size_t i, const SourceLoc& loc) const {
-    if (cls_[i] == NodeClass::Inertial || cls_[i] == NodeClass::Ground || cls_[i] == NodeClass::Road)
-      return ex(A_[i]).subs(acc_);
+    if (acc_[i]) return *acc_[i];  // inertial, ground, road
     return ddt(vel_of(i, loc), loc, "acc(" + names_[i] + ")");
   }
 
@@ -349,12 +516,9 @@ class Deriver {
 
   ex force_of(const Element& e, const SourceLoc& loc) const {
     if (e.kind == ElementKind::Mass) return e.law * acc_of(index_.at(e.a), loc);
-    const size_t a = index_.at(e.a), b = index_.at(e.b);
-    switch (e.kind) {
-      case ElementKind::Spring: return e.law.subs(net_.x == disp_of(a, loc) - disp_of(b, loc));
-      case ElementKind::Damper: return e.law.subs(net_.v == vel_of(a, loc) - vel_of(b, loc));
-      default: return e.law * (acc_of(a, loc) - acc_of(b, loc));
-    }
+    if (e.kind == ElementKind::Inerter) return e.law * (acc_of(index_.at(e.a), loc) - acc_of(index_.at(e.b), loc));
+    const size_t k = static_cast<size_t>(&e - net_.elements.data());
+    return *force_[k];
   }
 
   void outputs() {
@@ -370,10 +534,9 @@ class Deriver {
         }
       }
       m_.output_names.push_back(o.name);
-      m_.outputs.push_back(o.expr.subs(sub).normal());
+      m_.outputs.push_back(present(tidy(o.expr.subs(sub))));
     }
   }
-
   // rhs and outputs may use states, inputs and parameters only: anything else is a bug here.
   void check_symbols() const {
     std::set<ex, GiNaC::ex_is_less> allowed(m_.states.begin(), m_.states.end());
@@ -382,7 +545,7 @@ class Deriver {
     auto check = [&](const ex& e, const std::string& where) {
       for (GiNaC::const_preorder_iterator it = e.preorder_begin(); it != e.preorder_end(); ++it)
         if (is_a<symbol>(*it) && !allowed.count(*it))
-          throw Error(net_.loc, "internal error: " + where + " depends on '" + str(*it) + "'");
+          throw Error(net_.loc, "internal error: " + where + " depends on '" + canonical_string(*it) + "'");
     };
     for (size_t k = 0; k < m_.rhs.size(); ++k) check(m_.rhs[k], "the equation of " + m_.state_names[k]);
     for (size_t k = 0; k < m_.outputs.size(); ++k) check(m_.outputs[k], "output " + m_.output_names[k]);
@@ -483,8 +646,15 @@ class Deriver {
   std::vector<const Element*> first_element_;
   std::vector<NodeClass> cls_;
   std::vector<int> x_state_, v_state_;
-  exmap disp_, vel_, acc_;  ///< placeholder → its value in states, inputs, parameters
-  std::map<ex, size_t, GiNaC::ex_is_less> state_index_;
+  /// Per node, its displacement / velocity / acceleration as a tidy polynomial in the atoms; unset
+  /// for a cyclic displacement, for the velocity of a spring-only node (computed on demand) and for
+  /// the acceleration of a massless non-inertial node.
+  std::vector<std::optional<ex>> disp_, vel_, acc_;
+  GiNaC::lst atoms_;                            ///< states, q, qd, qdd, the F_ and K_ placeholders
+  std::vector<std::optional<ex>> force_;        ///< per spring/damper: F_e, or its linear value
+  std::map<size_t, ex> tangent_;                ///< per placeholder spring: dF/dx (K_e if nonlinear)
+  exmap realise_;                               ///< F_e → law(x_A − x_B), K_e → law'(x_A − x_B)
+  std::vector<ex> rhs_atoms_;                   ///< the state equations before realise_
 };
 
 }  // namespace
@@ -564,9 +734,9 @@ GiNaC::ex admittance(const Network& net, const std::string& a, const std::string
 
 double evaluate(const GiNaC::ex& e, const GiNaC::exmap& values) {
   const ex v = e.subs(values).evalf();
-  if (!is_a<GiNaC::numeric>(v)) throw Error(SourceLoc{"evaluate", 0, 0}, "the expression is not a number: " + str(v));
+  if (!is_a<GiNaC::numeric>(v)) throw Error(SourceLoc{"evaluate", 0, 0}, "the expression is not a number: " + canonical_string(v));
   const GiNaC::numeric& n = ex_to<GiNaC::numeric>(v);
-  if (!n.is_real()) throw Error(SourceLoc{"evaluate", 0, 0}, "the expression is not real: " + str(v));
+  if (!n.is_real()) throw Error(SourceLoc{"evaluate", 0, 0}, "the expression is not real: " + canonical_string(v));
   return n.to_double();
 }
 

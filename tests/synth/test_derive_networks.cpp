@@ -47,6 +47,53 @@ output Acc = acc(body)
   }
 }
 
+// Two inerters in series through the massless node `mid` (touched by nothing else) behave as one
+// inerter b1·b2/(b1 + b2). mid's velocity is algebraic, not a state: a state v_mid would be read by
+// no force, a zero column of A and an eigenvalue 0 (the covariance analysis would diverge).
+TEST(Networks, InertersInSeriesActAsOneInerterWithoutAnExtraState) {
+  const Network net = parse_network(R"(network series_inerters
+param m1 = 320
+param m2 = 45
+param k1 = 20000
+param k2 = 190000
+param c = 1500
+param b1 = 80
+param b2 = 120
+mass body sprung m1
+mass wheel unsprung m2
+spring s sprung unsprung k = k1
+damper d sprung unsprung c = c
+inerter i1 sprung mid b = b1
+inerter i2 mid unsprung b = b2
+spring tyre unsprung road k = k2
+road road
+output BA = acc(sprung)
+output Vmid = vel(mid)
+output Fi = force(i1)
+)");
+  const DerivedModel m = derive(net);
+  EXPECT_EQ(m.state_names, (std::vector<std::string>{"x_sprung", "v_sprung", "x_unsprung", "v_unsprung"}));
+  std::mt19937_64 rng(104);
+  for (int t = 0; t < kPoints; ++t) {
+    GiNaC::exmap vals = random_params(net, rng);
+    const ex s = random_s(rng);
+    vals[m.s] = s;
+    auto P = [&](const char* n) { return eval_complex(param(net, n), vals); };
+    const C sc = eval_complex(s, {});
+    const C b = P("b1") * P("b2") / (P("b1") + P("b2"));
+    // Quarter car with suspension Z = k1 + c s + b s²: (m1 s² + Z) X1 = Z X2, (m2 s² + Z + k2) X2 = Z X1 + k2 Q.
+    const C Z = P("k1") + P("c") * sc + b * sc * sc, m1s = P("m1") * sc * sc, m2s = P("m2") * sc * sc;
+    const C det = (m1s + Z) * (m2s + Z + P("k2")) - Z * Z;
+    const C X1 = Z * P("k2") / det, X2 = (m1s + Z) * P("k2") / det;
+    expect_close(eval_complex(m.transfer_functions[0], vals), sc * sc * X1);
+    // V_mid = (b1 V1 + b2 V2)/(b1 + b2); the inerter force b1 (A1 − A_mid) = b (A1 − A2).
+    expect_close(eval_complex(m.transfer_functions[1], vals), sc * (P("b1") * X1 + P("b2") * X2) / (P("b1") + P("b2")));
+    expect_close(eval_complex(m.transfer_functions[2], vals), b * sc * sc * (X1 - X2));
+  }
+  // No eigenvalue 0: det A ≠ 0 at the defaults.
+  EXPECT_GT(std::abs(evaluate(m.A.determinant(), net.defaults())), 1e-6);
+}
+
 TEST(Networks, MaxwellElementGivesFirstOrderNodeWithDisplacementState) {
   const Network net = parse_network(R"(network maxwell
 param M = 300

@@ -55,5 +55,34 @@ TEST(Regression, PoleInForceLawEscapedAsGinacException) {
   }
 }
 
+// derive() printed condition reasons with GiNaC's operator<<, whose factor order follows symbol
+// hash values: "det = m1*m2*b" in one process, "det = b*m1*m2" in another, which changed the emitted
+// code's hash (the built-in model stopped matching, the freshness test failed). Creating unrelated
+// symbols first shifts the serial numbers GiNaC hashes, as a different program would; the reasons
+// and the canonical text of every equation must not change.
+TEST(Regression, ConditionReasonsDependedOnSymbolCreationOrder) {
+  auto texts = [](const std::string& name) {
+    const DerivedModel m = derive(parse_network_file(network_path(name)));
+    std::vector<std::string> t;
+    for (const Condition& c : m.conditions) t.push_back(c.reason);
+    for (const ex& f : m.rhs) t.push_back(canonical_string(f));
+    for (const ex& h : m.outputs) t.push_back(canonical_string(h));
+    for (const ex& h : m.transfer_functions) t.push_back(canonical_string(h));
+    return t;
+  };
+  for (const std::string name : {"series_isd", "parallel_isd", "passive"}) {
+    const std::vector<std::string> first = texts(name);
+    ASSERT_FALSE(first.empty());
+    std::vector<GiNaC::symbol> unrelated;
+    for (int round = 1; round <= 12; ++round) {
+      for (int k = 0; k < round * 7; ++k) unrelated.emplace_back("u" + std::to_string(k));
+      EXPECT_EQ(texts(name), first) << name << " after " << unrelated.size() << " unrelated symbols";
+    }
+  }
+  const DerivedModel series = derive(parse_network_file(network_path("series_isd")));
+  ASSERT_EQ(series.conditions.size(), 1u);
+  EXPECT_EQ(series.conditions[0].reason, "inertance matrix is singular (det = b*m1*m2 = 0)");
+}
+
 }  // namespace
 }  // namespace isd::synth::test

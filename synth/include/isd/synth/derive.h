@@ -29,7 +29,7 @@ namespace isd::synth {
 /// reason printed when it is zero.
 struct Condition {
   GiNaC::ex expr;
-  std::string reason;  ///< e.g. "inertance matrix is singular (det = b*m1)"
+  std::string reason;  ///< e.g. "inertance matrix is singular (det = b*m1*m2 = 0)", canonical text
 };
 
 struct DerivedModel {
@@ -83,5 +83,12 @@ GiNaC::ex admittance(const Network& net, const std::string& a, const std::string
 
 /// Substitute parameter values into an expression of the model and evaluate it to a double.
 double evaluate(const GiNaC::ex& e, const GiNaC::exmap& values);
+
+/// The text of `e` independent of GiNaC's term order (which follows symbol creation order and hash
+/// values): the operands of + and × sorted by their printed text, a product's number first and its
+/// negative powers as one denominator, every sum that stands as a factor, a denominator or the base
+/// of an integer power oriented so that its first term is positive (the sign moved outward), so
+/// (a − b)/(c − d) and (b − a)/(d − c) print alike. E.g. `b*m1*m2`, `-(c*(v1 - v2) + k1*(x1 - x2))/m1`.
+std::string canonical_string(const GiNaC::ex& e);
 
 }  // namespace isd::synth
