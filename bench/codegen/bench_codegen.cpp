@@ -1,12 +1,15 @@
 // Speed of the emitted code: generated/ (or, while bootstrapping, the same code compiled at run time)
-// against the hand-written reference and GiNaC interpretation of the DerivedModel, series ISD.
+// against the hand-written reference and GiNaC interpretation of the DerivedModel, series ISD;
+// and the fused road kernels (simulate_road, simulate_road_batch) of generated/ and reference/.
 #include "isd/codegen/loader.h"
 #include "isd/generated/registry.h"
 #include "isd/reference/reference.h"
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <random>
 #include <vector>
 
@@ -119,6 +122,62 @@ void compiled_rk4_batch(benchmark::State& state, const isd_model& m) {
       benchmark::Counter(double(steps) * double(kSets) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+
+// The fused kernels: the whole road-driven RK4 loop in one call (isd_model::simulate_road), the
+// rhs inlined. Same step counts as the loops above; the noise is a seeded held-noise sequence.
+const std::vector<double>& noise() {
+  static const std::vector<double> w = [] {
+    std::mt19937_64 rng(11);
+    std::normal_distribution<double> N(0.0, 1.0 / std::sqrt(kDt));  // only a benchmark input
+    std::vector<double> v(kSteps);
+    for (auto& x : v) x = N(rng);
+    return v;
+  }();
+  return w;
+}
+constexpr double kPole = 0.6283, kGain = 0.05;  // a and g of a road filter (any stable values)
+
+void fused_rk4(benchmark::State& state, const isd_model& m) {
+  if (m.simulate_road == nullptr) return state.SkipWithError("no fused kernel");
+  const isd::Prepared p = isd::prepare(isd::Model(&m), params(m));
+  std::vector<double> z(static_cast<size_t>(m.n_states) + 1), sy(static_cast<size_t>(m.n_outputs)), sy2(sy.size());
+  for (auto _ : state) {
+    std::fill(z.begin(), z.end(), 0.0);
+    const size_t done = m.simulate_road(p.cache.data(), z.data(), noise().data(), kSteps, kDt, kPole, kGain, 1e6,
+                                        sy.data(), sy2.data());
+    benchmark::DoNotOptimize(done);
+    benchmark::DoNotOptimize(z.data());
+  }
+  state.counters["steps_per_s"] = benchmark::Counter(double(kSteps) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
+void fused_rk4_batch(benchmark::State& state, const isd_model& m) {
+  if (m.simulate_road_batch == nullptr) return state.SkipWithError("no fused kernel");
+  const size_t n = static_cast<size_t>(m.n_states), nc = static_cast<size_t>(m.n_cache), ny = static_cast<size_t>(m.n_outputs);
+  std::vector<double> cache(std::max<size_t>(nc, 1) * kSets);
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> U(0.9, 1.1);
+  for (size_t i = 0; i < kSets; ++i) {
+    std::vector<double> p = params(m);
+    for (double& v : p) v *= U(rng);
+    const isd::Prepared pr = isd::prepare(isd::Model(&m), p);
+    for (size_t k = 0; k < nc; ++k) cache[k * kSets + i] = pr.cache[k];
+  }
+  const int steps = kSteps / 10;
+  std::vector<double> x(n * kSets), sy(ny * kSets), sy2(sy.size());
+  std::vector<unsigned char> alive(kSets, 1);
+  for (auto _ : state) {
+    std::fill(x.begin(), x.end(), 0.0);
+    double q = 0;
+    const size_t done = m.simulate_road_batch(kSets, cache.data(), x.data(), &q, noise().data(), steps, kDt, kPole,
+                                              kGain, 1e6, alive.data(), sy.data(), sy2.data());
+    benchmark::DoNotOptimize(done);
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["set_steps_per_s"] =
+      benchmark::Counter(double(steps) * double(kSets) * double(state.iterations()), benchmark::Counter::kIsRate);
+}
+
 // GiNaC interpretation: substitute parameters once, then states and input per call, evalf.
 struct Interpreted {
   isd::synth::DerivedModel dm;
@@ -162,6 +221,10 @@ void BM_RK4_Interpreted(benchmark::State& s) {
 }
 void BM_RK4Batch64_Generated(benchmark::State& s) { compiled_rk4_batch(s, generated()); }
 void BM_RK4Batch64_Reference(benchmark::State& s) { compiled_rk4_batch(s, reference()); }
+void BM_FusedRK4_Generated(benchmark::State& s) { fused_rk4(s, generated()); }
+void BM_FusedRK4_Reference(benchmark::State& s) { fused_rk4(s, reference()); }
+void BM_FusedBatch64_Generated(benchmark::State& s) { fused_rk4_batch(s, generated()); }
+void BM_FusedBatch64_Reference(benchmark::State& s) { fused_rk4_batch(s, reference()); }
 
 BENCHMARK(BM_Rhs_Generated);
 BENCHMARK(BM_Rhs_Reference);
@@ -171,6 +234,10 @@ BENCHMARK(BM_RK4_Reference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RK4_Interpreted)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RK4Batch64_Generated)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_RK4Batch64_Reference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FusedRK4_Generated)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FusedRK4_Reference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FusedBatch64_Generated)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FusedBatch64_Reference)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

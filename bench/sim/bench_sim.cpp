@@ -10,6 +10,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,19 @@ using namespace isd::sim;
 
 namespace {
 
+/// The same table without the fused kernels: what the simulator runs for a model without them.
+const isd_model* without_kernels(const isd_model* m) {
+  if (m == nullptr) return nullptr;
+  static std::vector<std::unique_ptr<isd_model>> keep;
+  keep.push_back(std::make_unique<isd_model>(*m));
+  keep.back()->simulate_road = nullptr;
+  keep.back()->simulate_road_batch = nullptr;
+  return keep.back().get();
+}
+
 const isd_model* find_model(const std::string& which) {
-  // "ref:NAME" or "gen:NAME"
+  // "ref:NAME" or "gen:NAME"; "generic-ref:NAME" / "generic-gen:NAME" without the fused kernels
+  if (which.rfind("generic-", 0) == 0) return without_kernels(find_model(which.substr(8)));
   const std::string name = which.substr(4);
   if (which.rfind("ref:", 0) == 0) return isd_reference_model(name.c_str());
 #ifdef ISD_BENCH_HAVE_GENERATED
@@ -70,7 +82,7 @@ void simulation(benchmark::State& state, const std::string& which) {
                                                      benchmark::Counter::kIsRate);
 }
 
-// 64 parameter sets on one road, advanced together with rhs_batch.
+// 64 parameter sets on one road, advanced together (simulate_road_batch, or rhs_batch without it).
 void batch(benchmark::State& state, const std::string& which) {
   const isd_model* t = find_model(which);
   if (t == nullptr) return state.SkipWithError("model not available");
@@ -113,6 +125,14 @@ int main(int argc, char** argv) {
           ->Unit(benchmark::kMillisecond);
       benchmark::RegisterBenchmark(("batch64_100s_1ms/" + which).c_str(), batch, which)->Unit(benchmark::kMillisecond);
     }
+  // The generic loops (kernels removed from the table), for the fused-vs-generic ratio.
+  for (const char* which : {"generic-ref:series_isd", "generic-gen:series_isd"}) {
+    if (find_model(which) == nullptr) continue;
+    benchmark::RegisterBenchmark((std::string("simulation_100s_1ms/") + which).c_str(), simulation, which)
+        ->Unit(benchmark::kMillisecond);
+    benchmark::RegisterBenchmark((std::string("batch64_100s_1ms/") + which).c_str(), batch, which)
+        ->Unit(benchmark::kMillisecond);
+  }
   benchmark::RegisterBenchmark("normal_source_fill", road_noise)->Unit(benchmark::kMicrosecond);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

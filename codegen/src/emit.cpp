@@ -228,6 +228,144 @@ std::string list(size_t n, Join item) {
   return s;
 }
 
+/// The fused road kernels (isd_model::simulate_road / simulate_road_batch): the whole RK4 loop of
+/// the augmented system with the rhs and output blocks printed inline, so that nothing is called
+/// through a pointer on the hot path. The arithmetic is that of the generic simulator, statement
+/// for statement (sim/src/road_step.hpp, sim/src/analysis.cpp), so the two agree to rounding.
+struct KernelInputs {
+  const DerivedModel* dm;
+  const Bindings* hot;    // cache → cache[k]
+  const Bindings* batch;  // cache → cache[k * count + i]
+  const std::vector<ex>* f;
+  const std::vector<ex>* h;
+};
+
+std::string road_kernels(const KernelInputs& in) {
+  const DerivedModel& dm = *in.dm;
+  const size_t ns = dm.states.size(), ny = dm.outputs.size();
+  const std::string NS = std::to_string(ns), NY = std::to_string(ny);
+  // Bindings for one stage: states → `xs[j]`, inputs → `us[k]`, cache as in `base`.
+  auto bind = [&](const Bindings& base, const std::string& xs, const std::string& us) {
+    Bindings b = base;
+    for (size_t j = 0; j < ns; ++j) b[dm.states[j]] = xs + "[" + std::to_string(j) + "]";
+    for (size_t k = 0; k < dm.inputs.size(); ++k) b[dm.inputs[k]] = us + "[" + std::to_string(k) + "]";
+    return b;
+  };
+  auto assign = [&](const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& ind) {
+    Block blk(b);
+    for (size_t i = 0; i < exprs.size(); ++i) blk.assign(lhs + "[" + std::to_string(i) + "]", exprs[i]);
+    return blk.code(ind);
+  };
+  auto loop = [&](const std::string& ind, const std::string& body) {
+    return ind + "for (int j = 0; j < " + NS + "; ++j) " + body + "\n";
+  };
+  // The road stages of one step, exactly road_rk4(): u1…u4 = (q, q̇, 0) at the four stages.
+  auto road = [&](const std::string& ind) {
+    return ind + "const double gw = g * w[step];\n" +
+           ind + "const double q1 = q, qd1 = -a * q1 + gw;\n" +
+           ind + "const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;\n" +
+           ind + "const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;\n" +
+           ind + "const double q4 = q + h * qd3, qd4 = -a * q4 + gw;\n" +
+           ind + "const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);\n" +
+           ind + "const double u1[3] = {q1, qd1, 0.0}, u2[3] = {q2, qd2, 0.0}, u3[3] = {q3, qd3, 0.0}, u4[3] = {q4, qd4, 0.0};\n" +
+           ind + "(void)u1, (void)u2, (void)u3, (void)u4;\n";
+  };
+  // The four stages and the update of the member state `xv` (local array).
+  auto stages = [&](const Bindings& base, const std::string& xv, const std::string& ind) {
+    const std::string in2 = ind + "  ";
+    std::string s;
+    s += ind + "double k1[" + NS + "], k2[" + NS + "], k3[" + NS + "], k4[" + NS + "], xt[" + NS + "];\n";
+    s += ind + "{\n" + assign(bind(base, xv, "u1"), "k1", *in.f, in2) + ind + "}\n";
+    s += loop(ind, "xt[j] = " + xv + "[j] + h2 * k1[j];");
+    s += ind + "{\n" + assign(bind(base, "xt", "u2"), "k2", *in.f, in2) + ind + "}\n";
+    s += loop(ind, "xt[j] = " + xv + "[j] + h2 * k2[j];");
+    s += ind + "{\n" + assign(bind(base, "xt", "u3"), "k3", *in.f, in2) + ind + "}\n";
+    s += loop(ind, "xt[j] = " + xv + "[j] + h * k3[j];");
+    s += ind + "{\n" + assign(bind(base, "xt", "u4"), "k4", *in.f, in2) + ind + "}\n";
+    return s;
+  };
+
+  std::string s;
+  // ---- scalar ----
+  s += "template <bool Record>\n"
+       "inline size_t simulate_road_t(const double* __restrict cache, double* __restrict z, const double* __restrict w,\n"
+       "                              size_t steps, double dt, double a, double g, double blowup,\n"
+       "                              double* __restrict sum_y, double* __restrict sum_y2) {\n"
+       "  const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;\n"
+       "  double x[" + NS + "];\n" + loop("  ", "x[j] = z[j];") +
+       "  double q = z[" + NS + "];\n";
+  if (ny > 0)
+    s += "  double sy[" + NY + "] = {}, sy2[" + NY + "] = {};\n"
+         "  if (Record)\n    for (int o = 0; o < " + NY + "; ++o) sy[o] = sum_y[o], sy2[o] = sum_y2[o];\n";
+  else
+    s += "  (void)sum_y, (void)sum_y2;\n";
+  s += "  size_t step = 0;\n  for (; step < steps; ++step) {\n" + road("    ");
+  if (ny > 0)
+    s += "    if (Record) {\n      double y[" + NY + "];\n" + assign(bind(*in.hot, "x", "u1"), "y", *in.h, "      ") +
+         "      for (int o = 0; o < " + NY + "; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];\n    }\n";
+  s += stages(*in.hot, "x", "    ");
+  s += "    bool bad = false;\n"
+       "    for (int j = 0; j < " + NS + "; ++j) {\n"
+       "      x[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);\n"
+       "      bad |= !(std::fabs(x[j]) <= blowup);  // also catches NaN\n"
+       "    }\n"
+       "    q = q_next;\n"
+       "    if (bad || !(std::fabs(q) <= blowup)) break;\n"
+       "  }\n" + loop("  ", "z[j] = x[j];") + "  z[" + NS + "] = q;\n";
+  if (ny > 0) s += "  if (Record)\n    for (int o = 0; o < " + NY + "; ++o) sum_y[o] = sy[o], sum_y2[o] = sy2[o];\n";
+  s += "  return step;\n}\n\n";
+  s += "size_t simulate_road(const double* cache, double* z, const double* w, size_t steps, double dt, double a, double g,\n"
+       "                     double blowup, double* sum_y, double* sum_y2) {\n"
+       "  if (sum_y != nullptr && sum_y2 != nullptr)\n"
+       "    return simulate_road_t<true>(cache, z, w, steps, dt, a, g, blowup, sum_y, sum_y2);\n"
+       "  return simulate_road_t<false>(cache, z, w, steps, dt, a, g, blowup, nullptr, nullptr);\n}\n\n";
+
+  // ---- batch: members innermost, each member's whole step in registers ----
+  s += "template <bool Record>\n"
+       "inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache, double* __restrict x,\n"
+       "                                    double* __restrict qp, const double* __restrict w, size_t steps, double dt,\n"
+       "                                    double a, double g, double blowup, const unsigned char* __restrict alive,\n"
+       "                                    double* __restrict sum_y, double* __restrict sum_y2) {\n"
+       "  const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;\n"
+       "  double q = *qp;\n"
+       "  size_t step = 0;\n  for (; step < steps; ++step) {\n" + road("    ") +
+       "    int bad = 0;\n"
+       "    // Rows j·count + i of x and o·count + i of the sums never overlap across members; the\n"
+       "    // compiler cannot prove it for a run-time count, so say it (else it gives up vectorising).\n"
+       "#if defined(__clang__)\n#pragma clang loop vectorize(assume_safety)\n#elif defined(__GNUC__)\n#pragma GCC ivdep\n#endif\n"
+       "    for (size_t i = 0; i < count; ++i) {\n"
+       "      double xi[" + NS + "];\n" + loop("      ", "xi[j] = x[j * count + i];");
+  if (ny > 0)
+    s += "      if (Record) {\n        double y[" + NY + "];\n" +
+         assign(bind(*in.batch, "xi", "u1"), "y", *in.h, "        ") +
+         "        for (int o = 0; o < " + NY + "; ++o) {\n"
+         "          sum_y[o * count + i] += y[o];\n"
+         "          sum_y2[o * count + i] += y[o] * y[o];\n"
+         "        }\n      }\n";
+  else
+    s += "      (void)sum_y, (void)sum_y2;\n";
+  s += stages(*in.batch, "xi", "      ");
+  s += "      int out = 0;\n"
+       "      for (int j = 0; j < " + NS + "; ++j) {\n"
+       "        xi[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);\n"
+       "        out |= !(std::fabs(xi[j]) <= blowup);\n"
+       "        x[j * count + i] = xi[j];\n"
+       "      }\n"
+       "      bad |= out & (alive[i] != 0);\n"
+       "    }\n"
+       "    q = q_next;\n"
+       "    if (bad || !(std::fabs(q) <= blowup)) break;\n"
+       "  }\n  *qp = q;\n  return step;\n}\n\n";
+  s += "size_t simulate_road_batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps,\n"
+       "                           double dt, double a, double g, double blowup, const unsigned char* alive,\n"
+       "                           double* sum_y, double* sum_y2) {\n"
+       "  if (sum_y != nullptr && sum_y2 != nullptr)\n"
+       "    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, sum_y, sum_y2);\n"
+       "  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, nullptr, nullptr);\n"
+       "}\n\n";
+  return s;
+}
+
 }  // namespace
 
 EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
@@ -378,6 +516,7 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
         << list(ny, [&](size_t i) { return std::to_string(dm.output_input_order[i]); }) << "};\n";
   src << "\n";
   for (const auto& fn : fns) src << render(fn) << "\n";
+  src << road_kernels({&dm, &em.hot(), &em.batch(), &f, &h});
   auto arr = [&](bool has, const char* n) { return has ? std::string(n) : std::string("nullptr"); };
   src << "const isd_model kModel = {\n"
       << "    ISD_MODEL_ABI_VERSION,\n"
@@ -390,7 +529,8 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
       << "    " << dm.input_order << ", " << arr(ny > 0, "kOutputInputOrder") << ", " << (dm.nonlinear ? 1 : 0)
       << ",  // input_order, output_input_order, is_nonlinear\n"
       << "    prepare, " << reasons.size() << ", kReasons,\n"
-      << "    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch};\n\n"
+      << "    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch,\n"
+      << "    simulate_road, simulate_road_batch};\n\n"
       << "}  // namespace\n\n"
       << "extern \"C\" const isd_model* isd_model_" << dm.name << "(void) { return &kModel; }\n";
 

@@ -22,6 +22,129 @@ bool all_finite(const double* p, int n) {
 void zero(double* J, int n) { std::memset(J, 0, sizeof(double) * static_cast<size_t>(n)); }
 
 // ------------------------------------------------------------------------------------------------
+// The fused road kernels (isd_model::simulate_road / simulate_road_batch), written once for the
+// three models over their stride kernels: the RK4 loop of the generic simulator with the rhs
+// inlined (template arguments, not pointers). Same statement order as sim/src/road_step.hpp.
+// ------------------------------------------------------------------------------------------------
+using StrideKernel = void (*)(const double* __restrict, size_t, const double* __restrict, const double* __restrict,
+                              double* __restrict);
+constexpr int NY = 3;
+
+template <int NS, int NC, StrideKernel RHS, StrideKernel OUT>
+struct RoadKernel {
+  /// One RK4 step of member state xv (local) with cache c (local, stride 1); road stages in q / qd.
+  static inline void step(const double* __restrict c, double* __restrict xv, const double (&us)[4][3], double h) {
+    double k1[NS], k2[NS], k3[NS], k4[NS], xt[NS];
+    const double h2 = 0.5 * h, h6 = h / 6.0;
+    RHS(c, 1, xv, us[0], k1);
+    for (int j = 0; j < NS; ++j) xt[j] = xv[j] + h2 * k1[j];
+    RHS(c, 1, xt, us[1], k2);
+    for (int j = 0; j < NS; ++j) xt[j] = xv[j] + h2 * k2[j];
+    RHS(c, 1, xt, us[2], k3);
+    for (int j = 0; j < NS; ++j) xt[j] = xv[j] + h * k3[j];
+    RHS(c, 1, xt, us[3], k4);
+    for (int j = 0; j < NS; ++j) xv[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+  }
+  /// The road's stages for one step (road_rk4) as the model inputs u = (q, q̇, 0); returns q_next.
+  static inline double road(double q, double gw, double a, double h, double (&us)[4][3]) {
+    const double h2 = 0.5 * h, h6 = h / 6.0;
+    const double q1 = q, qd1 = -a * q1 + gw;
+    const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;
+    const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;
+    const double q4 = q + h * qd3, qd4 = -a * q4 + gw;
+    us[0][0] = q1, us[0][1] = qd1, us[1][0] = q2, us[1][1] = qd2;
+    us[2][0] = q3, us[2][1] = qd3, us[3][0] = q4, us[3][1] = qd4;
+    us[0][2] = us[1][2] = us[2][2] = us[3][2] = 0.0;
+    return q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);
+  }
+
+  template <bool Record>
+  static size_t scalar_t(const double* __restrict cache, double* __restrict z, const double* __restrict w, size_t steps,
+                         double h, double a, double g, double blowup, double* __restrict sum_y,
+                         double* __restrict sum_y2) {
+    double c[NC], x[NS], sy[NY] = {}, sy2[NY] = {};
+    for (int k = 0; k < NC; ++k) c[k] = cache[k];
+    for (int j = 0; j < NS; ++j) x[j] = z[j];
+    double q = z[NS];
+    if (Record)
+      for (int o = 0; o < NY; ++o) sy[o] = sum_y[o], sy2[o] = sum_y2[o];
+    size_t i = 0;
+    for (; i < steps; ++i) {
+      double us[4][3];
+      const double q_next = road(q, g * w[i], a, h, us);
+      if (Record) {
+        double y[NY];
+        OUT(c, 1, x, us[0], y);
+        for (int o = 0; o < NY; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];
+      }
+      step(c, x, us, h);
+      bool bad = false;
+      for (int j = 0; j < NS; ++j) bad |= !(std::fabs(x[j]) <= blowup);
+      q = q_next;
+      if (bad || !(std::fabs(q) <= blowup)) break;
+    }
+    for (int j = 0; j < NS; ++j) z[j] = x[j];
+    z[NS] = q;
+    if (Record)
+      for (int o = 0; o < NY; ++o) sum_y[o] = sy[o], sum_y2[o] = sy2[o];
+    return i;
+  }
+  static size_t scalar(const double* cache, double* z, const double* w, size_t steps, double h, double a, double g,
+                       double blowup, double* sum_y, double* sum_y2) {
+    if (sum_y != nullptr && sum_y2 != nullptr) return scalar_t<true>(cache, z, w, steps, h, a, g, blowup, sum_y, sum_y2);
+    return scalar_t<false>(cache, z, w, steps, h, a, g, blowup, nullptr, nullptr);
+  }
+
+  template <bool Record>
+  static size_t batch_t(size_t count, const double* __restrict cache, double* __restrict x, double* __restrict qp,
+                        const double* __restrict w, size_t steps, double h, double a, double g, double blowup,
+                        const unsigned char* __restrict alive, double* __restrict sum_y, double* __restrict sum_y2) {
+    double q = *qp;
+    size_t s = 0;
+    for (; s < steps; ++s) {
+      double us[4][3];
+      const double q_next = road(q, g * w[s], a, h, us);
+      int bad = 0;
+#if defined(__clang__)
+#pragma clang loop vectorize(assume_safety)
+#elif defined(__GNUC__)
+#pragma GCC ivdep
+#endif
+      for (size_t i = 0; i < count; ++i) {  // members innermost: SoA rows, vectorised
+        double c[NC], xi[NS];
+        for (int k = 0; k < NC; ++k) c[k] = cache[static_cast<size_t>(k) * count + i];
+        for (int j = 0; j < NS; ++j) xi[j] = x[static_cast<size_t>(j) * count + i];
+        if (Record) {
+          double y[NY];
+          OUT(c, 1, xi, us[0], y);
+          for (int o = 0; o < NY; ++o) {
+            sum_y[static_cast<size_t>(o) * count + i] += y[o];
+            sum_y2[static_cast<size_t>(o) * count + i] += y[o] * y[o];
+          }
+        }
+        step(c, xi, us, h);
+        int out = 0;
+        for (int j = 0; j < NS; ++j) {
+          out |= !(std::fabs(xi[j]) <= blowup);
+          x[static_cast<size_t>(j) * count + i] = xi[j];
+        }
+        bad |= out & (alive[i] != 0);
+      }
+      q = q_next;
+      if (bad || !(std::fabs(q) <= blowup)) break;
+    }
+    *qp = q;
+    return s;
+  }
+  static size_t batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps, double h,
+                      double a, double g, double blowup, const unsigned char* alive, double* sum_y, double* sum_y2) {
+    if (sum_y != nullptr && sum_y2 != nullptr)
+      return batch_t<true>(count, cache, x, q, w, steps, h, a, g, blowup, alive, sum_y, sum_y2);
+    return batch_t<false>(count, cache, x, q, w, steps, h, a, g, blowup, alive, nullptr, nullptr);
+  }
+};
+
+// ------------------------------------------------------------------------------------------------
 // passive: m1 ẍ1 = −F_s − F_d,  m2 ẍ2 = F_s + F_d − F_t,
 //   x = x1 − x2, F_s = k1 x + eps k3 x³, F_d = c (v1 − v2), F_t = k2 (x2 − q).
 // ------------------------------------------------------------------------------------------------
@@ -133,7 +256,8 @@ void linear(const double* p, const double* k, double* A, double* B, double* C, d
 
 const isd_model model = {ISD_MODEL_ABI_VERSION, "passive", "", NS, NP, 3, NC, states, params, outputs,
                          defaults, lo, hi, 0, out_order, 1, prepare, 3, reasons, rhs, outs, jac_x, jac_u, jac_p,
-                         out_jac_x, out_jac_u, linear, rhs_batch, outs_batch};
+                         out_jac_x, out_jac_u, linear, rhs_batch, outs_batch,
+                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch};
 }  // namespace passive
 
 // ------------------------------------------------------------------------------------------------
@@ -266,7 +390,8 @@ void linear(const double* p, const double* k, double* A, double* B, double* C, d
 
 const isd_model model = {ISD_MODEL_ABI_VERSION, "parallel_isd", "", NS, NP, 3, NC, states, params, outputs,
                          defaults, lo, hi, 0, out_order, 1, prepare, 4, reasons, rhs, outs, jac_x, jac_u, jac_p,
-                         out_jac_x, out_jac_u, linear, rhs_batch, outs_batch};
+                         out_jac_x, out_jac_u, linear, rhs_batch, outs_batch,
+                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch};
 }  // namespace parallel
 
 // ------------------------------------------------------------------------------------------------
@@ -406,7 +531,8 @@ void linear(const double* p, const double* k, double* A, double* B, double* C, d
 
 const isd_model model = {ISD_MODEL_ABI_VERSION, "series_isd", "", NS, NP, 3, NC, states, params, outputs,
                          defaults, lo, hi, 0, out_order, 1, prepare, 4, reasons, rhs, outs, jac_x, jac_u, jac_p,
-                         out_jac_x, out_jac_u, linear, rhs_batch, outs_batch};
+                         out_jac_x, out_jac_u, linear, rhs_batch, outs_batch,
+                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch};
 }  // namespace series
 
 }  // namespace

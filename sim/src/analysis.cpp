@@ -582,6 +582,21 @@ bool run_scalar(const Model& model, const double* cache, const SimPlan& P, doubl
   return true;
 }
 
+/// The result of one trajectory from its per-batch sums bsum[o·B + b].
+RmsResult finish_scalar(const Model& model, const SimPlan& P, const std::vector<double>& bsum) {
+  const int ny = model.n_outputs();
+  RmsResult r;
+  r.method = RmsMethod::Simulation;
+  r.rms.resize(static_cast<size_t>(ny));
+  r.ci95.resize(static_cast<size_t>(ny));
+  const double tq = student_t_quantile(0.975, P.batches - 1);
+  for (int oi = 0; oi < ny; ++oi)
+    finish_rms(bsum.data() + static_cast<size_t>(oi) * static_cast<size_t>(P.batches), P.samples, P.batches, tq,
+               r.rms[static_cast<size_t>(oi)], r.ci95[static_cast<size_t>(oi)]);
+  mark_white_outputs(model, nullptr, r);
+  return r;
+}
+
 RmsResult run_scalar_dispatch(const Model& model, const double* cache, const SimPlan& P, const SimOptions& o,
                               Recorder* rec) {
   const int ny = model.n_outputs();
@@ -600,16 +615,7 @@ RmsResult run_scalar_dispatch(const Model& model, const double* cache, const Sim
     default: ok = run_scalar<0>(model, cache, P, o.blowup, o.seed, bsum, msg, rec); break;
   }
   if (!ok) return failure(RmsMethod::Simulation, Status::Diverged, msg);
-  RmsResult r;
-  r.method = RmsMethod::Simulation;
-  r.rms.resize(static_cast<size_t>(ny));
-  r.ci95.resize(static_cast<size_t>(ny));
-  const double tq = student_t_quantile(0.975, P.batches - 1);
-  for (int oi = 0; oi < ny; ++oi)
-    finish_rms(bsum.data() + static_cast<size_t>(oi) * static_cast<size_t>(P.batches), P.samples, P.batches, tq,
-               r.rms[static_cast<size_t>(oi)], r.ci95[static_cast<size_t>(oi)]);
-  mark_white_outputs(model, nullptr, r);
-  return r;
+  return finish_scalar(model, P, bsum);
 }
 
 constexpr std::size_t kChunk = 64;
@@ -702,6 +708,142 @@ void run_batch(const Model& model, const double* cache, std::size_t cnt, const S
   }
 }
 
+
+// ------------------------------------------------------------------------------------------------
+// Fused kernels (isd_model::simulate_road / simulate_road_batch, when the model provides them).
+// The noise is drawn in blocks with NormalSource::fill (the same sequence as one src() a step), and
+// each block is cut at the end of the transient and at the batch boundaries, so that one kernel
+// call accumulates into exactly one batch. The kernel adds y² in step order from 0 for each batch,
+// as the generic loops do, so the batch sums see the same additions.
+// ------------------------------------------------------------------------------------------------
+constexpr std::size_t kFusedBlock = 1024;
+
+/// Cuts the steps [i, i + len) of a noise block into segments that lie in one phase (transient, or
+/// one batch of the recorded part). `fn(seg_begin, seg_len, batch_or_-1)`; fn returns false to stop.
+/// Calls `flush(batch)` after the last step of each batch.
+template <class Fn, class Flush>
+bool for_segments(const SimPlan& P, std::uint64_t i, std::uint64_t len, std::uint64_t& batch, Fn&& fn, Flush&& flush) {
+  const std::uint64_t B = static_cast<std::uint64_t>(P.batches);
+  std::uint64_t off = 0;
+  while (off < len) {
+    const std::uint64_t at = i + off;
+    std::uint64_t seg = len - off;
+    long rec_batch = -1;
+    std::uint64_t end_of_batch = 0;
+    if (at < P.transient) {
+      seg = std::min(seg, P.transient - at);
+    } else {
+      end_of_batch = P.samples * (batch + 1) / B;  // batch b holds samples [N·b/B, N·(b+1)/B)
+      seg = std::min(seg, end_of_batch - (at - P.transient));
+      rec_batch = static_cast<long>(batch);
+    }
+    if (!fn(off, seg, rec_batch)) return false;
+    off += seg;
+    if (rec_batch >= 0 && at + seg - P.transient == end_of_batch) {
+      flush(batch);
+      ++batch;
+    }
+  }
+  return true;
+}
+
+RmsResult run_scalar_fused(const Model& model, const double* cache, const SimPlan& P, const SimOptions& o) {
+  const int n = model.n_states(), ny = model.n_outputs();
+  const auto kernel = model->simulate_road;
+  std::vector<double> z(static_cast<size_t>(n) + 1, 0.0), noise(kFusedBlock);
+  z[static_cast<size_t>(n)] = P.q0;
+  std::vector<double> sy(static_cast<size_t>(ny), 0.0), sy2(static_cast<size_t>(ny), 0.0);
+  std::vector<double> bsum(static_cast<size_t>(ny) * static_cast<size_t>(P.batches), 0.0);
+  NormalSource src(o.seed);
+  const std::uint64_t total = P.transient + P.samples;
+  std::uint64_t batch = 0;
+  std::string msg;
+  for (std::uint64_t i = 0; i < total; i += kFusedBlock) {
+    const std::uint64_t len = std::min<std::uint64_t>(kFusedBlock, total - i);
+    src.fill(noise.data(), static_cast<size_t>(len), P.wscale);
+    const bool ok = for_segments(
+        P, i, len, batch,
+        [&](std::uint64_t off, std::uint64_t seg, long rec) {
+          const size_t done = kernel(cache, z.data(), noise.data() + off, static_cast<size_t>(seg), P.h, P.a, P.g,
+                                     o.blowup, rec >= 0 ? sy.data() : nullptr, rec >= 0 ? sy2.data() : nullptr);
+          if (done == seg) return true;
+          int j = 0;
+          while (j < n && std::fabs(z[static_cast<size_t>(j)]) <= o.blowup) ++j;
+          msg = divergence_message(model, j, z[static_cast<size_t>(j)], static_cast<double>(i + off + done + 1) * P.h,
+                                   static_cast<double>(P.transient) * P.h);
+          return false;
+        },
+        [&](std::uint64_t b) {
+          for (int oi = 0; oi < ny; ++oi) {
+            bsum[static_cast<size_t>(oi) * static_cast<size_t>(P.batches) + b] += sy2[static_cast<size_t>(oi)];
+            sy[static_cast<size_t>(oi)] = sy2[static_cast<size_t>(oi)] = 0.0;
+          }
+        });
+    if (!ok) return failure(RmsMethod::Simulation, Status::Diverged, msg);
+  }
+  return finish_scalar(model, P, bsum);
+}
+
+/// `cnt` members on one road through the batched kernel; same contract as run_batch.
+void run_batch_fused(const Model& model, const double* cache, std::size_t cnt, const SimPlan& P, double blowup,
+                     std::uint64_t seed, std::vector<double>& bsum, std::vector<std::string>& message,
+                     std::vector<char>& alive_out) {
+  const int n = model.n_states(), ny = model.n_outputs();
+  const auto kernel = model->simulate_road_batch;
+  const size_t nc = static_cast<size_t>(n) * cnt, yc = static_cast<size_t>(ny) * cnt;
+  std::vector<double> x(nc, 0.0), sy(yc, 0.0), sy2(yc, 0.0), noise(kFusedBlock);
+  std::vector<unsigned char> alive(cnt, 1);
+  double q = P.q0;
+  NormalSource src(seed);
+  const std::uint64_t total = P.transient + P.samples;
+  const size_t B = static_cast<size_t>(P.batches);
+  std::uint64_t batch = 0;
+  for (std::uint64_t i = 0; i < total; i += kFusedBlock) {
+    const std::uint64_t len = std::min<std::uint64_t>(kFusedBlock, total - i);
+    src.fill(noise.data(), static_cast<size_t>(len), P.wscale);
+    const bool ok = for_segments(
+        P, i, len, batch,
+        [&](std::uint64_t off, std::uint64_t seg, long rec) {
+          std::uint64_t done = 0;
+          while (done < seg) {
+            const std::uint64_t r = kernel(cnt, cache, x.data(), &q, noise.data() + off + done,
+                                           static_cast<size_t>(seg - done), P.h, P.a, P.g, blowup, alive.data(),
+                                           rec >= 0 ? sy.data() : nullptr, rec >= 0 ? sy2.data() : nullptr);
+            if (r == seg - done) break;
+            const double t = static_cast<double>(i + off + done + r + 1) * P.h, tr = static_cast<double>(P.transient) * P.h;
+            if (!(std::fabs(q) <= blowup)) {  // cannot happen for a validated road; as in run_batch
+              for (size_t m = 0; m < cnt; ++m)
+                if (alive[m]) {
+                  alive[m] = 0;
+                  message[m] = divergence_message(model, n, q, t, tr);
+                }
+              return false;
+            }
+            for (size_t m = 0; m < cnt; ++m) {
+              if (!alive[m]) continue;
+              int j = 0;
+              while (j < n && std::fabs(x[static_cast<size_t>(j) * cnt + m]) <= blowup) ++j;
+              if (j == n) continue;
+              alive[m] = 0;
+              message[m] = divergence_message(model, j, x[static_cast<size_t>(j) * cnt + m], t, tr);
+              for (int jj = 0; jj < n; ++jj) x[static_cast<size_t>(jj) * cnt + m] = 0.0;  // masked from here on
+            }
+            done += r + 1;
+          }
+          return true;
+        },
+        [&](std::uint64_t b) {
+          for (size_t m = 0; m < cnt; ++m)
+            for (int oi = 0; oi < ny; ++oi) {
+              const size_t k = static_cast<size_t>(oi) * cnt + m;
+              if (alive[m]) bsum[(m * static_cast<size_t>(ny) + static_cast<size_t>(oi)) * B + b] += sy2[k];
+              sy[k] = sy2[k] = 0.0;
+            }
+        });
+    if (!ok) break;
+  }
+  for (size_t m = 0; m < cnt; ++m) alive_out[m] = static_cast<char>(alive[m]);
+}
 }  // namespace
 
 // ------------------------------------------------------------------------------------------------
@@ -744,6 +886,7 @@ RmsResult rms_simulation(const Model& model, const std::vector<double>& p, const
   if (!plan_simulation(model, road, options, plan, out)) return out;
   std::vector<double> cache(static_cast<size_t>(std::max(model->n_cache, 1)));
   if (!prepare_into(model, p.data(), cache.data(), RmsMethod::Simulation, out)) return out;
+  if (model->simulate_road != nullptr) return run_scalar_fused(model, cache.data(), plan, options);
   return run_scalar_dispatch(model, cache.data(), plan, options, nullptr);
 }
 
@@ -789,10 +932,14 @@ std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vecto
     std::vector<double> bsum(cnt * static_cast<size_t>(ny) * static_cast<size_t>(plan.batches), 0.0);
     std::vector<std::string> msg(cnt);
     std::vector<char> alive(cnt, 1);
-    switch (n) {
-      case 4: run_batch<4>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive); break;
-      case 5: run_batch<5>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive); break;
-      default: run_batch<0>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive); break;
+    if (model->simulate_road_batch != nullptr) {
+      run_batch_fused(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive);
+    } else {
+      switch (n) {
+        case 4: run_batch<4>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive); break;
+        case 5: run_batch<5>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive); break;
+        default: run_batch<0>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive); break;
+      }
     }
     for (size_t m = 0; m < cnt; ++m) {
       RmsResult& r = results[members[c0 + m]];

@@ -135,10 +135,19 @@ TEST(Emit, HotPathHasNoParameterArithmeticDivisionOrPow) {
   EXPECT_EQ(hot.find("pow"), std::string::npos) << hot;
   EXPECT_EQ(hot.find("p["), std::string::npos) << hot;
   const auto b2 = code.source.find("void rhs_batch(");
-  const std::string batch = code.source.substr(b2, code.source.find("const isd_model kModel") - b2);
+  // rhs_batch and outputs_batch, up to the fused road kernels (which do branch, on divergence).
+  const std::string batch = code.source.substr(b2, code.source.find("template <bool Record>") - b2);
   EXPECT_NE(batch.find("__restrict"), std::string::npos);
   EXPECT_EQ(batch.find("if"), std::string::npos);
   EXPECT_EQ(batch.find(" / "), std::string::npos);
+  // The fused kernels: present, with the right-hand side printed inline (no call through rhs).
+  const auto k = code.source.find("inline size_t simulate_road_t(");
+  ASSERT_NE(k, std::string::npos);
+  const std::string kernel = code.source.substr(k, code.source.find("size_t simulate_road(", k) - k);
+  EXPECT_EQ(kernel.find("rhs("), std::string::npos);
+  EXPECT_EQ(kernel.find("p["), std::string::npos);
+  EXPECT_NE(kernel.find("k4[4] = "), std::string::npos);  // series_isd has 5 states
+  EXPECT_NE(code.source.find("simulate_road, simulate_road_batch};"), std::string::npos);
 }
 
 TEST(Emit, RejectsInconsistentModels) {

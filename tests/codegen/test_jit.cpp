@@ -170,6 +170,8 @@ TEST_F(Jit, ShippedNetworkIsBuiltInUnlessDisabled) {
   EXPECT_EQ(load_network("passive", options_).origin, "built-in");
   LoadOptions forced = options_;
   forced.no_builtin = true;
+  // The fixture's callback expects jit_car; this compile is of passive.
+  forced.on_compile = [](const CompileEvent& e) { EXPECT_EQ(e.model, "passive"); };
   EXPECT_EQ(load_network("passive", forced).origin, "compiled");
 }
 

@@ -209,6 +209,10 @@ TEST(RmsCovariance, RoadVelocityInputEntersThroughTheNoiseColumn) {
   table.input_order = 1;
   table.rhs = Wrap::rhs;
   table.linear = Wrap::linear;
+  // passive's fused kernels inline passive's own rhs, not the wrapper: a table that replaces rhs
+  // must drop them, so the simulator takes the generic loop through rhs (model.h).
+  table.simulate_road = nullptr;
+  table.simulate_road_batch = nullptr;
   const isd::Model m(&table);
   RoadSpec road;
   const auto r = rms_covariance(m, m.defaults(), road);

@@ -30,7 +30,9 @@
 extern "C" {
 #endif
 
-#define ISD_MODEL_ABI_VERSION 1
+/* Version 2 appended the fused road kernels (simulate_road, simulate_road_batch); tables built for
+ * version 1 are refused (their struct is shorter). */
+#define ISD_MODEL_ABI_VERSION 2
 #define ISD_N_INPUTS 3
 
 /* Name of the symbol a run-time compiled shared object exports: `const isd_model* isd_model_entry(void)`. */
@@ -86,6 +88,38 @@ typedef struct isd_model {
    * cache[k*count + i], x[j*count + i], u[m*count + i], dxdt[j*count + i], y[o*count + i]. */
   void (*rhs_batch)(size_t count, const double* cache, const double* x, const double* u, double* dxdt);
   void (*outputs_batch)(size_t count, const double* cache, const double* x, const double* u, double* y);
+
+  /* ---- Fused road kernels (ABI 2; optional: NULL means "not provided", use the generic loop). ----
+   *
+   * `steps` RK4 steps of the augmented system z = [x; q] under the held-noise road
+   *   q̇ = −a q + g w_k on step k (w_k = w[k], already scaled to N(0, 1/dt)),
+   *   ẋ = f(x, u),  u = (q, q̇, 0) at each RK4 stage (q̇ = −a q_stage + g w_k),
+   * with exactly the arithmetic of the generic simulator (sim/src/road_step.hpp, analysis.cpp):
+   *   stage values q₁ = q, q₂ = q + h/2·q̇₁, q₃ = q + h/2·q̇₂, q₄ = q + h·q̇₃, x likewise with f,
+   *   z ← z + h/6 (k₁ + 2k₂ + 2k₃ + k₄).
+   * Recording: when sum_y and sum_y2 are both non-NULL, y = h(x, u₁) is evaluated at the START of
+   * every step (before the update) and sum_y[o] += y_o, sum_y2[o] += y_o² in step order (so the sums
+   * are bit-identical to a loop that adds one step at a time). Both NULL: outputs are not evaluated
+   * (the transient). input_order 2 models are never passed here (q̈ is undefined under this road).
+   * Divergence: after each step every state and q must be finite with |·| <= blowup.
+   * Returns the number of steps completed, `steps` on success; r < steps means step r (0-based)
+   * left the bounds, and z / x hold the offending state after that step (for the caller's message).
+   * Hot path: never throws, never allocates. */
+
+  /* Scalar: cache[n_cache]; z[n_states + 1] = x then q, in/out; sum_y, sum_y2 [n_outputs] or NULL. */
+  size_t (*simulate_road)(const double* cache, double* z, const double* w, size_t steps, double dt, double a,
+                          double g, double blowup, double* sum_y, double* sum_y2);
+
+  /* Batched over `count` parameter sets on ONE road (common random numbers), structure of arrays:
+   * cache[k*count + i], x[j*count + i], sum_y / sum_y2 [o*count + i] (or both NULL); *q is the
+   * shared road state, in/out. alive[i] != 0 marks members still simulated; dead members are
+   * integrated along (their values are meaningless) but never stop the kernel. The kernel returns
+   * r < steps as soon as step r takes any alive member (or q) out of the bounds, with x and *q
+   * after that step; the caller records which members failed, clears their alive flags (zeroing
+   * their states) and calls again for the remaining steps from w + r + 1. */
+  size_t (*simulate_road_batch)(size_t count, const double* cache, double* x, double* q, const double* w,
+                                size_t steps, double dt, double a, double g, double blowup,
+                                const unsigned char* alive, double* sum_y, double* sum_y2);
 } isd_model;
 
 /* Signature of the entry point exported by run-time compiled models. */
