@@ -13,11 +13,8 @@
 namespace isd::cli {
 namespace {
 
-std::string str(const GiNaC::ex& e) {
-  std::ostringstream s;
-  s << e;
-  return s.str();
-}
+// GiNaC's own printer orders terms by hash, which changes from run to run; synth's does not.
+std::string str(const GiNaC::ex& e) { return synth::canonical_string(e); }
 
 /// A rational function written as (numerator polynomial in s)/(denominator polynomial in s).
 std::string rational_in_s(const GiNaC::ex& h, const GiNaC::symbol& s) {
@@ -101,15 +98,15 @@ int run_derive(const DeriveArgs& a) {
   for (const auto& s : m.state_names) o << s << ' ';
   o << "\ninputs: q (road displacement), qd = dq/dt, qdd = d2q/dt2\n";
   o << "\nequations of motion:\n";
-  for (size_t i = 0; i < m.states.size(); ++i) o << "  d/dt " << m.state_names[i] << " = " << m.rhs[i] << '\n';
+  for (size_t i = 0; i < m.states.size(); ++i) o << "  d/dt " << m.state_names[i] << " = " << str(m.rhs[i]) << '\n';
   o << "\noutputs:\n";
-  for (size_t i = 0; i < m.outputs.size(); ++i) o << "  " << m.output_names[i] << " = " << m.outputs[i] << '\n';
+  for (size_t i = 0; i < m.outputs.size(); ++i) o << "  " << m.output_names[i] << " = " << str(m.outputs[i]) << '\n';
   o << "\ntransfer functions from road displacement Q(s) (linearised about zero deflection):\n";
   for (size_t i = 0; i < m.transfer_functions.size(); ++i)
     o << "  " << m.output_names[i] << "(s)/Q(s) = " << rational_in_s(m.transfer_functions[i], m.s) << '\n';
   if (!m.conditions.empty()) {
     o << "\nthe model exists when:\n";
-    for (const auto& c : m.conditions) o << "  " << c.expr << " != 0   (else: " << c.reason << ")\n";
+    for (const auto& c : m.conditions) o << "  " << str(c.expr) << " != 0   (else: " << c.reason << ")\n";
   }
   if (y) o << "\nadmittance Y(s) = F/V between " << a.port[0] << " and " << a.port[1] << ": " << rational_in_s(*y, m.s) << '\n';
   return kOk;
