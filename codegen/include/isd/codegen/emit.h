@@ -11,6 +11,8 @@
 //  * Jacobians are GiNaC derivatives of f and h; linear() is the Jacobians at x = 0, u = 0.
 //  * rhs_batch / outputs_batch loop over the parameter sets innermost, on __restrict SoA arrays,
 //    without branches, so the compiler vectorises them.
+//  * simulate_road / simulate_road_batch (model ABI 2): the whole held-noise RK4 road loop with the
+//    rhs and output blocks printed inline per stage, members innermost in the batch form.
 #pragma once
 
 #include "isd/synth/derive.h"
