@@ -38,7 +38,7 @@ int prepare(const double* p, double* cache) {
   const double t5 = p[0] * p[3] / t0;
   cache[6] = t5;
   cache[7] = p[0] * p[5] / t0;
-  cache[8] = -t5 - t4;
+  cache[8] = -(t5 + t4);
   cache[9] = p[0] * p[6] * p[7] / t0;
   cache[10] = -p[2];
   cache[11] = -3.0 * p[1] * p[6] * p[7] / t0;
@@ -82,7 +82,7 @@ int prepare(const double* p, double* cache) {
   const double t22 = p[0] * p[3] * t6 / t7;
   cache[33] = t11 - t22;
   cache[34] = t14 - p[0] * p[5] * t6 / t7;
-  cache[35] = t20 + t12 + t22 + t21;
+  cache[35] = t20 + t12 + (t22 + t21);
   cache[36] = t15 - p[0] * p[6] * p[7] * t6 / t7;
   const double t23 = p[2] * t3 * t3 / t7;
   cache[37] = -t23;
@@ -112,11 +112,12 @@ void rhs(const double* cache, const double* x, const double* u, double* dxdt) {
   (void)x;
   (void)u;
   dxdt[0] = x[1];
-  const double t0 = x[0] - x[2];
-  const double t1 = t0 * t0 * t0;
-  dxdt[1] = cache[0] * u[0] + cache[1] * x[0] + cache[2] * x[1] + cache[3] * x[2] + cache[4] * t1 - cache[2] * x[3];
+  const double t0 = x[1] - x[3];
+  const double t1 = x[0] - x[2];
+  const double t2 = t1 * t1 * t1;
+  dxdt[1] = cache[0] * u[0] + cache[1] * x[0] + cache[2] * t0 + (cache[3] * x[2] + cache[4] * t2);
   dxdt[2] = x[3];
-  dxdt[3] = cache[5] * u[0] + cache[6] * x[0] + cache[7] * x[1] + cache[8] * x[2] + cache[9] * t1 - cache[7] * x[3];
+  dxdt[3] = cache[5] * u[0] + cache[6] * x[0] + cache[7] * t0 + (cache[8] * x[2] + cache[9] * t2);
 }
 
 void outputs(const double* cache, const double* x, const double* u, double* y) {
@@ -124,9 +125,9 @@ void outputs(const double* cache, const double* x, const double* u, double* y) {
   (void)x;
   (void)u;
   const double t0 = x[0] - x[2];
-  y[0] = cache[0] * u[0] + cache[1] * x[0] + cache[2] * x[1] + cache[3] * x[2] + cache[4] * t0 * t0 * t0 - cache[2] * x[3];
+  y[0] = cache[0] * u[0] + cache[1] * x[0] + cache[2] * (x[1] - x[3]) + (cache[3] * x[2] + cache[4] * t0 * t0 * t0);
   y[1] = t0;
-  y[2] = cache[10] * u[0] - cache[10] * x[2];
+  y[2] = cache[10] * (u[0] - x[2]);
 }
 
 void jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -188,16 +189,18 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[5] = 0.0;
   J[6] = 0.0;
   J[7] = 0.0;
-  const double t0 = x[0] - x[2];
-  const double t1 = t0 * t0 * t0;
-  J[8] = cache[13] * u[0] + cache[14] * x[0] + cache[15] * x[1] + cache[16] * x[2] + cache[17] * t1 - cache[15] * x[3];
-  J[9] = cache[18] * u[0] + cache[19] * x[0] + cache[20] * x[1] + cache[21] * x[2] + cache[22] * t1 - cache[20] * x[3];
-  J[10] = cache[23] * u[0] - cache[23] * x[2];
-  J[11] = cache[24] * x[0] - cache[24] * x[2];
-  J[12] = cache[25] * u[0] + cache[26] * x[0] + cache[27] * x[1] + cache[28] * x[2] + cache[29] * t1 - cache[27] * x[3];
-  J[13] = cache[24] * x[1] - cache[24] * x[3];
-  J[14] = cache[30] * t1;
-  J[15] = cache[31] * t1;
+  const double t0 = x[1] - x[3];
+  const double t1 = x[0] - x[2];
+  const double t2 = t1 * t1 * t1;
+  J[8] = cache[13] * u[0] + cache[14] * x[0] + cache[15] * t0 + (cache[16] * x[2] + cache[17] * t2);
+  J[9] = cache[18] * u[0] + cache[19] * x[0] + cache[20] * t0 + (cache[21] * x[2] + cache[22] * t2);
+  const double t3 = u[0] - x[2];
+  J[10] = cache[23] * t3;
+  J[11] = cache[24] * t1;
+  J[12] = cache[25] * u[0] + cache[26] * x[0] + cache[27] * t0 + (cache[28] * x[2] + cache[29] * t2);
+  J[13] = cache[24] * t0;
+  J[14] = cache[30] * t2;
+  J[15] = cache[31] * t2;
   J[16] = 0.0;
   J[17] = 0.0;
   J[18] = 0.0;
@@ -206,14 +209,14 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[21] = 0.0;
   J[22] = 0.0;
   J[23] = 0.0;
-  J[24] = cache[32] * u[0] + cache[33] * x[0] + cache[34] * x[1] + cache[35] * x[2] + cache[36] * t1 - cache[34] * x[3];
-  J[25] = cache[37] * u[0] + cache[38] * x[0] + cache[39] * x[1] + cache[40] * x[2] + cache[41] * t1 - cache[39] * x[3];
-  J[26] = cache[42] * u[0] - cache[42] * x[2];
-  J[27] = cache[43] * x[0] - cache[43] * x[2];
-  J[28] = cache[44] * u[0] + cache[45] * x[0] + cache[46] * x[1] + cache[47] * x[2] + cache[48] * t1 - cache[46] * x[3];
-  J[29] = cache[43] * x[1] - cache[43] * x[3];
-  J[30] = cache[49] * t1;
-  J[31] = cache[50] * t1;
+  J[24] = cache[32] * u[0] + cache[33] * x[0] + cache[34] * t0 + (cache[35] * x[2] + cache[36] * t2);
+  J[25] = cache[37] * u[0] + cache[38] * x[0] + cache[39] * t0 + (cache[40] * x[2] + cache[41] * t2);
+  J[26] = cache[42] * t3;
+  J[27] = cache[43] * t1;
+  J[28] = cache[44] * u[0] + cache[45] * x[0] + cache[46] * t0 + (cache[47] * x[2] + cache[48] * t2);
+  J[29] = cache[43] * t0;
+  J[30] = cache[49] * t2;
+  J[31] = cache[50] * t2;
 }
 
 void out_jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -313,11 +316,12 @@ void rhs_batch(size_t count, const double* __restrict cache, const double* __res
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     dxdt[i] = x[1 * count + i];
-    const double t0 = x[2 * count + i] - x[i];
-    const double t1 = t0 * t0 * t0;
-    dxdt[1 * count + i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * x[1 * count + i] + cache[3 * count + i] * x[2 * count + i] + cache[i] * u[i] - cache[2 * count + i] * x[3 * count + i] - cache[4 * count + i] * t1;
+    const double t0 = x[1 * count + i] - x[3 * count + i];
+    const double t1 = x[2 * count + i] - x[i];
+    const double t2 = t1 * t1 * t1;
+    dxdt[1 * count + i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * t0 + (cache[3 * count + i] * x[2 * count + i] + cache[i] * u[i]) - cache[4 * count + i] * t2;
     dxdt[2 * count + i] = x[3 * count + i];
-    dxdt[3 * count + i] = cache[5 * count + i] * u[i] + cache[6 * count + i] * x[i] + cache[7 * count + i] * x[1 * count + i] + cache[8 * count + i] * x[2 * count + i] - cache[7 * count + i] * x[3 * count + i] - cache[9 * count + i] * t1;
+    dxdt[3 * count + i] = cache[5 * count + i] * u[i] + cache[6 * count + i] * x[i] + (cache[7 * count + i] * t0 + cache[8 * count + i] * x[2 * count + i]) - cache[9 * count + i] * t2;
   }
 }
 
@@ -327,9 +331,9 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     const double t0 = x[2 * count + i] - x[i];
-    y[i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * x[1 * count + i] + cache[3 * count + i] * x[2 * count + i] + cache[i] * u[i] - cache[2 * count + i] * x[3 * count + i] - cache[4 * count + i] * t0 * t0 * t0;
+    y[i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * (x[1 * count + i] - x[3 * count + i]) + (cache[3 * count + i] * x[2 * count + i] + cache[i] * u[i]) - cache[4 * count + i] * t0 * t0 * t0;
     y[1 * count + i] = x[i] - x[2 * count + i];
-    y[2 * count + i] = cache[10 * count + i] * u[i] - cache[10 * count + i] * x[2 * count + i];
+    y[2 * count + i] = cache[10 * count + i] * (u[i] - x[2 * count + i]);
   }
 }
 
@@ -357,46 +361,50 @@ inline size_t simulate_road_t(const double* __restrict cache, double* __restrict
     if (Record) {
       double y[3];
       const double t0 = x[0] - x[2];
-      y[0] = cache[0] * u1[0] + cache[1] * x[0] + cache[2] * x[1] + cache[3] * x[2] + cache[4] * t0 * t0 * t0 - cache[2] * x[3];
+      y[0] = cache[0] * u1[0] + cache[1] * x[0] + cache[2] * (x[1] - x[3]) + (cache[3] * x[2] + cache[4] * t0 * t0 * t0);
       y[1] = t0;
-      y[2] = cache[10] * u1[0] - cache[10] * x[2];
+      y[2] = cache[10] * (u1[0] - x[2]);
       for (int o = 0; o < 3; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];
     }
     double k1[4], k2[4], k3[4], k4[4], xt[4];
     {
       k1[0] = x[1];
-      const double t0 = x[0] - x[2];
-      const double t1 = t0 * t0 * t0;
-      k1[1] = cache[0] * u1[0] + cache[1] * x[0] + cache[2] * x[1] + cache[3] * x[2] + cache[4] * t1 - cache[2] * x[3];
+      const double t0 = x[1] - x[3];
+      const double t1 = x[0] - x[2];
+      const double t2 = t1 * t1 * t1;
+      k1[1] = cache[0] * u1[0] + cache[1] * x[0] + cache[2] * t0 + (cache[3] * x[2] + cache[4] * t2);
       k1[2] = x[3];
-      k1[3] = cache[5] * u1[0] + cache[6] * x[0] + cache[7] * x[1] + cache[8] * x[2] + cache[9] * t1 - cache[7] * x[3];
+      k1[3] = cache[5] * u1[0] + cache[6] * x[0] + cache[7] * t0 + (cache[8] * x[2] + cache[9] * t2);
     }
     for (int j = 0; j < 4; ++j) xt[j] = x[j] + h2 * k1[j];
     {
       k2[0] = xt[1];
-      const double t0 = xt[0] - xt[2];
-      const double t1 = t0 * t0 * t0;
-      k2[1] = cache[0] * u2[0] + cache[1] * xt[0] + cache[2] * xt[1] + cache[3] * xt[2] + cache[4] * t1 - cache[2] * xt[3];
+      const double t0 = xt[1] - xt[3];
+      const double t1 = xt[0] - xt[2];
+      const double t2 = t1 * t1 * t1;
+      k2[1] = cache[0] * u2[0] + cache[1] * xt[0] + cache[2] * t0 + (cache[3] * xt[2] + cache[4] * t2);
       k2[2] = xt[3];
-      k2[3] = cache[5] * u2[0] + cache[6] * xt[0] + cache[7] * xt[1] + cache[8] * xt[2] + cache[9] * t1 - cache[7] * xt[3];
+      k2[3] = cache[5] * u2[0] + cache[6] * xt[0] + cache[7] * t0 + (cache[8] * xt[2] + cache[9] * t2);
     }
     for (int j = 0; j < 4; ++j) xt[j] = x[j] + h2 * k2[j];
     {
       k3[0] = xt[1];
-      const double t0 = xt[0] - xt[2];
-      const double t1 = t0 * t0 * t0;
-      k3[1] = cache[0] * u3[0] + cache[1] * xt[0] + cache[2] * xt[1] + cache[3] * xt[2] + cache[4] * t1 - cache[2] * xt[3];
+      const double t0 = xt[1] - xt[3];
+      const double t1 = xt[0] - xt[2];
+      const double t2 = t1 * t1 * t1;
+      k3[1] = cache[0] * u3[0] + cache[1] * xt[0] + cache[2] * t0 + (cache[3] * xt[2] + cache[4] * t2);
       k3[2] = xt[3];
-      k3[3] = cache[5] * u3[0] + cache[6] * xt[0] + cache[7] * xt[1] + cache[8] * xt[2] + cache[9] * t1 - cache[7] * xt[3];
+      k3[3] = cache[5] * u3[0] + cache[6] * xt[0] + cache[7] * t0 + (cache[8] * xt[2] + cache[9] * t2);
     }
     for (int j = 0; j < 4; ++j) xt[j] = x[j] + h * k3[j];
     {
       k4[0] = xt[1];
-      const double t0 = xt[0] - xt[2];
-      const double t1 = t0 * t0 * t0;
-      k4[1] = cache[0] * u4[0] + cache[1] * xt[0] + cache[2] * xt[1] + cache[3] * xt[2] + cache[4] * t1 - cache[2] * xt[3];
+      const double t0 = xt[1] - xt[3];
+      const double t1 = xt[0] - xt[2];
+      const double t2 = t1 * t1 * t1;
+      k4[1] = cache[0] * u4[0] + cache[1] * xt[0] + cache[2] * t0 + (cache[3] * xt[2] + cache[4] * t2);
       k4[2] = xt[3];
-      k4[3] = cache[5] * u4[0] + cache[6] * xt[0] + cache[7] * xt[1] + cache[8] * xt[2] + cache[9] * t1 - cache[7] * xt[3];
+      k4[3] = cache[5] * u4[0] + cache[6] * xt[0] + cache[7] * t0 + (cache[8] * xt[2] + cache[9] * t2);
     }
     bool bad = false;
     for (int j = 0; j < 4; ++j) {
@@ -451,9 +459,9 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
       if (Record) {
         double y[3];
         const double t0 = xi[0] - xi[2];
-        y[0] = cache[1 * count + i] * xi[0] + cache[2 * count + i] * xi[1] + cache[3 * count + i] * xi[2] + cache[4 * count + i] * t0 * t0 * t0 + cache[i] * u1[0] - cache[2 * count + i] * xi[3];
+        y[0] = cache[1 * count + i] * xi[0] + cache[2 * count + i] * (xi[1] - xi[3]) + cache[3 * count + i] * xi[2] + (cache[4 * count + i] * t0 * t0 * t0 + cache[i] * u1[0]);
         y[1] = t0;
-        y[2] = cache[10 * count + i] * u1[0] - cache[10 * count + i] * xi[2];
+        y[2] = cache[10 * count + i] * (u1[0] - xi[2]);
         for (int o = 0; o < 3; ++o) {
           sum_y[o * count + i] += y[o];
           sum_y2[o * count + i] += y[o] * y[o];
@@ -462,38 +470,42 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
       double k1[4], k2[4], k3[4], k4[4], xt[4];
       {
         k1[0] = xi[1];
-        const double t0 = xi[0] - xi[2];
-        const double t1 = t0 * t0 * t0;
-        k1[1] = cache[1 * count + i] * xi[0] + cache[2 * count + i] * xi[1] + cache[3 * count + i] * xi[2] + cache[4 * count + i] * t1 + cache[i] * u1[0] - cache[2 * count + i] * xi[3];
+        const double t0 = xi[1] - xi[3];
+        const double t1 = xi[0] - xi[2];
+        const double t2 = t1 * t1 * t1;
+        k1[1] = cache[1 * count + i] * xi[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xi[2] + (cache[4 * count + i] * t2 + cache[i] * u1[0]);
         k1[2] = xi[3];
-        k1[3] = cache[5 * count + i] * u1[0] + cache[6 * count + i] * xi[0] + cache[7 * count + i] * xi[1] + cache[8 * count + i] * xi[2] + cache[9 * count + i] * t1 - cache[7 * count + i] * xi[3];
+        k1[3] = cache[5 * count + i] * u1[0] + cache[6 * count + i] * xi[0] + cache[7 * count + i] * t0 + (cache[8 * count + i] * xi[2] + cache[9 * count + i] * t2);
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k1[j];
       {
         k2[0] = xt[1];
-        const double t0 = xt[0] - xt[2];
-        const double t1 = t0 * t0 * t0;
-        k2[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * xt[1] + cache[3 * count + i] * xt[2] + cache[4 * count + i] * t1 + cache[i] * u2[0] - cache[2 * count + i] * xt[3];
+        const double t0 = xt[1] - xt[3];
+        const double t1 = xt[0] - xt[2];
+        const double t2 = t1 * t1 * t1;
+        k2[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xt[2] + (cache[4 * count + i] * t2 + cache[i] * u2[0]);
         k2[2] = xt[3];
-        k2[3] = cache[5 * count + i] * u2[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * xt[1] + cache[8 * count + i] * xt[2] + cache[9 * count + i] * t1 - cache[7 * count + i] * xt[3];
+        k2[3] = cache[5 * count + i] * u2[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * t0 + (cache[8 * count + i] * xt[2] + cache[9 * count + i] * t2);
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k2[j];
       {
         k3[0] = xt[1];
-        const double t0 = xt[0] - xt[2];
-        const double t1 = t0 * t0 * t0;
-        k3[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * xt[1] + cache[3 * count + i] * xt[2] + cache[4 * count + i] * t1 + cache[i] * u3[0] - cache[2 * count + i] * xt[3];
+        const double t0 = xt[1] - xt[3];
+        const double t1 = xt[0] - xt[2];
+        const double t2 = t1 * t1 * t1;
+        k3[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xt[2] + (cache[4 * count + i] * t2 + cache[i] * u3[0]);
         k3[2] = xt[3];
-        k3[3] = cache[5 * count + i] * u3[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * xt[1] + cache[8 * count + i] * xt[2] + cache[9 * count + i] * t1 - cache[7 * count + i] * xt[3];
+        k3[3] = cache[5 * count + i] * u3[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * t0 + (cache[8 * count + i] * xt[2] + cache[9 * count + i] * t2);
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h * k3[j];
       {
         k4[0] = xt[1];
-        const double t0 = xt[0] - xt[2];
-        const double t1 = t0 * t0 * t0;
-        k4[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * xt[1] + cache[3 * count + i] * xt[2] + cache[4 * count + i] * t1 + cache[i] * u4[0] - cache[2 * count + i] * xt[3];
+        const double t0 = xt[1] - xt[3];
+        const double t1 = xt[0] - xt[2];
+        const double t2 = t1 * t1 * t1;
+        k4[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xt[2] + (cache[4 * count + i] * t2 + cache[i] * u4[0]);
         k4[2] = xt[3];
-        k4[3] = cache[5 * count + i] * u4[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * xt[1] + cache[8 * count + i] * xt[2] + cache[9 * count + i] * t1 - cache[7 * count + i] * xt[3];
+        k4[3] = cache[5 * count + i] * u4[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * t0 + (cache[8 * count + i] * xt[2] + cache[9 * count + i] * t2);
       }
       int out = 0;
       for (int j = 0; j < 4; ++j) {
@@ -521,7 +533,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "parallel_isd",
-    "6a109e46689d8daa",
+    "2b54a6dd5f30f6be",
     4, 8, 3, 51,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

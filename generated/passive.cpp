@@ -33,7 +33,7 @@ int prepare(const double* p, double* cache) {
   const double t2 = p[3] / p[1];
   cache[4] = t2;
   cache[5] = p[4] / p[1];
-  cache[6] = -t1 - t2;
+  cache[6] = -(t1 + t2);
   cache[7] = t0 / p[1];
   cache[8] = -p[2];
   const double t3 = 3.0 * p[5] * p[6];
@@ -69,10 +69,11 @@ void rhs(const double* cache, const double* x, const double* u, double* dxdt) {
   (void)u;
   dxdt[0] = x[1];
   const double t0 = x[0] - x[2];
-  const double t1 = t0 * t0 * t0;
-  dxdt[1] = cache[0] * x[0] + cache[1] * x[1] + cache[2] * t1 - cache[0] * x[2] - cache[1] * x[3];
+  const double t1 = x[1] - x[3];
+  const double t2 = t0 * t0 * t0;
+  dxdt[1] = cache[0] * t0 + cache[1] * t1 + cache[2] * t2;
   dxdt[2] = x[3];
-  dxdt[3] = cache[3] * u[0] + cache[4] * x[0] + cache[5] * x[1] + cache[6] * x[2] + cache[7] * t1 - cache[5] * x[3];
+  dxdt[3] = cache[3] * u[0] + cache[4] * x[0] + cache[5] * t1 + (cache[6] * x[2] + cache[7] * t2);
 }
 
 void outputs(const double* cache, const double* x, const double* u, double* y) {
@@ -80,9 +81,9 @@ void outputs(const double* cache, const double* x, const double* u, double* y) {
   (void)x;
   (void)u;
   const double t0 = x[0] - x[2];
-  y[0] = cache[0] * x[0] + cache[1] * x[1] + cache[2] * t0 * t0 * t0 - cache[0] * x[2] - cache[1] * x[3];
+  y[0] = cache[0] * t0 + cache[1] * (x[1] - x[3]) + cache[2] * t0 * t0 * t0;
   y[1] = t0;
-  y[2] = cache[8] * u[0] - cache[8] * x[2];
+  y[2] = cache[8] * (u[0] - x[2]);
 }
 
 void jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -99,7 +100,7 @@ void jac_x(const double* p, const double* cache, const double* x, const double* 
   const double t2 = cache[9] * t1;
   J[4] = cache[0] + t2;
   J[5] = cache[1];
-  J[6] = -cache[0] - t2;
+  J[6] = -(cache[0] + t2);
   J[7] = -cache[1];
   J[8] = 0.0;
   J[9] = 0.0;
@@ -144,14 +145,15 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[5] = 0.0;
   J[6] = 0.0;
   const double t0 = x[0] - x[2];
-  const double t1 = t0 * t0 * t0;
-  J[7] = cache[11] * x[0] + cache[12] * x[1] + cache[13] * t1 - cache[11] * x[2] - cache[12] * x[3];
+  const double t1 = x[1] - x[3];
+  const double t2 = t0 * t0 * t0;
+  J[7] = cache[11] * t0 + cache[12] * t1 + cache[13] * t2;
   J[8] = 0.0;
   J[9] = 0.0;
-  J[10] = cache[14] * x[0] - cache[14] * x[2];
-  J[11] = cache[14] * x[1] - cache[14] * x[3];
-  J[12] = cache[15] * t1;
-  J[13] = cache[16] * t1;
+  J[10] = cache[14] * t0;
+  J[11] = cache[14] * t1;
+  J[12] = cache[15] * t2;
+  J[13] = cache[16] * t2;
   J[14] = 0.0;
   J[15] = 0.0;
   J[16] = 0.0;
@@ -160,13 +162,12 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[19] = 0.0;
   J[20] = 0.0;
   J[21] = 0.0;
-  J[22] = cache[17] * u[0] + cache[18] * x[0] + cache[19] * x[1] + cache[20] * x[2] + cache[21] * t1 - cache[19] * x[3];
-  const double t2 = -cache[22] * x[2];
-  J[23] = cache[22] * u[0] + t2;
-  J[24] = cache[22] * x[0] + t2;
-  J[25] = cache[22] * x[1] - cache[22] * x[3];
-  J[26] = cache[23] * t1;
-  J[27] = cache[24] * t1;
+  J[22] = cache[17] * u[0] + cache[18] * x[0] + cache[19] * t1 + (cache[20] * x[2] + cache[21] * t2);
+  J[23] = cache[22] * (u[0] - x[2]);
+  J[24] = cache[22] * t0;
+  J[25] = cache[22] * t1;
+  J[26] = cache[23] * t2;
+  J[27] = cache[24] * t2;
 }
 
 void out_jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -178,7 +179,7 @@ void out_jac_x(const double* p, const double* cache, const double* x, const doub
   const double t1 = cache[9] * t0 * t0;
   J[0] = cache[0] + t1;
   J[1] = cache[1];
-  J[2] = -cache[0] - t1;
+  J[2] = -(cache[0] + t1);
   J[3] = -cache[1];
   J[4] = 1.0;
   J[5] = 0.0;
@@ -266,11 +267,12 @@ void rhs_batch(size_t count, const double* __restrict cache, const double* __res
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     dxdt[i] = x[1 * count + i];
-    const double t0 = x[2 * count + i] - x[i];
-    const double t1 = t0 * t0 * t0;
-    dxdt[1 * count + i] = cache[1 * count + i] * x[1 * count + i] + cache[i] * x[i] - cache[1 * count + i] * x[3 * count + i] - cache[2 * count + i] * t1 - cache[i] * x[2 * count + i];
+    const double t0 = x[1 * count + i] - x[3 * count + i];
+    const double t1 = x[2 * count + i] - x[i];
+    const double t2 = t1 * t1 * t1;
+    dxdt[1 * count + i] = cache[1 * count + i] * t0 - (cache[2 * count + i] * t2 + cache[i] * t1);
     dxdt[2 * count + i] = x[3 * count + i];
-    dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + cache[5 * count + i] * x[1 * count + i] + cache[6 * count + i] * x[2 * count + i] - cache[5 * count + i] * x[3 * count + i] - cache[7 * count + i] * t1;
+    dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + (cache[5 * count + i] * t0 + cache[6 * count + i] * x[2 * count + i]) - cache[7 * count + i] * t2;
   }
 }
 
@@ -280,9 +282,9 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     const double t0 = x[2 * count + i] - x[i];
-    y[i] = cache[1 * count + i] * x[1 * count + i] + cache[i] * x[i] - cache[1 * count + i] * x[3 * count + i] - cache[2 * count + i] * t0 * t0 * t0 - cache[i] * x[2 * count + i];
+    y[i] = cache[1 * count + i] * (x[1 * count + i] - x[3 * count + i]) - (cache[2 * count + i] * t0 * t0 * t0 + cache[i] * t0);
     y[1 * count + i] = x[i] - x[2 * count + i];
-    y[2 * count + i] = cache[8 * count + i] * u[i] - cache[8 * count + i] * x[2 * count + i];
+    y[2 * count + i] = cache[8 * count + i] * (u[i] - x[2 * count + i]);
   }
 }
 
@@ -310,46 +312,50 @@ inline size_t simulate_road_t(const double* __restrict cache, double* __restrict
     if (Record) {
       double y[3];
       const double t0 = x[0] - x[2];
-      y[0] = cache[0] * x[0] + cache[1] * x[1] + cache[2] * t0 * t0 * t0 - cache[0] * x[2] - cache[1] * x[3];
+      y[0] = cache[0] * t0 + cache[1] * (x[1] - x[3]) + cache[2] * t0 * t0 * t0;
       y[1] = t0;
-      y[2] = cache[8] * u1[0] - cache[8] * x[2];
+      y[2] = cache[8] * (u1[0] - x[2]);
       for (int o = 0; o < 3; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];
     }
     double k1[4], k2[4], k3[4], k4[4], xt[4];
     {
       k1[0] = x[1];
       const double t0 = x[0] - x[2];
-      const double t1 = t0 * t0 * t0;
-      k1[1] = cache[0] * x[0] + cache[1] * x[1] + cache[2] * t1 - cache[0] * x[2] - cache[1] * x[3];
+      const double t1 = x[1] - x[3];
+      const double t2 = t0 * t0 * t0;
+      k1[1] = cache[0] * t0 + cache[1] * t1 + cache[2] * t2;
       k1[2] = x[3];
-      k1[3] = cache[3] * u1[0] + cache[4] * x[0] + cache[5] * x[1] + cache[6] * x[2] + cache[7] * t1 - cache[5] * x[3];
+      k1[3] = cache[3] * u1[0] + cache[4] * x[0] + cache[5] * t1 + (cache[6] * x[2] + cache[7] * t2);
     }
     for (int j = 0; j < 4; ++j) xt[j] = x[j] + h2 * k1[j];
     {
       k2[0] = xt[1];
       const double t0 = xt[0] - xt[2];
-      const double t1 = t0 * t0 * t0;
-      k2[1] = cache[0] * xt[0] + cache[1] * xt[1] + cache[2] * t1 - cache[0] * xt[2] - cache[1] * xt[3];
+      const double t1 = xt[1] - xt[3];
+      const double t2 = t0 * t0 * t0;
+      k2[1] = cache[0] * t0 + cache[1] * t1 + cache[2] * t2;
       k2[2] = xt[3];
-      k2[3] = cache[3] * u2[0] + cache[4] * xt[0] + cache[5] * xt[1] + cache[6] * xt[2] + cache[7] * t1 - cache[5] * xt[3];
+      k2[3] = cache[3] * u2[0] + cache[4] * xt[0] + cache[5] * t1 + (cache[6] * xt[2] + cache[7] * t2);
     }
     for (int j = 0; j < 4; ++j) xt[j] = x[j] + h2 * k2[j];
     {
       k3[0] = xt[1];
       const double t0 = xt[0] - xt[2];
-      const double t1 = t0 * t0 * t0;
-      k3[1] = cache[0] * xt[0] + cache[1] * xt[1] + cache[2] * t1 - cache[0] * xt[2] - cache[1] * xt[3];
+      const double t1 = xt[1] - xt[3];
+      const double t2 = t0 * t0 * t0;
+      k3[1] = cache[0] * t0 + cache[1] * t1 + cache[2] * t2;
       k3[2] = xt[3];
-      k3[3] = cache[3] * u3[0] + cache[4] * xt[0] + cache[5] * xt[1] + cache[6] * xt[2] + cache[7] * t1 - cache[5] * xt[3];
+      k3[3] = cache[3] * u3[0] + cache[4] * xt[0] + cache[5] * t1 + (cache[6] * xt[2] + cache[7] * t2);
     }
     for (int j = 0; j < 4; ++j) xt[j] = x[j] + h * k3[j];
     {
       k4[0] = xt[1];
       const double t0 = xt[0] - xt[2];
-      const double t1 = t0 * t0 * t0;
-      k4[1] = cache[0] * xt[0] + cache[1] * xt[1] + cache[2] * t1 - cache[0] * xt[2] - cache[1] * xt[3];
+      const double t1 = xt[1] - xt[3];
+      const double t2 = t0 * t0 * t0;
+      k4[1] = cache[0] * t0 + cache[1] * t1 + cache[2] * t2;
       k4[2] = xt[3];
-      k4[3] = cache[3] * u4[0] + cache[4] * xt[0] + cache[5] * xt[1] + cache[6] * xt[2] + cache[7] * t1 - cache[5] * xt[3];
+      k4[3] = cache[3] * u4[0] + cache[4] * xt[0] + cache[5] * t1 + (cache[6] * xt[2] + cache[7] * t2);
     }
     bool bad = false;
     for (int j = 0; j < 4; ++j) {
@@ -404,9 +410,9 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
       if (Record) {
         double y[3];
         const double t0 = xi[0] - xi[2];
-        y[0] = cache[1 * count + i] * xi[1] + cache[2 * count + i] * t0 * t0 * t0 + cache[i] * xi[0] - cache[1 * count + i] * xi[3] - cache[i] * xi[2];
+        y[0] = cache[1 * count + i] * (xi[1] - xi[3]) + cache[2 * count + i] * t0 * t0 * t0 + cache[i] * t0;
         y[1] = t0;
-        y[2] = cache[8 * count + i] * u1[0] - cache[8 * count + i] * xi[2];
+        y[2] = cache[8 * count + i] * (u1[0] - xi[2]);
         for (int o = 0; o < 3; ++o) {
           sum_y[o * count + i] += y[o];
           sum_y2[o * count + i] += y[o] * y[o];
@@ -415,38 +421,42 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
       double k1[4], k2[4], k3[4], k4[4], xt[4];
       {
         k1[0] = xi[1];
-        const double t0 = xi[0] - xi[2];
-        const double t1 = t0 * t0 * t0;
-        k1[1] = cache[1 * count + i] * xi[1] + cache[2 * count + i] * t1 + cache[i] * xi[0] - cache[1 * count + i] * xi[3] - cache[i] * xi[2];
+        const double t0 = xi[1] - xi[3];
+        const double t1 = xi[0] - xi[2];
+        const double t2 = t1 * t1 * t1;
+        k1[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
         k1[2] = xi[3];
-        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * xi[1] + cache[6 * count + i] * xi[2] + cache[7 * count + i] * t1 - cache[5 * count + i] * xi[3];
+        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * t0 + (cache[6 * count + i] * xi[2] + cache[7 * count + i] * t2);
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k1[j];
       {
         k2[0] = xt[1];
-        const double t0 = xt[0] - xt[2];
-        const double t1 = t0 * t0 * t0;
-        k2[1] = cache[1 * count + i] * xt[1] + cache[2 * count + i] * t1 + cache[i] * xt[0] - cache[1 * count + i] * xt[3] - cache[i] * xt[2];
+        const double t0 = xt[1] - xt[3];
+        const double t1 = xt[0] - xt[2];
+        const double t2 = t1 * t1 * t1;
+        k2[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
         k2[2] = xt[3];
-        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[1] + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t1 - cache[5 * count + i] * xt[3];
+        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + (cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2);
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k2[j];
       {
         k3[0] = xt[1];
-        const double t0 = xt[0] - xt[2];
-        const double t1 = t0 * t0 * t0;
-        k3[1] = cache[1 * count + i] * xt[1] + cache[2 * count + i] * t1 + cache[i] * xt[0] - cache[1 * count + i] * xt[3] - cache[i] * xt[2];
+        const double t0 = xt[1] - xt[3];
+        const double t1 = xt[0] - xt[2];
+        const double t2 = t1 * t1 * t1;
+        k3[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
         k3[2] = xt[3];
-        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[1] + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t1 - cache[5 * count + i] * xt[3];
+        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + (cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2);
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h * k3[j];
       {
         k4[0] = xt[1];
-        const double t0 = xt[0] - xt[2];
-        const double t1 = t0 * t0 * t0;
-        k4[1] = cache[1 * count + i] * xt[1] + cache[2 * count + i] * t1 + cache[i] * xt[0] - cache[1 * count + i] * xt[3] - cache[i] * xt[2];
+        const double t0 = xt[1] - xt[3];
+        const double t1 = xt[0] - xt[2];
+        const double t2 = t1 * t1 * t1;
+        k4[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
         k4[2] = xt[3];
-        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[1] + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t1 - cache[5 * count + i] * xt[3];
+        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + (cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2);
       }
       int out = 0;
       for (int j = 0; j < 4; ++j) {
@@ -474,7 +484,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "passive",
-    "b337019448139ddc",
+    "531440d426f25bd2",
     4, 7, 3, 26,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

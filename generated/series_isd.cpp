@@ -32,7 +32,7 @@ int prepare(const double* p, double* cache) {
   cache[3] = t1;
   const double t2 = p[3] / p[1];
   cache[4] = t2;
-  cache[5] = -t1 - t2;
+  cache[5] = -(t1 + t2);
   cache[6] = -p[5] / p[1];
   cache[7] = t0 / p[1];
   const double t3 = p[0] + p[4];
@@ -76,15 +76,15 @@ void rhs(const double* cache, const double* x, const double* u, double* dxdt) {
   (void)x;
   (void)u;
   dxdt[0] = x[1];
-  const double t0 = cache[0] * x[0];
-  const double t1 = x[0] - x[2];
-  const double t2 = t1 * t1 * t1;
-  const double t3 = cache[2] * t2;
-  const double t4 = -cache[0] * x[2];
-  dxdt[1] = t0 + cache[1] * x[3] + t3 + t4 - cache[1] * x[4];
+  const double t0 = x[0] - x[2];
+  const double t1 = cache[0] * t0;
+  const double t2 = x[3] - x[4];
+  const double t3 = t0 * t0 * t0;
+  const double t4 = cache[2] * t3;
+  dxdt[1] = t1 + cache[1] * t2 + t4;
   dxdt[2] = x[3];
-  dxdt[3] = cache[3] * u[0] + cache[4] * x[0] + cache[5] * x[2] + cache[6] * x[3] + cache[7] * t2 - cache[6] * x[4];
-  dxdt[4] = t0 + t3 + cache[8] * x[3] + t4 - cache[8] * x[4];
+  dxdt[3] = cache[3] * u[0] + cache[4] * x[0] + cache[5] * x[2] + (cache[6] * t2 + cache[7] * t3);
+  dxdt[4] = t1 + t4 + cache[8] * t2;
 }
 
 void outputs(const double* cache, const double* x, const double* u, double* y) {
@@ -92,9 +92,9 @@ void outputs(const double* cache, const double* x, const double* u, double* y) {
   (void)x;
   (void)u;
   const double t0 = x[0] - x[2];
-  y[0] = cache[0] * x[0] + cache[1] * x[3] + cache[2] * t0 * t0 * t0 - cache[0] * x[2] - cache[1] * x[4];
+  y[0] = cache[0] * t0 + cache[1] * (x[3] - x[4]) + cache[2] * t0 * t0 * t0;
   y[1] = t0;
-  y[2] = cache[9] * u[0] - cache[9] * x[2];
+  y[2] = cache[9] * (u[0] - x[2]);
 }
 
 void jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -113,7 +113,7 @@ void jac_x(const double* p, const double* cache, const double* x, const double* 
   const double t3 = cache[0] + t2;
   J[5] = t3;
   J[6] = 0.0;
-  const double t4 = -cache[0] - t2;
+  const double t4 = -(cache[0] + t2);
   J[7] = t4;
   J[8] = cache[1];
   J[9] = -cache[1];
@@ -170,21 +170,21 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[5] = 0.0;
   J[6] = 0.0;
   J[7] = 0.0;
-  const double t0 = cache[12] * x[0];
-  const double t1 = x[0] - x[2];
-  const double t2 = t1 * t1 * t1;
-  const double t3 = cache[14] * t2;
-  const double t4 = -cache[12] * x[2];
-  J[8] = t0 + cache[13] * x[3] + t3 + t4 - cache[13] * x[4];
+  const double t0 = x[0] - x[2];
+  const double t1 = cache[12] * t0;
+  const double t2 = x[3] - x[4];
+  const double t3 = t0 * t0 * t0;
+  const double t4 = cache[14] * t3;
+  J[8] = t1 + cache[13] * t2 + t4;
   J[9] = 0.0;
   J[10] = 0.0;
-  const double t5 = cache[15] * x[0] - cache[15] * x[2];
+  const double t5 = cache[15] * t0;
   J[11] = t5;
   J[12] = 0.0;
-  J[13] = cache[15] * x[4] - cache[15] * x[3];
-  const double t6 = cache[16] * t2;
+  J[13] = -cache[15] * t2;
+  const double t6 = cache[16] * t3;
   J[14] = t6;
-  const double t7 = cache[17] * t2;
+  const double t7 = cache[17] * t3;
   J[15] = t7;
   J[16] = 0.0;
   J[17] = 0.0;
@@ -195,20 +195,19 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[22] = 0.0;
   J[23] = 0.0;
   J[24] = 0.0;
-  J[25] = cache[18] * u[0] + cache[19] * x[0] + cache[20] * x[2] + cache[21] * x[3] + cache[22] * t2 - cache[21] * x[4];
-  const double t8 = -cache[23] * x[2];
-  J[26] = cache[23] * u[0] + t8;
-  J[27] = cache[23] * x[0] + t8;
+  J[25] = cache[18] * u[0] + cache[19] * x[0] + cache[20] * x[2] + (cache[21] * t2 + cache[22] * t3);
+  J[26] = cache[23] * (u[0] - x[2]);
+  J[27] = cache[23] * t0;
   J[28] = 0.0;
-  J[29] = cache[23] * x[4] - cache[23] * x[3];
-  J[30] = cache[24] * t2;
-  J[31] = cache[25] * t2;
-  J[32] = t0 + t3 + cache[26] * x[3] + t4 - cache[26] * x[4];
+  J[29] = -cache[23] * t2;
+  J[30] = cache[24] * t3;
+  J[31] = cache[25] * t3;
+  J[32] = t1 + t4 + cache[26] * t2;
   J[33] = 0.0;
   J[34] = 0.0;
   J[35] = t5;
-  J[36] = cache[27] * x[3] - cache[27] * x[4];
-  J[37] = cache[28] * x[3] - cache[28] * x[4];
+  J[36] = cache[27] * t2;
+  J[37] = cache[28] * t2;
   J[38] = t6;
   J[39] = t7;
 }
@@ -222,7 +221,7 @@ void out_jac_x(const double* p, const double* cache, const double* x, const doub
   const double t1 = cache[10] * t0 * t0;
   J[0] = cache[0] + t1;
   J[1] = 0.0;
-  J[2] = -cache[0] - t1;
+  J[2] = -(cache[0] + t1);
   J[3] = cache[1];
   J[4] = -cache[1];
   J[5] = 1.0;
@@ -328,15 +327,15 @@ void rhs_batch(size_t count, const double* __restrict cache, const double* __res
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     dxdt[i] = x[1 * count + i];
-    const double t0 = cache[i] * x[i];
+    const double t0 = x[3 * count + i] - x[4 * count + i];
     const double t1 = x[2 * count + i] - x[i];
     const double t2 = t1 * t1 * t1;
     const double t3 = -cache[2 * count + i] * t2;
-    const double t4 = -cache[i] * x[2 * count + i];
-    dxdt[1 * count + i] = cache[1 * count + i] * x[3 * count + i] + t0 + t3 + t4 - cache[1 * count + i] * x[4 * count + i];
+    const double t4 = -cache[i] * t1;
+    dxdt[1 * count + i] = cache[1 * count + i] * t0 + t3 + t4;
     dxdt[2 * count + i] = x[3 * count + i];
-    dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + cache[5 * count + i] * x[2 * count + i] + cache[6 * count + i] * x[3 * count + i] - cache[6 * count + i] * x[4 * count + i] - cache[7 * count + i] * t2;
-    dxdt[4 * count + i] = cache[8 * count + i] * x[3 * count + i] + t0 + t3 + t4 - cache[8 * count + i] * x[4 * count + i];
+    dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + (cache[5 * count + i] * x[2 * count + i] + cache[6 * count + i] * t0) - cache[7 * count + i] * t2;
+    dxdt[4 * count + i] = cache[8 * count + i] * t0 + t3 + t4;
   }
 }
 
@@ -346,9 +345,9 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     const double t0 = x[2 * count + i] - x[i];
-    y[i] = cache[1 * count + i] * x[3 * count + i] + cache[i] * x[i] - cache[1 * count + i] * x[4 * count + i] - cache[2 * count + i] * t0 * t0 * t0 - cache[i] * x[2 * count + i];
+    y[i] = cache[1 * count + i] * (x[3 * count + i] - x[4 * count + i]) - (cache[2 * count + i] * t0 * t0 * t0 + cache[i] * t0);
     y[1 * count + i] = x[i] - x[2 * count + i];
-    y[2 * count + i] = cache[9 * count + i] * u[i] - cache[9 * count + i] * x[2 * count + i];
+    y[2 * count + i] = cache[9 * count + i] * (u[i] - x[2 * count + i]);
   }
 }
 
@@ -376,62 +375,62 @@ inline size_t simulate_road_t(const double* __restrict cache, double* __restrict
     if (Record) {
       double y[3];
       const double t0 = x[0] - x[2];
-      y[0] = cache[0] * x[0] + cache[1] * x[3] + cache[2] * t0 * t0 * t0 - cache[0] * x[2] - cache[1] * x[4];
+      y[0] = cache[0] * t0 + cache[1] * (x[3] - x[4]) + cache[2] * t0 * t0 * t0;
       y[1] = t0;
-      y[2] = cache[9] * u1[0] - cache[9] * x[2];
+      y[2] = cache[9] * (u1[0] - x[2]);
       for (int o = 0; o < 3; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];
     }
     double k1[5], k2[5], k3[5], k4[5], xt[5];
     {
       k1[0] = x[1];
-      const double t0 = cache[0] * x[0];
-      const double t1 = x[0] - x[2];
-      const double t2 = t1 * t1 * t1;
-      const double t3 = cache[2] * t2;
-      const double t4 = -cache[0] * x[2];
-      k1[1] = t0 + cache[1] * x[3] + t3 + t4 - cache[1] * x[4];
+      const double t0 = x[0] - x[2];
+      const double t1 = cache[0] * t0;
+      const double t2 = x[3] - x[4];
+      const double t3 = t0 * t0 * t0;
+      const double t4 = cache[2] * t3;
+      k1[1] = t1 + cache[1] * t2 + t4;
       k1[2] = x[3];
-      k1[3] = cache[3] * u1[0] + cache[4] * x[0] + cache[5] * x[2] + cache[6] * x[3] + cache[7] * t2 - cache[6] * x[4];
-      k1[4] = t0 + t3 + cache[8] * x[3] + t4 - cache[8] * x[4];
+      k1[3] = cache[3] * u1[0] + cache[4] * x[0] + cache[5] * x[2] + (cache[6] * t2 + cache[7] * t3);
+      k1[4] = t1 + t4 + cache[8] * t2;
     }
     for (int j = 0; j < 5; ++j) xt[j] = x[j] + h2 * k1[j];
     {
       k2[0] = xt[1];
-      const double t0 = cache[0] * xt[0];
-      const double t1 = xt[0] - xt[2];
-      const double t2 = t1 * t1 * t1;
-      const double t3 = cache[2] * t2;
-      const double t4 = -cache[0] * xt[2];
-      k2[1] = t0 + cache[1] * xt[3] + t3 + t4 - cache[1] * xt[4];
+      const double t0 = xt[0] - xt[2];
+      const double t1 = cache[0] * t0;
+      const double t2 = xt[3] - xt[4];
+      const double t3 = t0 * t0 * t0;
+      const double t4 = cache[2] * t3;
+      k2[1] = t1 + cache[1] * t2 + t4;
       k2[2] = xt[3];
-      k2[3] = cache[3] * u2[0] + cache[4] * xt[0] + cache[5] * xt[2] + cache[6] * xt[3] + cache[7] * t2 - cache[6] * xt[4];
-      k2[4] = t0 + t3 + cache[8] * xt[3] + t4 - cache[8] * xt[4];
+      k2[3] = cache[3] * u2[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t2 + cache[7] * t3);
+      k2[4] = t1 + t4 + cache[8] * t2;
     }
     for (int j = 0; j < 5; ++j) xt[j] = x[j] + h2 * k2[j];
     {
       k3[0] = xt[1];
-      const double t0 = cache[0] * xt[0];
-      const double t1 = xt[0] - xt[2];
-      const double t2 = t1 * t1 * t1;
-      const double t3 = cache[2] * t2;
-      const double t4 = -cache[0] * xt[2];
-      k3[1] = t0 + cache[1] * xt[3] + t3 + t4 - cache[1] * xt[4];
+      const double t0 = xt[0] - xt[2];
+      const double t1 = cache[0] * t0;
+      const double t2 = xt[3] - xt[4];
+      const double t3 = t0 * t0 * t0;
+      const double t4 = cache[2] * t3;
+      k3[1] = t1 + cache[1] * t2 + t4;
       k3[2] = xt[3];
-      k3[3] = cache[3] * u3[0] + cache[4] * xt[0] + cache[5] * xt[2] + cache[6] * xt[3] + cache[7] * t2 - cache[6] * xt[4];
-      k3[4] = t0 + t3 + cache[8] * xt[3] + t4 - cache[8] * xt[4];
+      k3[3] = cache[3] * u3[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t2 + cache[7] * t3);
+      k3[4] = t1 + t4 + cache[8] * t2;
     }
     for (int j = 0; j < 5; ++j) xt[j] = x[j] + h * k3[j];
     {
       k4[0] = xt[1];
-      const double t0 = cache[0] * xt[0];
-      const double t1 = xt[0] - xt[2];
-      const double t2 = t1 * t1 * t1;
-      const double t3 = cache[2] * t2;
-      const double t4 = -cache[0] * xt[2];
-      k4[1] = t0 + cache[1] * xt[3] + t3 + t4 - cache[1] * xt[4];
+      const double t0 = xt[0] - xt[2];
+      const double t1 = cache[0] * t0;
+      const double t2 = xt[3] - xt[4];
+      const double t3 = t0 * t0 * t0;
+      const double t4 = cache[2] * t3;
+      k4[1] = t1 + cache[1] * t2 + t4;
       k4[2] = xt[3];
-      k4[3] = cache[3] * u4[0] + cache[4] * xt[0] + cache[5] * xt[2] + cache[6] * xt[3] + cache[7] * t2 - cache[6] * xt[4];
-      k4[4] = t0 + t3 + cache[8] * xt[3] + t4 - cache[8] * xt[4];
+      k4[3] = cache[3] * u4[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t2 + cache[7] * t3);
+      k4[4] = t1 + t4 + cache[8] * t2;
     }
     bool bad = false;
     for (int j = 0; j < 5; ++j) {
@@ -486,9 +485,9 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
       if (Record) {
         double y[3];
         const double t0 = xi[0] - xi[2];
-        y[0] = cache[1 * count + i] * xi[3] + cache[2 * count + i] * t0 * t0 * t0 + cache[i] * xi[0] - cache[1 * count + i] * xi[4] - cache[i] * xi[2];
+        y[0] = cache[1 * count + i] * (xi[3] - xi[4]) + cache[2 * count + i] * t0 * t0 * t0 + cache[i] * t0;
         y[1] = t0;
-        y[2] = cache[9 * count + i] * u1[0] - cache[9 * count + i] * xi[2];
+        y[2] = cache[9 * count + i] * (u1[0] - xi[2]);
         for (int o = 0; o < 3; ++o) {
           sum_y[o * count + i] += y[o];
           sum_y2[o * count + i] += y[o] * y[o];
@@ -497,54 +496,54 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
       double k1[5], k2[5], k3[5], k4[5], xt[5];
       {
         k1[0] = xi[1];
-        const double t0 = xi[0] - xi[2];
-        const double t1 = t0 * t0 * t0;
-        const double t2 = cache[2 * count + i] * t1;
-        const double t3 = cache[i] * xi[0];
-        const double t4 = -cache[i] * xi[2];
-        k1[1] = cache[1 * count + i] * xi[3] + t2 + t3 + t4 - cache[1 * count + i] * xi[4];
+        const double t0 = xi[3] - xi[4];
+        const double t1 = xi[0] - xi[2];
+        const double t2 = t1 * t1 * t1;
+        const double t3 = cache[2 * count + i] * t2;
+        const double t4 = cache[i] * t1;
+        k1[1] = cache[1 * count + i] * t0 + t3 + t4;
         k1[2] = xi[3];
-        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * xi[2] + cache[6 * count + i] * xi[3] + cache[7 * count + i] * t1 - cache[6 * count + i] * xi[4];
-        k1[4] = t2 + cache[8 * count + i] * xi[3] + t3 + t4 - cache[8 * count + i] * xi[4];
+        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * xi[2] + (cache[6 * count + i] * t0 + cache[7 * count + i] * t2);
+        k1[4] = t3 + cache[8 * count + i] * t0 + t4;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h2 * k1[j];
       {
         k2[0] = xt[1];
-        const double t0 = xt[0] - xt[2];
-        const double t1 = t0 * t0 * t0;
-        const double t2 = cache[2 * count + i] * t1;
-        const double t3 = cache[i] * xt[0];
-        const double t4 = -cache[i] * xt[2];
-        k2[1] = cache[1 * count + i] * xt[3] + t2 + t3 + t4 - cache[1 * count + i] * xt[4];
+        const double t0 = xt[3] - xt[4];
+        const double t1 = xt[0] - xt[2];
+        const double t2 = t1 * t1 * t1;
+        const double t3 = cache[2 * count + i] * t2;
+        const double t4 = cache[i] * t1;
+        k2[1] = cache[1 * count + i] * t0 + t3 + t4;
         k2[2] = xt[3];
-        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * xt[3] + cache[7 * count + i] * t1 - cache[6 * count + i] * xt[4];
-        k2[4] = t2 + cache[8 * count + i] * xt[3] + t3 + t4 - cache[8 * count + i] * xt[4];
+        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + (cache[6 * count + i] * t0 + cache[7 * count + i] * t2);
+        k2[4] = t3 + cache[8 * count + i] * t0 + t4;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h2 * k2[j];
       {
         k3[0] = xt[1];
-        const double t0 = xt[0] - xt[2];
-        const double t1 = t0 * t0 * t0;
-        const double t2 = cache[2 * count + i] * t1;
-        const double t3 = cache[i] * xt[0];
-        const double t4 = -cache[i] * xt[2];
-        k3[1] = cache[1 * count + i] * xt[3] + t2 + t3 + t4 - cache[1 * count + i] * xt[4];
+        const double t0 = xt[3] - xt[4];
+        const double t1 = xt[0] - xt[2];
+        const double t2 = t1 * t1 * t1;
+        const double t3 = cache[2 * count + i] * t2;
+        const double t4 = cache[i] * t1;
+        k3[1] = cache[1 * count + i] * t0 + t3 + t4;
         k3[2] = xt[3];
-        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * xt[3] + cache[7 * count + i] * t1 - cache[6 * count + i] * xt[4];
-        k3[4] = t2 + cache[8 * count + i] * xt[3] + t3 + t4 - cache[8 * count + i] * xt[4];
+        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + (cache[6 * count + i] * t0 + cache[7 * count + i] * t2);
+        k3[4] = t3 + cache[8 * count + i] * t0 + t4;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h * k3[j];
       {
         k4[0] = xt[1];
-        const double t0 = xt[0] - xt[2];
-        const double t1 = t0 * t0 * t0;
-        const double t2 = cache[2 * count + i] * t1;
-        const double t3 = cache[i] * xt[0];
-        const double t4 = -cache[i] * xt[2];
-        k4[1] = cache[1 * count + i] * xt[3] + t2 + t3 + t4 - cache[1 * count + i] * xt[4];
+        const double t0 = xt[3] - xt[4];
+        const double t1 = xt[0] - xt[2];
+        const double t2 = t1 * t1 * t1;
+        const double t3 = cache[2 * count + i] * t2;
+        const double t4 = cache[i] * t1;
+        k4[1] = cache[1 * count + i] * t0 + t3 + t4;
         k4[2] = xt[3];
-        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * xt[3] + cache[7 * count + i] * t1 - cache[6 * count + i] * xt[4];
-        k4[4] = t2 + cache[8 * count + i] * xt[3] + t3 + t4 - cache[8 * count + i] * xt[4];
+        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + (cache[6 * count + i] * t0 + cache[7 * count + i] * t2);
+        k4[4] = t3 + cache[8 * count + i] * t0 + t4;
       }
       int out = 0;
       for (int j = 0; j < 5; ++j) {
@@ -572,7 +571,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "series_isd",
-    "31515101dfd5eca9",
+    "81f050ddba1947d6",
     5, 8, 3, 30,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

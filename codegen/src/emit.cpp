@@ -100,13 +100,23 @@ class Emitter {
       (void)inserted;
       it->second.second += negative ? ex(-coef) : coef;
     }
+    // Monomials whose coefficients are one cache entry (or its negative) are summed first and
+    // multiplied once: c·x0 − c·x2 becomes c·(x0 − x2), one load and one product instead of two
+    // of each (the batch kernels are throughput-bound), and the difference is shared by CSE.
     ex out = 0;
+    std::map<size_t, ex> by_entry;  // cache index → Σ ±μ, ordered by index (deterministic)
     for (auto& kv : groups) {
       const ex& mono = kv.second.first;
       const ex& coef = kv.second.second;
       if (coef.is_zero() || coef.expand().is_zero()) continue;
-      out += is_exactly_a<numeric>(coef) ? coef * mono : cache_ref(coef) * mono;
+      if (is_exactly_a<numeric>(coef)) {
+        out += coef * mono;
+        continue;
+      }
+      const auto [k, negative] = cache_index(coef);
+      by_entry[k] += negative ? ex(-mono) : mono;
     }
+    for (const auto& [k, sum] : by_entry) out += cache_sym_[k] * sum;
     return out;
   }
 
@@ -163,11 +173,12 @@ class Emitter {
     throw std::invalid_argument("codegen: cannot translate the expression kind '" + std::string(GiNaC::ex_to<GiNaC::basic>(e).class_name()) + "'");
   }
 
-  ex cache_ref(const ex& coef) {
+  // (index of the cache entry holding ±coef, whether it holds −coef); a new entry when none does.
+  std::pair<size_t, bool> cache_index(const ex& coef) {
     const std::string key = canonical_key(coef, pbind_);
-    if (auto it = cache_index_.find(key); it != cache_index_.end()) return cache_sym_[static_cast<size_t>(it->second)];
+    if (auto it = cache_index_.find(key); it != cache_index_.end()) return {static_cast<size_t>(it->second), false};
     if (auto it = cache_index_.find(canonical_key(-coef, pbind_)); it != cache_index_.end())
-      return -cache_sym_[static_cast<size_t>(it->second)];
+      return {static_cast<size_t>(it->second), true};
     const size_t k = cache_sym_.size();
     symbol s("isd_cache_" + std::to_string(k));
     cache_sym_.push_back(s);
@@ -175,7 +186,7 @@ class Emitter {
     cache_index_.emplace(key, static_cast<int>(k));
     hot_[s] = "cache[" + std::to_string(k) + "]";
     batch_[s] = soa("cache", k);
-    return s;
+    return {k, false};
   }
 
   const DerivedModel& dm_;

@@ -131,6 +131,16 @@ class Dag {
   }
   size_t size() const { return nodes_.size(); }
 
+  /// Σ terms[lo, hi) printed as a balanced tree: a + b + (c + d). A single term is printed at
+  /// `min_prec`; a compound sum is parenthesised when min_prec is above that of +.
+  std::string print_balanced(const std::vector<int>& terms, size_t lo, size_t hi, int min_prec,
+                             const std::vector<std::string>& names) const {
+    if (hi - lo == 1) return print(terms[lo], min_prec, names);
+    const size_t mid = lo + (hi - lo + 1) / 2;
+    const std::string s = print_balanced(terms, lo, mid, 10, names) + " + " + print_balanced(terms, mid, hi, 11, names);
+    return min_prec > precedence(Kind::Add) ? "(" + s + ")" : s;
+  }
+
   std::string print(int id, int min_prec, const std::vector<std::string>& names) const {
     const Node& n = node(id);
     if (!names[static_cast<size_t>(id)].empty()) return names[static_cast<size_t>(id)];
@@ -139,18 +149,24 @@ class Dag {
       case Kind::Num: s = format_double(n.value); break;
       case Kind::Var: s = n.text; break;
       case Kind::Add: {
-        // Added terms first, then the subtracted ones (reads a - b rather than -b + a); each group
-        // keeps the canonical order.
-        std::vector<int> order = n.ch;
-        auto negated = [&](int c) { return node(c).kind == Kind::Neg && names[static_cast<size_t>(c)].empty(); };
-        std::stable_partition(order.begin(), order.end(), [&](int c) { return !negated(c); });
-        for (size_t k = 0; k < order.size(); ++k) {
-          if (negated(order[k])) {
-            s += (k == 0 ? "-" : " - ") + print(node(order[k]).ch[0], 20, names);
-          } else {
-            s += (k == 0 ? "" : " + ") + print(order[k], 10, names);
-          }
+        // P − N: P the added terms, N the magnitudes of the subtracted ones (reads a - b rather
+        // than -b + a), each group in canonical order and summed as a balanced tree. Without
+        // -ffast-math the compiler keeps C's left-to-right association, so a chain of n terms
+        // would be n − 1 dependent additions; the tree is ⌈log2 n⌉ deep, which is what limits
+        // the latency-bound single trajectory.
+        std::vector<int> pos, negs;
+        for (int c : n.ch) {
+          if (node(c).kind == Kind::Neg && names[static_cast<size_t>(c)].empty())
+            negs.push_back(node(c).ch[0]);
+          else
+            pos.push_back(c);
         }
+        if (pos.empty()) {
+          s = "-" + print_balanced(negs, 0, negs.size(), 20, names);
+          return precedence(Kind::Neg) < min_prec ? "(" + s + ")" : s;
+        }
+        s = print_balanced(pos, 0, pos.size(), 10, names);
+        if (!negs.empty()) s += " - " + print_balanced(negs, 0, negs.size(), 11, names);
         break;
       }
       case Kind::Mul:
