@@ -319,9 +319,9 @@ void rhs_batch(size_t count, const double* __restrict cache, const double* __res
     const double t0 = x[1 * count + i] - x[3 * count + i];
     const double t1 = x[2 * count + i] - x[i];
     const double t2 = t1 * t1 * t1;
-    dxdt[1 * count + i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * t0 + (cache[3 * count + i] * x[2 * count + i] + cache[i] * u[i]) - cache[4 * count + i] * t2;
+    dxdt[1 * count + i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * t0 + cache[3 * count + i] * x[2 * count + i] + cache[i] * u[i] - cache[4 * count + i] * t2;
     dxdt[2 * count + i] = x[3 * count + i];
-    dxdt[3 * count + i] = cache[5 * count + i] * u[i] + cache[6 * count + i] * x[i] + (cache[7 * count + i] * t0 + cache[8 * count + i] * x[2 * count + i]) - cache[9 * count + i] * t2;
+    dxdt[3 * count + i] = cache[5 * count + i] * u[i] + cache[6 * count + i] * x[i] + cache[7 * count + i] * t0 + cache[8 * count + i] * x[2 * count + i] - cache[9 * count + i] * t2;
   }
 }
 
@@ -331,7 +331,7 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     const double t0 = x[2 * count + i] - x[i];
-    y[i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * (x[1 * count + i] - x[3 * count + i]) + (cache[3 * count + i] * x[2 * count + i] + cache[i] * u[i]) - cache[4 * count + i] * t0 * t0 * t0;
+    y[i] = cache[1 * count + i] * x[i] + cache[2 * count + i] * (x[1 * count + i] - x[3 * count + i]) + cache[3 * count + i] * x[2 * count + i] + cache[i] * u[i] - cache[4 * count + i] * t0 * t0 * t0;
     y[1 * count + i] = x[i] - x[2 * count + i];
     y[2 * count + i] = cache[10 * count + i] * (u[i] - x[2 * count + i]);
   }
@@ -459,7 +459,7 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
       if (Record) {
         double y[3];
         const double t0 = xi[0] - xi[2];
-        y[0] = cache[1 * count + i] * xi[0] + cache[2 * count + i] * (xi[1] - xi[3]) + cache[3 * count + i] * xi[2] + (cache[4 * count + i] * t0 * t0 * t0 + cache[i] * u1[0]);
+        y[0] = cache[1 * count + i] * xi[0] + cache[2 * count + i] * (xi[1] - xi[3]) + cache[3 * count + i] * xi[2] + cache[4 * count + i] * t0 * t0 * t0 + cache[i] * u1[0];
         y[1] = t0;
         y[2] = cache[10 * count + i] * (u1[0] - xi[2]);
         for (int o = 0; o < 3; ++o) {
@@ -473,9 +473,9 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xi[1] - xi[3];
         const double t1 = xi[0] - xi[2];
         const double t2 = t1 * t1 * t1;
-        k1[1] = cache[1 * count + i] * xi[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xi[2] + (cache[4 * count + i] * t2 + cache[i] * u1[0]);
+        k1[1] = cache[1 * count + i] * xi[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xi[2] + cache[4 * count + i] * t2 + cache[i] * u1[0];
         k1[2] = xi[3];
-        k1[3] = cache[5 * count + i] * u1[0] + cache[6 * count + i] * xi[0] + cache[7 * count + i] * t0 + (cache[8 * count + i] * xi[2] + cache[9 * count + i] * t2);
+        k1[3] = cache[5 * count + i] * u1[0] + cache[6 * count + i] * xi[0] + cache[7 * count + i] * t0 + cache[8 * count + i] * xi[2] + cache[9 * count + i] * t2;
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k1[j];
       {
@@ -483,9 +483,9 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xt[1] - xt[3];
         const double t1 = xt[0] - xt[2];
         const double t2 = t1 * t1 * t1;
-        k2[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xt[2] + (cache[4 * count + i] * t2 + cache[i] * u2[0]);
+        k2[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xt[2] + cache[4 * count + i] * t2 + cache[i] * u2[0];
         k2[2] = xt[3];
-        k2[3] = cache[5 * count + i] * u2[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * t0 + (cache[8 * count + i] * xt[2] + cache[9 * count + i] * t2);
+        k2[3] = cache[5 * count + i] * u2[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * t0 + cache[8 * count + i] * xt[2] + cache[9 * count + i] * t2;
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k2[j];
       {
@@ -493,9 +493,9 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xt[1] - xt[3];
         const double t1 = xt[0] - xt[2];
         const double t2 = t1 * t1 * t1;
-        k3[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xt[2] + (cache[4 * count + i] * t2 + cache[i] * u3[0]);
+        k3[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xt[2] + cache[4 * count + i] * t2 + cache[i] * u3[0];
         k3[2] = xt[3];
-        k3[3] = cache[5 * count + i] * u3[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * t0 + (cache[8 * count + i] * xt[2] + cache[9 * count + i] * t2);
+        k3[3] = cache[5 * count + i] * u3[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * t0 + cache[8 * count + i] * xt[2] + cache[9 * count + i] * t2;
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h * k3[j];
       {
@@ -503,9 +503,9 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xt[1] - xt[3];
         const double t1 = xt[0] - xt[2];
         const double t2 = t1 * t1 * t1;
-        k4[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xt[2] + (cache[4 * count + i] * t2 + cache[i] * u4[0]);
+        k4[1] = cache[1 * count + i] * xt[0] + cache[2 * count + i] * t0 + cache[3 * count + i] * xt[2] + cache[4 * count + i] * t2 + cache[i] * u4[0];
         k4[2] = xt[3];
-        k4[3] = cache[5 * count + i] * u4[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * t0 + (cache[8 * count + i] * xt[2] + cache[9 * count + i] * t2);
+        k4[3] = cache[5 * count + i] * u4[0] + cache[6 * count + i] * xt[0] + cache[7 * count + i] * t0 + cache[8 * count + i] * xt[2] + cache[9 * count + i] * t2;
       }
       int out = 0;
       for (int j = 0; j < 4; ++j) {
@@ -533,7 +533,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "parallel_isd",
-    "2b54a6dd5f30f6be",
+    "9c6bc1d1f61cedf4",
     4, 8, 3, 51,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

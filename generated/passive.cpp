@@ -270,9 +270,9 @@ void rhs_batch(size_t count, const double* __restrict cache, const double* __res
     const double t0 = x[1 * count + i] - x[3 * count + i];
     const double t1 = x[2 * count + i] - x[i];
     const double t2 = t1 * t1 * t1;
-    dxdt[1 * count + i] = cache[1 * count + i] * t0 - (cache[2 * count + i] * t2 + cache[i] * t1);
+    dxdt[1 * count + i] = cache[1 * count + i] * t0 - cache[2 * count + i] * t2 - cache[i] * t1;
     dxdt[2 * count + i] = x[3 * count + i];
-    dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + (cache[5 * count + i] * t0 + cache[6 * count + i] * x[2 * count + i]) - cache[7 * count + i] * t2;
+    dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + cache[5 * count + i] * t0 + cache[6 * count + i] * x[2 * count + i] - cache[7 * count + i] * t2;
   }
 }
 
@@ -282,7 +282,7 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     const double t0 = x[2 * count + i] - x[i];
-    y[i] = cache[1 * count + i] * (x[1 * count + i] - x[3 * count + i]) - (cache[2 * count + i] * t0 * t0 * t0 + cache[i] * t0);
+    y[i] = cache[1 * count + i] * (x[1 * count + i] - x[3 * count + i]) - cache[2 * count + i] * t0 * t0 * t0 - cache[i] * t0;
     y[1 * count + i] = x[i] - x[2 * count + i];
     y[2 * count + i] = cache[8 * count + i] * (u[i] - x[2 * count + i]);
   }
@@ -426,7 +426,7 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t2 = t1 * t1 * t1;
         k1[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
         k1[2] = xi[3];
-        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * t0 + (cache[6 * count + i] * xi[2] + cache[7 * count + i] * t2);
+        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * t0 + cache[6 * count + i] * xi[2] + cache[7 * count + i] * t2;
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k1[j];
       {
@@ -436,7 +436,7 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t2 = t1 * t1 * t1;
         k2[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
         k2[2] = xt[3];
-        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + (cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2);
+        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2;
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k2[j];
       {
@@ -446,7 +446,7 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t2 = t1 * t1 * t1;
         k3[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
         k3[2] = xt[3];
-        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + (cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2);
+        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2;
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h * k3[j];
       {
@@ -456,7 +456,7 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t2 = t1 * t1 * t1;
         k4[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
         k4[2] = xt[3];
-        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + (cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2);
+        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2;
       }
       int out = 0;
       for (int j = 0; j < 4; ++j) {
@@ -484,7 +484,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "passive",
-    "531440d426f25bd2",
+    "05701d2728b35297",
     4, 7, 3, 26,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

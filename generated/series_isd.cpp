@@ -334,7 +334,7 @@ void rhs_batch(size_t count, const double* __restrict cache, const double* __res
     const double t4 = -cache[i] * t1;
     dxdt[1 * count + i] = cache[1 * count + i] * t0 + t3 + t4;
     dxdt[2 * count + i] = x[3 * count + i];
-    dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + (cache[5 * count + i] * x[2 * count + i] + cache[6 * count + i] * t0) - cache[7 * count + i] * t2;
+    dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + cache[5 * count + i] * x[2 * count + i] + cache[6 * count + i] * t0 - cache[7 * count + i] * t2;
     dxdt[4 * count + i] = cache[8 * count + i] * t0 + t3 + t4;
   }
 }
@@ -345,7 +345,7 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     const double t0 = x[2 * count + i] - x[i];
-    y[i] = cache[1 * count + i] * (x[3 * count + i] - x[4 * count + i]) - (cache[2 * count + i] * t0 * t0 * t0 + cache[i] * t0);
+    y[i] = cache[1 * count + i] * (x[3 * count + i] - x[4 * count + i]) - cache[2 * count + i] * t0 * t0 * t0 - cache[i] * t0;
     y[1 * count + i] = x[i] - x[2 * count + i];
     y[2 * count + i] = cache[9 * count + i] * (u[i] - x[2 * count + i]);
   }
@@ -503,7 +503,7 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t4 = cache[i] * t1;
         k1[1] = cache[1 * count + i] * t0 + t3 + t4;
         k1[2] = xi[3];
-        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * xi[2] + (cache[6 * count + i] * t0 + cache[7 * count + i] * t2);
+        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * xi[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
         k1[4] = t3 + cache[8 * count + i] * t0 + t4;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h2 * k1[j];
@@ -516,7 +516,7 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t4 = cache[i] * t1;
         k2[1] = cache[1 * count + i] * t0 + t3 + t4;
         k2[2] = xt[3];
-        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + (cache[6 * count + i] * t0 + cache[7 * count + i] * t2);
+        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
         k2[4] = t3 + cache[8 * count + i] * t0 + t4;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h2 * k2[j];
@@ -529,7 +529,7 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t4 = cache[i] * t1;
         k3[1] = cache[1 * count + i] * t0 + t3 + t4;
         k3[2] = xt[3];
-        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + (cache[6 * count + i] * t0 + cache[7 * count + i] * t2);
+        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
         k3[4] = t3 + cache[8 * count + i] * t0 + t4;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h * k3[j];
@@ -542,7 +542,7 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t4 = cache[i] * t1;
         k4[1] = cache[1 * count + i] * t0 + t3 + t4;
         k4[2] = xt[3];
-        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + (cache[6 * count + i] * t0 + cache[7 * count + i] * t2);
+        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
         k4[4] = t3 + cache[8 * count + i] * t0 + t4;
       }
       int out = 0;
@@ -571,7 +571,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "series_isd",
-    "81f050ddba1947d6",
+    "7aad147d07c09e28",
     5, 8, 3, 30,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

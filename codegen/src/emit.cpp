@@ -262,8 +262,11 @@ std::string road_kernels(const KernelInputs& in) {
     for (size_t k = 0; k < dm.inputs.size(); ++k) b[dm.inputs[k]] = us + "[" + std::to_string(k) + "]";
     return b;
   };
-  auto assign = [&](const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& ind) {
-    Block blk(b);
+  // `balanced`: balanced sums for the latency-bound scalar kernel, chains (fewest operations)
+  // for the throughput-bound batch kernel.
+  auto assign = [&](const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& ind,
+                    bool balanced) {
+    Block blk(b, "t", balanced);
     for (size_t i = 0; i < exprs.size(); ++i) blk.assign(lhs + "[" + std::to_string(i) + "]", exprs[i]);
     return blk.code(ind);
   };
@@ -282,17 +285,17 @@ std::string road_kernels(const KernelInputs& in) {
            ind + "(void)u1, (void)u2, (void)u3, (void)u4;\n";
   };
   // The four stages and the update of the member state `xv` (local array).
-  auto stages = [&](const Bindings& base, const std::string& xv, const std::string& ind) {
+  auto stages = [&](const Bindings& base, const std::string& xv, const std::string& ind, bool balanced) {
     const std::string in2 = ind + "  ";
     std::string s;
     s += ind + "double k1[" + NS + "], k2[" + NS + "], k3[" + NS + "], k4[" + NS + "], xt[" + NS + "];\n";
-    s += ind + "{\n" + assign(bind(base, xv, "u1"), "k1", *in.f, in2) + ind + "}\n";
+    s += ind + "{\n" + assign(bind(base, xv, "u1"), "k1", *in.f, in2, balanced) + ind + "}\n";
     s += loop(ind, "xt[j] = " + xv + "[j] + h2 * k1[j];");
-    s += ind + "{\n" + assign(bind(base, "xt", "u2"), "k2", *in.f, in2) + ind + "}\n";
+    s += ind + "{\n" + assign(bind(base, "xt", "u2"), "k2", *in.f, in2, balanced) + ind + "}\n";
     s += loop(ind, "xt[j] = " + xv + "[j] + h2 * k2[j];");
-    s += ind + "{\n" + assign(bind(base, "xt", "u3"), "k3", *in.f, in2) + ind + "}\n";
+    s += ind + "{\n" + assign(bind(base, "xt", "u3"), "k3", *in.f, in2, balanced) + ind + "}\n";
     s += loop(ind, "xt[j] = " + xv + "[j] + h * k3[j];");
-    s += ind + "{\n" + assign(bind(base, "xt", "u4"), "k4", *in.f, in2) + ind + "}\n";
+    s += ind + "{\n" + assign(bind(base, "xt", "u4"), "k4", *in.f, in2, balanced) + ind + "}\n";
     return s;
   };
 
@@ -312,9 +315,9 @@ std::string road_kernels(const KernelInputs& in) {
     s += "  (void)sum_y, (void)sum_y2;\n";
   s += "  size_t step = 0;\n  for (; step < steps; ++step) {\n" + road("    ");
   if (ny > 0)
-    s += "    if (Record) {\n      double y[" + NY + "];\n" + assign(bind(*in.hot, "x", "u1"), "y", *in.h, "      ") +
+    s += "    if (Record) {\n      double y[" + NY + "];\n" + assign(bind(*in.hot, "x", "u1"), "y", *in.h, "      ", true) +
          "      for (int o = 0; o < " + NY + "; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];\n    }\n";
-  s += stages(*in.hot, "x", "    ");
+  s += stages(*in.hot, "x", "    ", true);
   s += "    bool bad = false;\n"
        "    for (int j = 0; j < " + NS + "; ++j) {\n"
        "      x[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);\n"
@@ -348,14 +351,14 @@ std::string road_kernels(const KernelInputs& in) {
        "      double xi[" + NS + "];\n" + loop("      ", "xi[j] = x[j * count + i];");
   if (ny > 0)
     s += "      if (Record) {\n        double y[" + NY + "];\n" +
-         assign(bind(*in.batch, "xi", "u1"), "y", *in.h, "        ") +
+         assign(bind(*in.batch, "xi", "u1"), "y", *in.h, "        ", false) +
          "        for (int o = 0; o < " + NY + "; ++o) {\n"
          "          sum_y[o * count + i] += y[o];\n"
          "          sum_y2[o * count + i] += y[o] * y[o];\n"
          "        }\n      }\n";
   else
     s += "      (void)sum_y, (void)sum_y2;\n";
-  s += stages(*in.batch, "xi", "      ");
+  s += stages(*in.batch, "xi", "      ", false);
   s += "      int out = 0;\n"
        "      for (int j = 0; j < " + NS + "; ++j) {\n"
        "        xi[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);\n"
@@ -432,7 +435,7 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
 
   auto block = [&](const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& indent,
                    bool batch = false) {
-    Block blk(b);
+    Block blk(b, "t", !batch);  // the batch loops are throughput-bound: chained sums
     for (size_t i = 0; i < exprs.size(); ++i) blk.assign(batch ? soa(lhs, i) : lhs + "[" + std::to_string(i) + "]", exprs[i]);
     return blk.code(indent);
   };

@@ -131,6 +131,10 @@ class Dag {
   }
   size_t size() const { return nodes_.size(); }
 
+  /// Sums as balanced trees (short dependency chains, for latency-bound code) or left-to-right
+  /// chains (fewest operations after FMA contraction, for throughput-bound code).
+  bool balanced_sums = true;
+
   /// Σ terms[lo, hi) printed as a balanced tree: a + b + (c + d). A single term is printed at
   /// `min_prec`; a compound sum is parenthesised when min_prec is above that of +.
   std::string print_balanced(const std::vector<int>& terms, size_t lo, size_t hi, int min_prec,
@@ -164,6 +168,13 @@ class Dag {
         if (pos.empty()) {
           s = "-" + print_balanced(negs, 0, negs.size(), 20, names);
           return precedence(Kind::Neg) < min_prec ? "(" + s + ")" : s;
+        }
+        if (!balanced_sums) {
+          // Throughput-bound code (the batch loops): a chain a·b + c·d − e·f contracts into one
+          // product and a fused multiply-add per further term, the fewest operations.
+          for (size_t k = 0; k < pos.size(); ++k) s += (k == 0 ? "" : " + ") + print(pos[k], 10, names);
+          for (int c : negs) s += " - " + print(c, 20, names);
+          break;
         }
         s = print_balanced(pos, 0, pos.size(), 10, names);
         if (!negs.empty()) s += " - " + print_balanced(negs, 0, negs.size(), 11, names);
@@ -331,8 +342,10 @@ struct Block::Impl {
   Impl(Bindings b, std::string p) : bindings(std::move(b)), prefix(std::move(p)) {}
 };
 
-Block::Block(const Bindings& bindings, std::string temp_prefix)
-    : impl_(std::make_unique<Impl>(bindings, std::move(temp_prefix))) {}
+Block::Block(const Bindings& bindings, std::string temp_prefix, bool balanced_sums)
+    : impl_(std::make_unique<Impl>(bindings, std::move(temp_prefix))) {
+  impl_->dag.balanced_sums = balanced_sums;
+}
 Block::~Block() = default;
 Block::Block(Block&&) noexcept = default;
 Block& Block::operator=(Block&&) noexcept = default;

@@ -43,7 +43,10 @@ std::pair<std::string, bool> canonical_signed_key(const GiNaC::ex& e, const Bind
 /// negative exponents go into one denominator; a factor -1 becomes unary minus.
 class Block {
  public:
-  Block(const Bindings& bindings, std::string temp_prefix = "t");
+  /// `balanced_sums`: print a + b + c + d as a + b + (c + d) (depth ⌈log2 n⌉, for latency-bound
+  /// code) rather than ((a + b) + c) + d (n − 1 operations after FMA contraction, for loops
+  /// over independent members, which are throughput-bound).
+  Block(const Bindings& bindings, std::string temp_prefix = "t", bool balanced_sums = true);
   ~Block();
   Block(Block&&) noexcept;
   Block& operator=(Block&&) noexcept;
