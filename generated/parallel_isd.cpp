@@ -55,51 +55,49 @@ int prepare(const double* p, double* cache) {
   const double t10 = p[2] * p[4] * t3 / t7;
   cache[18] = -t10;
   const double t11 = p[3] / t0;
-  const double t12 = -t11;
-  const double t13 = p[1] * p[3] * t3 / t7;
-  cache[19] = t12 + t13;
-  const double t14 = p[5] / t0;
-  cache[20] = p[1] * p[5] * t3 / t7 - t14;
-  cache[21] = t11 + t10 - t13;
-  const double t15 = p[6] * p[7] / t0;
-  cache[22] = p[1] * p[6] * p[7] * t3 / t7 - t15;
+  const double t12 = p[1] * p[3] * t3 / t7;
+  cache[19] = t12 - t11;
+  const double t13 = p[5] / t0;
+  cache[20] = p[1] * p[5] * t3 / t7 - t13;
+  cache[21] = t11 + t10 - t12;
+  const double t14 = p[6] * p[7] / t0;
+  cache[22] = p[1] * p[6] * p[7] * t3 / t7 - t14;
   cache[23] = p[4] / t0;
   cache[24] = -p[1] / t0;
-  const double t16 = p[0] + p[1];
-  const double t17 = p[2] * p[4] * t16 / t7;
-  const double t18 = p[2] / t0;
-  cache[25] = t18 - t17;
-  const double t19 = p[1] * p[3] * t16 / t7;
-  cache[26] = t19;
-  cache[27] = p[1] * p[5] * t16 / t7;
-  const double t20 = -t18;
-  cache[28] = t20 + t17 - t19;
-  cache[29] = p[1] * p[6] * p[7] * t16 / t7;
+  const double t15 = p[0] + p[1];
+  const double t16 = p[2] * p[4] * t15 / t7;
+  const double t17 = p[2] / t0;
+  cache[25] = t17 - t16;
+  const double t18 = p[1] * p[3] * t15 / t7;
+  cache[26] = t18;
+  cache[27] = p[1] * p[5] * t15 / t7;
+  cache[28] = t16 - (t17 + t18);
+  cache[29] = p[1] * p[6] * p[7] * t15 / t7;
   cache[30] = -p[1] * p[7] / t0;
   cache[31] = -p[1] * p[6] / t0;
-  const double t21 = p[2] * t3 * t6 / t7;
-  cache[32] = t18 - t21;
-  const double t22 = p[0] * p[3] * t6 / t7;
-  cache[33] = t11 - t22;
-  cache[34] = t14 - p[0] * p[5] * t6 / t7;
-  cache[35] = t20 + t12 + (t22 + t21);
-  cache[36] = t15 - p[0] * p[6] * p[7] * t6 / t7;
-  const double t23 = p[2] * t3 * t3 / t7;
-  cache[37] = -t23;
-  const double t24 = p[0] * p[3] * t3 / t7;
-  cache[38] = -t24;
+  const double t19 = p[2] * t3 * t6 / t7;
+  cache[32] = t17 - t19;
+  const double t20 = p[0] * p[3] * t6 / t7;
+  cache[33] = t11 - t20;
+  cache[34] = t13 - p[0] * p[5] * t6 / t7;
+  cache[35] = t20 + t19 - (t17 + t11);
+  cache[36] = t14 - p[0] * p[6] * p[7] * t6 / t7;
+  const double t21 = p[2] * t3 * t3 / t7;
+  cache[37] = -t21;
+  const double t22 = p[0] * p[3] * t3 / t7;
+  cache[38] = -t22;
   cache[39] = -p[0] * p[5] * t3 / t7;
-  cache[40] = t24 + t23;
+  cache[40] = t22 + t21;
   cache[41] = -p[0] * p[6] * p[7] * t3 / t7;
   cache[42] = t3 / t0;
   cache[43] = p[0] / t0;
-  const double t25 = p[2] * t16 * t3 / t7;
-  cache[44] = t18 - t25;
-  const double t26 = p[0] * p[3] * t16 / t7;
-  cache[45] = -t26;
-  cache[46] = -p[0] * p[5] * t16 / t7;
-  cache[47] = t20 + t26 + t25;
-  cache[48] = -p[0] * p[6] * p[7] * t16 / t7;
+  const double t23 = p[2] * t15 * t3 / t7;
+  cache[44] = t17 - t23;
+  const double t24 = p[0] * p[3] * t15 / t7;
+  cache[45] = -t24;
+  cache[46] = -p[0] * p[5] * t15 / t7;
+  cache[47] = t24 + t23 - t17;
+  cache[48] = -p[0] * p[6] * p[7] * t15 / t7;
   cache[49] = p[0] * p[7] / t0;
   cache[50] = p[0] * p[6] / t0;
   for (int k = 0; k < 51; ++k)
@@ -533,7 +531,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "parallel_isd",
-    "9c6bc1d1f61cedf4",
+    "d5af93cb080dfe22",
     4, 8, 3, 51,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

@@ -76,15 +76,14 @@ void rhs(const double* cache, const double* x, const double* u, double* dxdt) {
   (void)x;
   (void)u;
   dxdt[0] = x[1];
-  const double t0 = x[0] - x[2];
-  const double t1 = cache[0] * t0;
-  const double t2 = x[3] - x[4];
-  const double t3 = t0 * t0 * t0;
-  const double t4 = cache[2] * t3;
-  dxdt[1] = t1 + cache[1] * t2 + t4;
+  const double t0 = x[3] - x[4];
+  const double t1 = x[0] - x[2];
+  const double t2 = t1 * t1 * t1;
+  const double t3 = cache[0] * t1 + cache[2] * t2;
+  dxdt[1] = cache[1] * t0 + t3;
   dxdt[2] = x[3];
-  dxdt[3] = cache[3] * u[0] + cache[4] * x[0] + cache[5] * x[2] + (cache[6] * t2 + cache[7] * t3);
-  dxdt[4] = t1 + t4 + cache[8] * t2;
+  dxdt[3] = cache[3] * u[0] + cache[4] * x[0] + cache[5] * x[2] + (cache[6] * t0 + cache[7] * t2);
+  dxdt[4] = cache[8] * t0 + t3;
 }
 
 void outputs(const double* cache, const double* x, const double* u, double* y) {
@@ -170,22 +169,21 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[5] = 0.0;
   J[6] = 0.0;
   J[7] = 0.0;
-  const double t0 = x[0] - x[2];
-  const double t1 = cache[12] * t0;
-  const double t2 = x[3] - x[4];
-  const double t3 = t0 * t0 * t0;
-  const double t4 = cache[14] * t3;
-  J[8] = t1 + cache[13] * t2 + t4;
+  const double t0 = x[3] - x[4];
+  const double t1 = x[0] - x[2];
+  const double t2 = t1 * t1 * t1;
+  const double t3 = cache[12] * t1 + cache[14] * t2;
+  J[8] = cache[13] * t0 + t3;
   J[9] = 0.0;
   J[10] = 0.0;
-  const double t5 = cache[15] * t0;
-  J[11] = t5;
+  const double t4 = cache[15] * t1;
+  J[11] = t4;
   J[12] = 0.0;
-  J[13] = -cache[15] * t2;
-  const double t6 = cache[16] * t3;
-  J[14] = t6;
-  const double t7 = cache[17] * t3;
-  J[15] = t7;
+  J[13] = -cache[15] * t0;
+  const double t5 = cache[16] * t2;
+  J[14] = t5;
+  const double t6 = cache[17] * t2;
+  J[15] = t6;
   J[16] = 0.0;
   J[17] = 0.0;
   J[18] = 0.0;
@@ -195,21 +193,21 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[22] = 0.0;
   J[23] = 0.0;
   J[24] = 0.0;
-  J[25] = cache[18] * u[0] + cache[19] * x[0] + cache[20] * x[2] + (cache[21] * t2 + cache[22] * t3);
+  J[25] = cache[18] * u[0] + cache[19] * x[0] + cache[20] * x[2] + (cache[21] * t0 + cache[22] * t2);
   J[26] = cache[23] * (u[0] - x[2]);
-  J[27] = cache[23] * t0;
+  J[27] = cache[23] * t1;
   J[28] = 0.0;
-  J[29] = -cache[23] * t2;
-  J[30] = cache[24] * t3;
-  J[31] = cache[25] * t3;
-  J[32] = t1 + t4 + cache[26] * t2;
+  J[29] = -cache[23] * t0;
+  J[30] = cache[24] * t2;
+  J[31] = cache[25] * t2;
+  J[32] = cache[26] * t0 + t3;
   J[33] = 0.0;
   J[34] = 0.0;
-  J[35] = t5;
-  J[36] = cache[27] * t2;
-  J[37] = cache[28] * t2;
-  J[38] = t6;
-  J[39] = t7;
+  J[35] = t4;
+  J[36] = cache[27] * t0;
+  J[37] = cache[28] * t0;
+  J[38] = t5;
+  J[39] = t6;
 }
 
 void out_jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -330,12 +328,11 @@ void rhs_batch(size_t count, const double* __restrict cache, const double* __res
     const double t0 = x[3 * count + i] - x[4 * count + i];
     const double t1 = x[2 * count + i] - x[i];
     const double t2 = t1 * t1 * t1;
-    const double t3 = -cache[2 * count + i] * t2;
-    const double t4 = -cache[i] * t1;
-    dxdt[1 * count + i] = cache[1 * count + i] * t0 + t3 + t4;
+    const double t3 = cache[2 * count + i] * t2 + cache[i] * t1;
+    dxdt[1 * count + i] = cache[1 * count + i] * t0 - t3;
     dxdt[2 * count + i] = x[3 * count + i];
     dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + cache[5 * count + i] * x[2 * count + i] + cache[6 * count + i] * t0 - cache[7 * count + i] * t2;
-    dxdt[4 * count + i] = cache[8 * count + i] * t0 + t3 + t4;
+    dxdt[4 * count + i] = cache[8 * count + i] * t0 - t3;
   }
 }
 
@@ -383,54 +380,50 @@ inline size_t simulate_road_t(const double* __restrict cache, double* __restrict
     double k1[5], k2[5], k3[5], k4[5], xt[5];
     {
       k1[0] = x[1];
-      const double t0 = x[0] - x[2];
-      const double t1 = cache[0] * t0;
-      const double t2 = x[3] - x[4];
-      const double t3 = t0 * t0 * t0;
-      const double t4 = cache[2] * t3;
-      k1[1] = t1 + cache[1] * t2 + t4;
+      const double t0 = x[3] - x[4];
+      const double t1 = x[0] - x[2];
+      const double t2 = t1 * t1 * t1;
+      const double t3 = cache[0] * t1 + cache[2] * t2;
+      k1[1] = cache[1] * t0 + t3;
       k1[2] = x[3];
-      k1[3] = cache[3] * u1[0] + cache[4] * x[0] + cache[5] * x[2] + (cache[6] * t2 + cache[7] * t3);
-      k1[4] = t1 + t4 + cache[8] * t2;
+      k1[3] = cache[3] * u1[0] + cache[4] * x[0] + cache[5] * x[2] + (cache[6] * t0 + cache[7] * t2);
+      k1[4] = cache[8] * t0 + t3;
     }
     for (int j = 0; j < 5; ++j) xt[j] = x[j] + h2 * k1[j];
     {
       k2[0] = xt[1];
-      const double t0 = xt[0] - xt[2];
-      const double t1 = cache[0] * t0;
-      const double t2 = xt[3] - xt[4];
-      const double t3 = t0 * t0 * t0;
-      const double t4 = cache[2] * t3;
-      k2[1] = t1 + cache[1] * t2 + t4;
+      const double t0 = xt[3] - xt[4];
+      const double t1 = xt[0] - xt[2];
+      const double t2 = t1 * t1 * t1;
+      const double t3 = cache[0] * t1 + cache[2] * t2;
+      k2[1] = cache[1] * t0 + t3;
       k2[2] = xt[3];
-      k2[3] = cache[3] * u2[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t2 + cache[7] * t3);
-      k2[4] = t1 + t4 + cache[8] * t2;
+      k2[3] = cache[3] * u2[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t0 + cache[7] * t2);
+      k2[4] = cache[8] * t0 + t3;
     }
     for (int j = 0; j < 5; ++j) xt[j] = x[j] + h2 * k2[j];
     {
       k3[0] = xt[1];
-      const double t0 = xt[0] - xt[2];
-      const double t1 = cache[0] * t0;
-      const double t2 = xt[3] - xt[4];
-      const double t3 = t0 * t0 * t0;
-      const double t4 = cache[2] * t3;
-      k3[1] = t1 + cache[1] * t2 + t4;
+      const double t0 = xt[3] - xt[4];
+      const double t1 = xt[0] - xt[2];
+      const double t2 = t1 * t1 * t1;
+      const double t3 = cache[0] * t1 + cache[2] * t2;
+      k3[1] = cache[1] * t0 + t3;
       k3[2] = xt[3];
-      k3[3] = cache[3] * u3[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t2 + cache[7] * t3);
-      k3[4] = t1 + t4 + cache[8] * t2;
+      k3[3] = cache[3] * u3[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t0 + cache[7] * t2);
+      k3[4] = cache[8] * t0 + t3;
     }
     for (int j = 0; j < 5; ++j) xt[j] = x[j] + h * k3[j];
     {
       k4[0] = xt[1];
-      const double t0 = xt[0] - xt[2];
-      const double t1 = cache[0] * t0;
-      const double t2 = xt[3] - xt[4];
-      const double t3 = t0 * t0 * t0;
-      const double t4 = cache[2] * t3;
-      k4[1] = t1 + cache[1] * t2 + t4;
+      const double t0 = xt[3] - xt[4];
+      const double t1 = xt[0] - xt[2];
+      const double t2 = t1 * t1 * t1;
+      const double t3 = cache[0] * t1 + cache[2] * t2;
+      k4[1] = cache[1] * t0 + t3;
       k4[2] = xt[3];
-      k4[3] = cache[3] * u4[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t2 + cache[7] * t3);
-      k4[4] = t1 + t4 + cache[8] * t2;
+      k4[3] = cache[3] * u4[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t0 + cache[7] * t2);
+      k4[4] = cache[8] * t0 + t3;
     }
     bool bad = false;
     for (int j = 0; j < 5; ++j) {
@@ -499,12 +492,11 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xi[3] - xi[4];
         const double t1 = xi[0] - xi[2];
         const double t2 = t1 * t1 * t1;
-        const double t3 = cache[2 * count + i] * t2;
-        const double t4 = cache[i] * t1;
-        k1[1] = cache[1 * count + i] * t0 + t3 + t4;
+        const double t3 = cache[2 * count + i] * t2 + cache[i] * t1;
+        k1[1] = cache[1 * count + i] * t0 + t3;
         k1[2] = xi[3];
         k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * xi[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
-        k1[4] = t3 + cache[8 * count + i] * t0 + t4;
+        k1[4] = cache[8 * count + i] * t0 + t3;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h2 * k1[j];
       {
@@ -512,12 +504,11 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xt[3] - xt[4];
         const double t1 = xt[0] - xt[2];
         const double t2 = t1 * t1 * t1;
-        const double t3 = cache[2 * count + i] * t2;
-        const double t4 = cache[i] * t1;
-        k2[1] = cache[1 * count + i] * t0 + t3 + t4;
+        const double t3 = cache[2 * count + i] * t2 + cache[i] * t1;
+        k2[1] = cache[1 * count + i] * t0 + t3;
         k2[2] = xt[3];
         k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
-        k2[4] = t3 + cache[8 * count + i] * t0 + t4;
+        k2[4] = cache[8 * count + i] * t0 + t3;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h2 * k2[j];
       {
@@ -525,12 +516,11 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xt[3] - xt[4];
         const double t1 = xt[0] - xt[2];
         const double t2 = t1 * t1 * t1;
-        const double t3 = cache[2 * count + i] * t2;
-        const double t4 = cache[i] * t1;
-        k3[1] = cache[1 * count + i] * t0 + t3 + t4;
+        const double t3 = cache[2 * count + i] * t2 + cache[i] * t1;
+        k3[1] = cache[1 * count + i] * t0 + t3;
         k3[2] = xt[3];
         k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
-        k3[4] = t3 + cache[8 * count + i] * t0 + t4;
+        k3[4] = cache[8 * count + i] * t0 + t3;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h * k3[j];
       {
@@ -538,12 +528,11 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xt[3] - xt[4];
         const double t1 = xt[0] - xt[2];
         const double t2 = t1 * t1 * t1;
-        const double t3 = cache[2 * count + i] * t2;
-        const double t4 = cache[i] * t1;
-        k4[1] = cache[1 * count + i] * t0 + t3 + t4;
+        const double t3 = cache[2 * count + i] * t2 + cache[i] * t1;
+        k4[1] = cache[1 * count + i] * t0 + t3;
         k4[2] = xt[3];
         k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
-        k4[4] = t3 + cache[8 * count + i] * t0 + t4;
+        k4[4] = cache[8 * count + i] * t0 + t3;
       }
       int out = 0;
       for (int j = 0; j < 5; ++j) {
@@ -571,7 +560,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "series_isd",
-    "7aad147d07c09e28",
+    "ed72365c8239db4e",
     5, 8, 3, 30,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

@@ -131,6 +131,58 @@ class Dag {
   }
   size_t size() const { return nodes_.size(); }
 
+  /// Sums of three or more terms that contain the same two terms (of one sign) get that pair as
+  /// one shared node: a + b + c and a + b + d become s + c and s + d, s = a + b, one addition
+  /// fewer (e.g. the spring force terms common to the sprung and inerter-node accelerations).
+  /// Greedy, the most frequent pair first (ties: smallest keys), until no pair is in two sums.
+  /// The rewritten sums keep their keys: they are only printed after this.
+  void share_pairs(const std::vector<int>& roots) {
+    auto is_neg = [&](int c) { return node(c).kind == Kind::Neg; };
+    for (int round = 0; round < 256; ++round) {
+      std::vector<int> adds, stack(roots);
+      std::vector<char> seen(nodes_.size(), 0);
+      while (!stack.empty()) {
+        const int id = stack.back();
+        stack.pop_back();
+        if (seen[static_cast<size_t>(id)]) continue;
+        seen[static_cast<size_t>(id)] = 1;
+        if (node(id).kind == Kind::Add && node(id).ch.size() >= 3) adds.push_back(id);
+        for (int c : node(id).ch) stack.push_back(c);
+      }
+      std::sort(adds.begin(), adds.end());
+      std::map<std::pair<int, int>, int> count;
+      for (int id : adds) {
+        const std::vector<int>& ch = node(id).ch;
+        for (size_t i = 0; i < ch.size(); ++i)
+          for (size_t j = i + 1; j < ch.size(); ++j)
+            if (is_neg(ch[i]) == is_neg(ch[j]) && ch[i] != ch[j])
+              ++count[{std::min(ch[i], ch[j]), std::max(ch[i], ch[j])}];
+      }
+      std::pair<int, int> best{-1, -1};
+      int best_n = 1;
+      std::string best_key;
+      for (const auto& [pr, n] : count) {
+        const std::string k = node(pr.first).key + "," + node(pr.second).key;
+        if (n > best_n || (n == best_n && n > 1 && k < best_key)) best = pr, best_n = n, best_key = k;
+      }
+      if (best.first < 0) return;
+      const auto [a, b] = best;
+      const int repl = is_neg(a) ? neg(nary(Kind::Add, {node(a).ch[0], node(b).ch[0]})) : nary(Kind::Add, {a, b});
+      for (int id : adds) {
+        std::vector<int> ch = node(id).ch;
+        auto ia = std::find(ch.begin(), ch.end(), a);
+        if (ia == ch.end()) continue;
+        ch.erase(ia);
+        auto ib = std::find(ch.begin(), ch.end(), b);
+        if (ib == ch.end()) continue;
+        ch.erase(ib);
+        ch.push_back(repl);
+        std::sort(ch.begin(), ch.end(), [&](int x, int y) { return node(x).key < node(y).key; });
+        nodes_[static_cast<size_t>(id)].ch = std::move(ch);
+      }
+    }
+  }
+
   /// Sums as balanced trees (short dependency chains, for latency-bound code) or left-to-right
   /// chains (fewest operations after FMA contraction, for throughput-bound code).
   bool balanced_sums = true;
@@ -357,6 +409,11 @@ void Block::assign(const std::string& lhs, const GiNaC::ex& e) {
 int Block::n_temporaries() const { return impl_->n_temps; }
 
 std::string Block::code(const std::string& indent) const {
+  {
+    std::vector<int> roots;
+    for (const auto& a : impl_->assignments) roots.push_back(a.second);
+    impl_->dag.share_pairs(roots);
+  }
   const Dag& dag = impl_->dag;
   const size_t n = dag.size();
   // Count the parents of every node reachable from the assignments (each parent edge once per
@@ -378,11 +435,17 @@ std::string Block::code(const std::string& indent) const {
       stack.push_back(c);
     }
   }
+  // A shared −(compound) shares the compound instead, so that a parent sum subtracts it
+  // (c·d − t, one fused operation) rather than adding a negated temporary.
+  for (size_t id = 0; id < n; ++id)
+    if (seen[id] && dag.node(static_cast<int>(id)).kind == Kind::Neg && uses[id] >= 2) {
+      const auto c = static_cast<size_t>(dag.node(static_cast<int>(id)).ch[0]);
+      uses[c] = std::max(uses[c], 2);
+    }
   auto is_temp = [&](int id) {
     const Kind k = dag.node(id).kind;
-    if (uses[static_cast<size_t>(id)] < 2 || k == Kind::Num || k == Kind::Var) return false;
-    // -x of a leaf is as cheap as reading it; -(compound) is shared so the compound is computed once.
-    return !(k == Kind::Neg && (dag.node(dag.node(id).ch[0]).kind == Kind::Var || dag.node(dag.node(id).ch[0]).kind == Kind::Num));
+    if (uses[static_cast<size_t>(id)] < 2 || k == Kind::Num || k == Kind::Var || k == Kind::Neg) return false;
+    return true;
   };
   std::vector<std::string> names(n);
   std::string out;
