@@ -407,12 +407,14 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
     for (size_t i = 0; i < count; ++i) {
       double xi[4];
       for (int j = 0; j < 4; ++j) xi[j] = x[j * count + i];
+      double ci[9];
+      for (int k = 0; k < 9; ++k) ci[k] = cache[k * count + i];
       if (Record) {
         double y[3];
         const double t0 = xi[0] - xi[2];
-        y[0] = cache[1 * count + i] * (xi[1] - xi[3]) + cache[2 * count + i] * t0 * t0 * t0 + cache[i] * t0;
+        y[0] = ci[0] * t0 + ci[1] * (xi[1] - xi[3]) + ci[2] * t0 * t0 * t0;
         y[1] = t0;
-        y[2] = cache[8 * count + i] * (u1[0] - xi[2]);
+        y[2] = ci[8] * (u1[0] - xi[2]);
         for (int o = 0; o < 3; ++o) {
           sum_y[o * count + i] += y[o];
           sum_y2[o * count + i] += y[o] * y[o];
@@ -421,42 +423,42 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
       double k1[4], k2[4], k3[4], k4[4], xt[4];
       {
         k1[0] = xi[1];
-        const double t0 = xi[1] - xi[3];
-        const double t1 = xi[0] - xi[2];
-        const double t2 = t1 * t1 * t1;
-        k1[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
+        const double t0 = xi[0] - xi[2];
+        const double t1 = xi[1] - xi[3];
+        const double t2 = t0 * t0 * t0;
+        k1[1] = ci[0] * t0 + ci[1] * t1 + ci[2] * t2;
         k1[2] = xi[3];
-        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * t0 + cache[6 * count + i] * xi[2] + cache[7 * count + i] * t2;
+        k1[3] = ci[3] * u1[0] + ci[4] * xi[0] + ci[5] * t1 + ci[6] * xi[2] + ci[7] * t2;
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k1[j];
       {
         k2[0] = xt[1];
-        const double t0 = xt[1] - xt[3];
-        const double t1 = xt[0] - xt[2];
-        const double t2 = t1 * t1 * t1;
-        k2[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
+        const double t0 = xt[0] - xt[2];
+        const double t1 = xt[1] - xt[3];
+        const double t2 = t0 * t0 * t0;
+        k2[1] = ci[0] * t0 + ci[1] * t1 + ci[2] * t2;
         k2[2] = xt[3];
-        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2;
+        k2[3] = ci[3] * u2[0] + ci[4] * xt[0] + ci[5] * t1 + ci[6] * xt[2] + ci[7] * t2;
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h2 * k2[j];
       {
         k3[0] = xt[1];
-        const double t0 = xt[1] - xt[3];
-        const double t1 = xt[0] - xt[2];
-        const double t2 = t1 * t1 * t1;
-        k3[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
+        const double t0 = xt[0] - xt[2];
+        const double t1 = xt[1] - xt[3];
+        const double t2 = t0 * t0 * t0;
+        k3[1] = ci[0] * t0 + ci[1] * t1 + ci[2] * t2;
         k3[2] = xt[3];
-        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2;
+        k3[3] = ci[3] * u3[0] + ci[4] * xt[0] + ci[5] * t1 + ci[6] * xt[2] + ci[7] * t2;
       }
       for (int j = 0; j < 4; ++j) xt[j] = xi[j] + h * k3[j];
       {
         k4[0] = xt[1];
-        const double t0 = xt[1] - xt[3];
-        const double t1 = xt[0] - xt[2];
-        const double t2 = t1 * t1 * t1;
-        k4[1] = cache[1 * count + i] * t0 + cache[2 * count + i] * t2 + cache[i] * t1;
+        const double t0 = xt[0] - xt[2];
+        const double t1 = xt[1] - xt[3];
+        const double t2 = t0 * t0 * t0;
+        k4[1] = ci[0] * t0 + ci[1] * t1 + ci[2] * t2;
         k4[2] = xt[3];
-        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * t0 + cache[6 * count + i] * xt[2] + cache[7 * count + i] * t2;
+        k4[3] = ci[3] * u4[0] + ci[4] * xt[0] + ci[5] * t1 + ci[6] * xt[2] + ci[7] * t2;
       }
       int out = 0;
       for (int j = 0; j < 4; ++j) {
@@ -484,7 +486,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "passive",
-    "05701d2728b35297",
+    "ec7636f33eee9d19",
     4, 7, 3, 26,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

@@ -475,12 +475,14 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
     for (size_t i = 0; i < count; ++i) {
       double xi[5];
       for (int j = 0; j < 5; ++j) xi[j] = x[j * count + i];
+      double ci[10];
+      for (int k = 0; k < 10; ++k) ci[k] = cache[k * count + i];
       if (Record) {
         double y[3];
         const double t0 = xi[0] - xi[2];
-        y[0] = cache[1 * count + i] * (xi[3] - xi[4]) + cache[2 * count + i] * t0 * t0 * t0 + cache[i] * t0;
+        y[0] = ci[0] * t0 + ci[1] * (xi[3] - xi[4]) + ci[2] * t0 * t0 * t0;
         y[1] = t0;
-        y[2] = cache[9 * count + i] * (u1[0] - xi[2]);
+        y[2] = ci[9] * (u1[0] - xi[2]);
         for (int o = 0; o < 3; ++o) {
           sum_y[o * count + i] += y[o];
           sum_y2[o * count + i] += y[o] * y[o];
@@ -492,11 +494,11 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xi[3] - xi[4];
         const double t1 = xi[0] - xi[2];
         const double t2 = t1 * t1 * t1;
-        const double t3 = cache[2 * count + i] * t2 + cache[i] * t1;
-        k1[1] = cache[1 * count + i] * t0 + t3;
+        const double t3 = ci[0] * t1 + ci[2] * t2;
+        k1[1] = ci[1] * t0 + t3;
         k1[2] = xi[3];
-        k1[3] = cache[3 * count + i] * u1[0] + cache[4 * count + i] * xi[0] + cache[5 * count + i] * xi[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
-        k1[4] = cache[8 * count + i] * t0 + t3;
+        k1[3] = ci[3] * u1[0] + ci[4] * xi[0] + ci[5] * xi[2] + ci[6] * t0 + ci[7] * t2;
+        k1[4] = ci[8] * t0 + t3;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h2 * k1[j];
       {
@@ -504,11 +506,11 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xt[3] - xt[4];
         const double t1 = xt[0] - xt[2];
         const double t2 = t1 * t1 * t1;
-        const double t3 = cache[2 * count + i] * t2 + cache[i] * t1;
-        k2[1] = cache[1 * count + i] * t0 + t3;
+        const double t3 = ci[0] * t1 + ci[2] * t2;
+        k2[1] = ci[1] * t0 + t3;
         k2[2] = xt[3];
-        k2[3] = cache[3 * count + i] * u2[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
-        k2[4] = cache[8 * count + i] * t0 + t3;
+        k2[3] = ci[3] * u2[0] + ci[4] * xt[0] + ci[5] * xt[2] + ci[6] * t0 + ci[7] * t2;
+        k2[4] = ci[8] * t0 + t3;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h2 * k2[j];
       {
@@ -516,11 +518,11 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xt[3] - xt[4];
         const double t1 = xt[0] - xt[2];
         const double t2 = t1 * t1 * t1;
-        const double t3 = cache[2 * count + i] * t2 + cache[i] * t1;
-        k3[1] = cache[1 * count + i] * t0 + t3;
+        const double t3 = ci[0] * t1 + ci[2] * t2;
+        k3[1] = ci[1] * t0 + t3;
         k3[2] = xt[3];
-        k3[3] = cache[3 * count + i] * u3[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
-        k3[4] = cache[8 * count + i] * t0 + t3;
+        k3[3] = ci[3] * u3[0] + ci[4] * xt[0] + ci[5] * xt[2] + ci[6] * t0 + ci[7] * t2;
+        k3[4] = ci[8] * t0 + t3;
       }
       for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h * k3[j];
       {
@@ -528,11 +530,11 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
         const double t0 = xt[3] - xt[4];
         const double t1 = xt[0] - xt[2];
         const double t2 = t1 * t1 * t1;
-        const double t3 = cache[2 * count + i] * t2 + cache[i] * t1;
-        k4[1] = cache[1 * count + i] * t0 + t3;
+        const double t3 = ci[0] * t1 + ci[2] * t2;
+        k4[1] = ci[1] * t0 + t3;
         k4[2] = xt[3];
-        k4[3] = cache[3 * count + i] * u4[0] + cache[4 * count + i] * xt[0] + cache[5 * count + i] * xt[2] + cache[6 * count + i] * t0 + cache[7 * count + i] * t2;
-        k4[4] = cache[8 * count + i] * t0 + t3;
+        k4[3] = ci[3] * u4[0] + ci[4] * xt[0] + ci[5] * xt[2] + ci[6] * t0 + ci[7] * t2;
+        k4[4] = ci[8] * t0 + t3;
       }
       int out = 0;
       for (int j = 0; j < 5; ++j) {
@@ -560,7 +562,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "series_isd",
-    "ed72365c8239db4e",
+    "d85dc1d50b32876e",
     5, 8, 3, 30,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

@@ -249,6 +249,7 @@ struct KernelInputs {
   const Bindings* batch;  // cache → cache[k * count + i]
   const std::vector<ex>* f;
   const std::vector<ex>* h;
+  size_t n_hot_cache;     // f and h read cache entries 0 … n_hot_cache − 1 only (hoisted first)
 };
 
 std::string road_kernels(const KernelInputs& in) {
@@ -349,16 +350,25 @@ std::string road_kernels(const KernelInputs& in) {
        "#if defined(__clang__)\n#pragma clang loop vectorize(assume_safety)\n#elif defined(__GNUC__)\n#pragma GCC ivdep\n#endif\n"
        "    for (size_t i = 0; i < count; ++i) {\n"
        "      double xi[" + NS + "];\n" + loop("      ", "xi[j] = x[j * count + i];");
+  // The member's cache row is copied into locals once per step (as the hand-written kernel does):
+  // the four stages then read registers, not nine strided streams with their own addresses.
+  Bindings member = *in.batch;
+  if (in.n_hot_cache > 0) {
+    const std::string NC = std::to_string(in.n_hot_cache);
+    s += "      double ci[" + NC + "];\n      for (int k = 0; k < " + NC + "; ++k) ci[k] = cache[k * count + i];\n";
+    for (const auto& [sym, text] : *in.hot)
+      if (text.rfind("cache[", 0) == 0) member[sym] = "ci" + text.substr(5);
+  }
   if (ny > 0)
     s += "      if (Record) {\n        double y[" + NY + "];\n" +
-         assign(bind(*in.batch, "xi", "u1"), "y", *in.h, "        ", false) +
+         assign(bind(member, "xi", "u1"), "y", *in.h, "        ", false) +
          "        for (int o = 0; o < " + NY + "; ++o) {\n"
          "          sum_y[o * count + i] += y[o];\n"
          "          sum_y2[o * count + i] += y[o] * y[o];\n"
          "        }\n      }\n";
   else
     s += "      (void)sum_y, (void)sum_y2;\n";
-  s += stages(*in.batch, "xi", "      ", false);
+  s += stages(member, "xi", "      ", false);
   s += "      int out = 0;\n"
        "      for (int j = 0; j < " + NS + "; ++j) {\n"
        "        xi[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);\n"
@@ -398,6 +408,7 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
   std::vector<ex> f(ns), h(ny);
   for (size_t i = 0; i < ns; ++i) f[i] = wrap("rhs", i, [&] { return em.hoist(dm.rhs[i]); });
   for (size_t i = 0; i < ny; ++i) h[i] = wrap("output", i, [&] { return em.hoist(dm.outputs[i]); });
+  const size_t n_hot_cache = em.cache_exprs().size();
   auto jacobian = [&](const std::vector<ex>& exprs, const auto& wrt, const char* what) {
     std::vector<ex> J;
     for (size_t i = 0; i < exprs.size(); ++i)
@@ -530,7 +541,7 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
         << list(ny, [&](size_t i) { return std::to_string(dm.output_input_order[i]); }) << "};\n";
   src << "\n";
   for (const auto& fn : fns) src << render(fn) << "\n";
-  src << road_kernels({&dm, &em.hot(), &em.batch(), &f, &h});
+  src << road_kernels({&dm, &em.hot(), &em.batch(), &f, &h, n_hot_cache});
   auto arr = [&](bool has, const char* n) { return has ? std::string(n) : std::string("nullptr"); };
   src << "const isd_model kModel = {\n"
       << "    ISD_MODEL_ABI_VERSION,\n"
