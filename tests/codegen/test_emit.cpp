@@ -126,6 +126,41 @@ TEST(Emit, BannerAndEntryDoNotChangeTheHash) {
   EXPECT_NE(emit_model(m).hash, plain.hash);
 }
 
+TEST(Block, SumsAreBalancedOrChainedAndCommonPairsAreShared) {
+  const symbol a("a"), b("b"), c("c"), d("d"), e("e");
+  const Bindings bind = {{a, "a"}, {b, "b"}, {c, "c"}, {d, "d"}, {e, "e"}};
+  Block balanced(bind);
+  balanced.assign("y", a + b + c + d);
+  EXPECT_EQ(balanced.code(""), "y = a + b + (c + d);\n");
+  Block chained(bind, "t", false);
+  chained.assign("y", a + b + c + d - e);
+  EXPECT_EQ(chained.code(""), "y = a + b + c + d - e;\n");
+  // −a − b occurs in both sums: a + b is computed once and subtracted (not a negated temporary).
+  Block shared(bind);
+  shared.assign("y0", c * d - a - b);
+  shared.assign("y1", e - a - b);
+  EXPECT_EQ(shared.code(""), "const double t0 = a + b;\ny0 = c * d - t0;\ny1 = e - t0;\n");
+}
+
+TEST(Emit, MonomialsSharingACacheEntryAreFactored) {
+  const EmittedCode code = emit_model(series_isd_by_hand());
+  const auto begin = code.source.find("void rhs(");
+  const std::string rhs = code.source.substr(begin, code.source.find("\n}\n", begin) - begin);
+  // −(k1/m1)·x0 + (k1/m1)·x2 is one product cache[k] * (x0 − x2): no entry twice in a statement.
+  size_t pos = 0;
+  while (pos < rhs.size()) {
+    const size_t eol = rhs.find('\n', pos);
+    const std::string line = rhs.substr(pos, eol - pos);
+    for (size_t at = line.find("cache["); at != std::string::npos; at = line.find("cache[", at + 1)) {
+      const std::string ref = line.substr(at, line.find(']', at) - at + 1);
+      EXPECT_EQ(line.find(ref, at + 1), std::string::npos) << line;
+    }
+    pos = eol == std::string::npos ? rhs.size() : eol + 1;
+  }
+  // The fused batch kernel reads each member's cache row once per step into locals.
+  EXPECT_NE(code.source.find("ci[k] = cache[k * count + i];"), std::string::npos);
+}
+
 TEST(Emit, HotPathHasNoParameterArithmeticDivisionOrPow) {
   const EmittedCode code = emit_model(series_isd_by_hand());
   const auto begin = code.source.find("void rhs(");
