@@ -166,7 +166,7 @@ TEST_F(Jit, FailingCompilerReportsItsOutput) {
 }
 
 TEST_F(Jit, ShippedNetworkIsBuiltInUnlessDisabled) {
-  if (isd_generated_model("passive") == nullptr) GTEST_SKIP() << "generated/ is bootstrapping";
+  ASSERT_NE(isd_generated_model("passive"), nullptr) << "generated/ has no built-in passive (run the regenerate target)";
   EXPECT_EQ(load_network("passive", options_).origin, "built-in");
   LoadOptions forced = options_;
   forced.no_builtin = true;

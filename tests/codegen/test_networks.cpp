@@ -47,7 +47,7 @@ class Shipped : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(Shipped, GeneratedAgreesWithGinacAndIsFresh) {
   const isd_model* gen = isd_generated_model(GetParam());
-  if (gen == nullptr) GTEST_SKIP() << "generated/ is bootstrapping: no built-in " << GetParam();
+  ASSERT_NE(gen, nullptr) << "generated/ has no built-in " << GetParam() << " (run the regenerate target)";
   const isd::synth::DerivedModel dm = derive_shipped(GetParam());
   check_against_ginac(dm, *gen, 21);
   // The built-in table is what the current emitter writes (else the loader would not use it).
@@ -57,7 +57,7 @@ TEST_P(Shipped, GeneratedAgreesWithGinacAndIsFresh) {
 TEST_P(Shipped, GeneratedEqualsHandWrittenReference) {
   const isd_model* gen = isd_generated_model(GetParam());
   const isd_model* ref = isd_reference_model(GetParam());
-  if (gen == nullptr || ref == nullptr) GTEST_SKIP() << "no generated or reference model " << GetParam();
+  ASSERT_TRUE(gen != nullptr && ref != nullptr) << "no generated or reference model " << GetParam();
   ASSERT_EQ(gen->n_states, ref->n_states);
   ASSERT_EQ(gen->n_params, ref->n_params);
   ASSERT_EQ(gen->n_outputs, ref->n_outputs);
