@@ -44,8 +44,13 @@ endif()
 # Flags for numeric hot paths (generated code, the simulator).
 add_library(isd_fast INTERFACE)
 target_compile_options(isd_fast INTERFACE -O3 -fno-math-errno)
+# This machine's instruction set, for code that does NOT use Eigen (generated/, reference/). Eigen's
+# templates assume EIGEN_MAX_ALIGN_BYTES from the flags of each translation unit; mixing -march=native
+# units (64-byte AVX-512 stores) with default ones (16-byte allocations) in one program breaks the
+# one-definition rule and gave misaligned stores (found by UBSan in the report's frequency responses).
+add_library(isd_native INTERFACE)
 if(ISD_NATIVE)
-  target_compile_options(isd_fast INTERFACE -march=native)
+  target_compile_options(isd_native INTERFACE -march=native)
 endif()
 
 # The compiled-model interface (C ABI): the only thing analyses know about a model.
@@ -86,7 +91,7 @@ endif()
 # find_package(isd) support.
 install(DIRECTORY core/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY networks/ DESTINATION ${CMAKE_INSTALL_DATADIR}/isd/networks)
-install(TARGETS isd_core isd_warnings isd_fast EXPORT isdTargets)
+install(TARGETS isd_core isd_warnings isd_fast isd_native EXPORT isdTargets)
 include(CMakePackageConfigHelpers)
 configure_package_config_file(cmake/isdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/isdConfig.cmake
   INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isd)

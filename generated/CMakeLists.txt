@@ -26,7 +26,7 @@ add_library(isd::generated ALIAS isd_generated)
 target_include_directories(isd_generated PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(isd_generated PUBLIC isd_core PRIVATE isd_fast)
+target_link_libraries(isd_generated PUBLIC isd_core PRIVATE isd_fast isd_native)
 target_compile_options(isd_generated PRIVATE -Wall -Wextra -Werror)
 
 # Rewrite the checked-in copy from networks/ with the current generator.

@@ -5,4 +5,4 @@ add_library(isd_reference STATIC src/reference.cpp)
 add_library(isd::reference ALIAS isd_reference)
 target_include_directories(isd_reference PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(isd_reference PUBLIC isd_core PRIVATE isd_warnings isd_fast)
+target_link_libraries(isd_reference PUBLIC isd_core PRIVATE isd_warnings isd_fast isd_native)
