@@ -159,7 +159,9 @@ TEST(FusedKernel, RecordsSumsOnlyWhenAsked) {
   std::vector<double> z2(6, 0.0);
   ASSERT_EQ(m->simulate_road(pr.cache.data(), z2.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6, sy.data(), sy2.data()),
             w.size());
-  EXPECT_EQ(z, z2);  // recording does not change the trajectory
+  // Recording does not change the trajectory (to rounding: with -march=native the compiler may
+  // contract the two variants' arithmetic into fused multiply-adds differently).
+  for (size_t i = 0; i < z.size(); ++i) EXPECT_NEAR(z[i], z2[i], 1e-13 * (1 + std::abs(z[i]))) << i;
   for (int o = 0; o < 3; ++o) {
     EXPECT_NE(sy[static_cast<size_t>(o)], 1.0);
     EXPECT_GT(sy2[static_cast<size_t>(o)], 2.0);  // += Σ y², from the caller's value

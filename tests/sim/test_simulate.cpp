@@ -144,7 +144,10 @@ TEST(Simulate, HistoryIsDecimatedAndItsRmsIsTheSimulationRms) {
   EXPECT_DOUBLE_EQ(th.t[0], 0.0);
   EXPECT_NEAR(th.t[1], 0.01, 1e-15);
   const auto r = rms_simulation(m, m.defaults(), RoadSpec{}, o);
-  EXPECT_EQ(th.rms.rms, r.rms);
+  // simulate() runs the generic loop, rms_simulation() the model's fused kernel (compiled for this
+  // machine, with fused multiply-adds): the same trajectory to rounding.
+  ASSERT_EQ(th.rms.rms.size(), r.rms.size());
+  for (size_t i = 0; i < r.rms.size(); ++i) EXPECT_NEAR(th.rms.rms[i], r.rms[i], 1e-12 * r.rms[i]) << i;
   // Every 10th sample of the same trajectory: its mean square is close to the full-rate one.
   double m2 = 0;
   for (double v : th.y[1]) m2 += v * v;
