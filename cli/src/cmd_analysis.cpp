@@ -90,12 +90,7 @@ struct RmsArgs {
 };
 
 int run_rms(const RmsArgs& a) {
-  sim::RmsMethod method;
-  try {
-    method = sim::parse_rms_method(a.method);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  const sim::RmsMethod method = rms_method(a.method);
   const sim::RoadSpec road = road_from(a.common);
   const sim::SimOptions so = sim_options(a.sim);
   Loaded l = load(a.common.network, a.common.sets);
@@ -244,12 +239,7 @@ struct SweepArgs {
 };
 
 int run_sweep(const SweepArgs& a) {
-  sim::RmsMethod method;
-  try {
-    method = sim::parse_rms_method(a.method);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  const sim::RmsMethod method = rms_method(a.method);
   if (a.points < 2) throw UsageError("--points must be at least 2");
   const sim::RoadSpec road = road_from(a.common);
   const sim::SimOptions so = sim_options(a.sim);

@@ -121,11 +121,7 @@ int run_optimize(const OptimizeArgs& a) {
   if (a.algorithm != "paper-ga" && a.algorithm != "nsga2")
     throw UsageError("--algorithm must be paper-ga or nsga2, got '" + a.algorithm + "'");
   optim::DesignProblem pb;
-  try {
-    pb.method = sim::parse_rms_method(a.method);
-  } catch (const std::invalid_argument& e) {
-    throw UsageError(e.what());
-  }
+  pb.method = rms_method(a.method);
   pb.road = road_from(a.common);
   if (a.duration) pb.sim.duration_s = *a.duration;
   if (a.dt) pb.sim.dt_s = *a.dt;

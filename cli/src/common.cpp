@@ -108,6 +108,14 @@ void apply_sets(const codegen::LoadedNetwork& net, const std::vector<std::string
   }
 }
 
+sim::RmsMethod rms_method(const std::string& name) {
+  try {
+    return sim::parse_rms_method(name);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(e.what());
+  }
+}
+
 std::string resolve(const std::string& network) {
   try {
     return codegen::resolve_network(network);

@@ -3,6 +3,7 @@
 #pragma once
 
 #include "isd/codegen/loader.h"
+#include "isd/sim/analysis.h"
 #include "isd/sim/road.h"
 
 #include <CLI/CLI.hpp>
@@ -42,6 +43,9 @@ sim::RoadSpec road_from(const CommonOptions& o);
 
 /// The network file for a path or shipped name; throws UsageError when there is none.
 std::string resolve(const std::string& network);
+
+/// The RMS method named by --method; an unknown name is a UsageError.
+sim::RmsMethod rms_method(const std::string& name);
 
 /// A loaded network with its parameter vector after --set.
 struct Loaded {

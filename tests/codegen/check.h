@@ -6,13 +6,32 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <random>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 namespace isd::codegen::test {
+
+/// One private model cache per test program (named after `prefix`), removed at exit.
+/// Regression (found by AddressSanitizer): the name used to live in a function-local static string
+/// that the atexit() cleanup read after its destructor had run; it is kept on the heap, never freed.
+inline const std::string& private_cache_dir(const char* prefix) {
+  static const std::string* dir = [prefix] {
+    auto* t = new std::string((std::filesystem::temp_directory_path() / (std::string(prefix) + "-XXXXXX")).string());
+    if (::mkdtemp(t->data()) == nullptr) throw std::runtime_error("mkdtemp");
+    std::atexit([] { std::filesystem::remove_all(*dir); });
+    return t;
+  }();
+  return *dir;
+}
+
 
 /// A random admissible-looking point: parameters perturbed ±20 % around the defaults (zero defaults
 /// drawn from the bounds, or [0.1, 1]), states and inputs of suspension size.

@@ -16,18 +16,7 @@ namespace {
 using GiNaC::ex;
 using GiNaC::symbol;
 
-// One private model cache for this test program, removed at exit.
-// Regression (found by AddressSanitizer): the name lived in a function-local static string that the
-// atexit() cleanup read after its destructor had run. Keep it on the heap, never freed.
-const std::string& cache_dir() {
-  static const std::string* dir = [] {
-    auto* t = new std::string((std::filesystem::temp_directory_path() / "isd-codegen-test-XXXXXX").string());
-    if (::mkdtemp(t->data()) == nullptr) throw std::runtime_error("mkdtemp");
-    std::atexit([] { std::filesystem::remove_all(cache_dir()); });
-    return t;
-  }();
-  return *dir;
-}
+const std::string& cache_dir() { return private_cache_dir("isd-codegen-test"); }
 
 isd::Model compile(const isd::synth::DerivedModel& dm) {
   EmitOptions eo;

@@ -16,17 +16,7 @@
 namespace isd::codegen::test {
 namespace {
 
-// Regression (found by AddressSanitizer): the directory name was a function-local static string
-// that the atexit() cleanup read after its destructor had run. Keep it on the heap, never freed.
-const std::string& cache_dir() {
-  static const std::string* dir = [] {
-    auto* t = new std::string((std::filesystem::temp_directory_path() / "isd-codegen-networks-XXXXXX").string());
-    if (::mkdtemp(t->data()) == nullptr) throw std::runtime_error("mkdtemp");
-    std::atexit([] { std::filesystem::remove_all(cache_dir()); });
-    return t;
-  }();
-  return *dir;
-}
+const std::string& cache_dir() { return private_cache_dir("isd-codegen-networks"); }
 
 isd::synth::DerivedModel derive_text(const std::string& text, const std::string& file) {
   return isd::synth::derive(isd::synth::parse_network(text, file));
