@@ -8,7 +8,7 @@
 #define ISD_PARALLEL_ISD_N_STATES 4
 #define ISD_PARALLEL_ISD_N_PARAMS 8
 #define ISD_PARALLEL_ISD_N_OUTPUTS 3
-#define ISD_PARALLEL_ISD_N_CACHE 51
+#define ISD_PARALLEL_ISD_N_CACHE 33
 
 #ifdef __cplusplus
 extern "C" {

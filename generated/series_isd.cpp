@@ -24,49 +24,37 @@ int prepare(const double* p, double* cache) {
   (void)cache;
   const double r0 = p[0] * p[1] * p[4];
   if (!(std::isfinite(r0) && r0 != 0.0)) return 1;
-  cache[0] = -p[3] / p[0];
-  cache[1] = p[5] / p[0];
-  const double t0 = p[6] * p[7];
-  cache[2] = -t0 / p[0];
-  const double t1 = p[2] / p[1];
-  cache[3] = t1;
-  const double t2 = p[3] / p[1];
-  cache[4] = t2;
-  cache[5] = -(t1 + t2);
-  cache[6] = -p[5] / p[1];
-  cache[7] = t0 / p[1];
-  const double t3 = p[0] + p[4];
-  const double t4 = p[5] * t3;
-  const double t5 = p[0] * p[4];
-  cache[8] = t4 / t5;
-  cache[9] = -p[2];
-  const double t6 = 3.0 * p[6] * p[7];
-  cache[10] = -t6 / p[0];
-  cache[11] = t6 / p[1];
-  const double t7 = p[0] * p[0];
-  cache[12] = p[3] / t7;
-  cache[13] = -p[5] / t7;
-  cache[14] = t0 / t7;
-  cache[15] = -1.0 / p[0];
-  cache[16] = -p[7] / p[0];
-  cache[17] = -p[6] / p[0];
-  const double t8 = p[1] * p[1];
-  const double t9 = p[2] / t8;
-  cache[18] = -t9;
-  const double t10 = p[3] / t8;
-  cache[19] = -t10;
-  cache[20] = t9 + t10;
-  cache[21] = p[5] / t8;
-  cache[22] = -t0 / t8;
-  cache[23] = 1.0 / p[1];
-  cache[24] = p[7] / p[1];
-  cache[25] = p[6] / p[1];
-  const double t11 = p[5] / t5;
-  cache[26] = t11 - t4 / (p[4] * t7);
-  cache[27] = t11 - t4 / (p[0] * p[4] * p[4]);
-  cache[28] = t3 / t5;
-  cache[29] = -(p[2] + p[3]) / p[1];
-  for (int k = 0; k < 30; ++k)
+  cache[0] = p[6] * p[7];
+  cache[1] = p[3];
+  cache[2] = -p[5];
+  cache[3] = -1.0 / p[0];
+  cache[4] = p[2];
+  cache[5] = 1.0 / p[1];
+  const double t0 = p[0] + p[4];
+  const double t1 = p[5] * t0;
+  const double t2 = p[0] * p[4];
+  cache[6] = t1 / t2;
+  cache[7] = 3.0 * p[6] * p[7];
+  cache[8] = p[5] / p[0];
+  const double t3 = p[2] + p[3];
+  cache[9] = t3;
+  cache[10] = -p[5] / p[1];
+  cache[11] = p[2] / p[1];
+  const double t4 = p[0] * p[0];
+  cache[12] = 1.0 / t4;
+  cache[13] = -p[7] / p[0];
+  cache[14] = -p[6] / p[0];
+  cache[15] = -1.0 / (p[1] * p[1]);
+  cache[16] = p[7] / p[1];
+  cache[17] = p[6] / p[1];
+  const double t5 = p[5] / t2;
+  cache[18] = t5 - t1 / (p[4] * t4);
+  cache[19] = t5 - t1 / (p[0] * p[4] * p[4]);
+  cache[20] = t0 / t2;
+  cache[21] = -p[3] / p[0];
+  cache[22] = p[3] / p[1];
+  cache[23] = -t3 / p[1];
+  for (int k = 0; k < 24; ++k)
     if (!std::isfinite(cache[k])) return 2;
   return 0;
 }
@@ -75,15 +63,20 @@ void rhs(const double* cache, const double* x, const double* u, double* dxdt) {
   (void)cache;
   (void)x;
   (void)u;
-  dxdt[0] = x[1];
+  const double r0 = x[1];
   const double t0 = x[3] - x[4];
-  const double t1 = x[0] - x[2];
-  const double t2 = t1 * t1 * t1;
-  const double t3 = cache[0] * t1 + cache[2] * t2;
-  dxdt[1] = cache[1] * t0 + t3;
-  dxdt[2] = x[3];
-  dxdt[3] = cache[3] * u[0] + cache[4] * x[0] + cache[5] * x[2] + (cache[6] * t0 + cache[7] * t2);
-  dxdt[4] = cache[8] * t0 + t3;
+  const double t1 = cache[2] * t0;
+  const double t2 = x[0] - x[2];
+  const double t3 = cache[0] * t2 * t2 * t2 + cache[1] * t2;
+  const double r1 = cache[3] * (t1 + t3);
+  const double r2 = x[3];
+  const double r3 = cache[5] * (t1 + cache[4] * (u[0] - x[2]) + t3);
+  const double r4 = cache[3] * t3 + cache[6] * t0;
+  dxdt[0] = r0;
+  dxdt[1] = r1;
+  dxdt[2] = r2;
+  dxdt[3] = r3;
+  dxdt[4] = r4;
 }
 
 void outputs(const double* cache, const double* x, const double* u, double* y) {
@@ -91,9 +84,12 @@ void outputs(const double* cache, const double* x, const double* u, double* y) {
   (void)x;
   (void)u;
   const double t0 = x[0] - x[2];
-  y[0] = cache[0] * t0 + cache[1] * (x[3] - x[4]) + cache[2] * t0 * t0 * t0;
-  y[1] = t0;
-  y[2] = cache[9] * (u[0] - x[2]);
+  const double r0 = cache[3] * (cache[0] * t0 * t0 * t0 + cache[1] * t0 + cache[2] * (x[3] - x[4]));
+  const double r1 = t0;
+  const double r2 = -cache[4] * (u[0] - x[2]);
+  y[0] = r0;
+  y[1] = r1;
+  y[2] = r2;
 }
 
 void jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -107,31 +103,29 @@ void jac_x(const double* p, const double* cache, const double* x, const double* 
   J[3] = 0.0;
   J[4] = 0.0;
   const double t0 = x[0] - x[2];
-  const double t1 = t0 * t0;
-  const double t2 = cache[10] * t1;
-  const double t3 = cache[0] + t2;
+  const double t1 = cache[7] * t0 * t0;
+  const double t2 = cache[1] + t1;
+  const double t3 = cache[3] * t2;
   J[5] = t3;
   J[6] = 0.0;
-  const double t4 = -(cache[0] + t2);
-  J[7] = t4;
-  J[8] = cache[1];
-  J[9] = -cache[1];
+  J[7] = -t3;
+  J[8] = cache[8];
+  J[9] = -cache[8];
   J[10] = 0.0;
   J[11] = 0.0;
   J[12] = 0.0;
   J[13] = 1.0;
   J[14] = 0.0;
-  const double t5 = cache[11] * t1;
-  J[15] = cache[4] + t5;
+  J[15] = cache[5] * t2;
   J[16] = 0.0;
-  J[17] = cache[5] - t5;
-  J[18] = cache[6];
-  J[19] = -cache[6];
+  J[17] = -cache[5] * (cache[9] + t1);
+  J[18] = cache[10];
+  J[19] = -cache[10];
   J[20] = t3;
   J[21] = 0.0;
-  J[22] = t4;
-  J[23] = cache[8];
-  J[24] = -cache[8];
+  J[22] = -t3;
+  J[23] = cache[6];
+  J[24] = -cache[6];
 }
 
 void jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -148,7 +142,7 @@ void jac_u(const double* p, const double* cache, const double* x, const double* 
   J[6] = 0.0;
   J[7] = 0.0;
   J[8] = 0.0;
-  J[9] = cache[3];
+  J[9] = cache[11];
   J[10] = 0.0;
   J[11] = 0.0;
   J[12] = 0.0;
@@ -170,20 +164,21 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[6] = 0.0;
   J[7] = 0.0;
   const double t0 = x[3] - x[4];
-  const double t1 = x[0] - x[2];
-  const double t2 = t1 * t1 * t1;
-  const double t3 = cache[12] * t1 + cache[14] * t2;
-  J[8] = cache[13] * t0 + t3;
+  const double t1 = cache[2] * t0;
+  const double t2 = x[0] - x[2];
+  const double t3 = t2 * t2 * t2;
+  const double t4 = cache[0] * t3 + cache[1] * t2;
+  J[8] = cache[12] * (t1 + t4);
   J[9] = 0.0;
   J[10] = 0.0;
-  const double t4 = cache[15] * t1;
-  J[11] = t4;
+  const double t5 = cache[3] * t2;
+  J[11] = t5;
   J[12] = 0.0;
-  J[13] = -cache[15] * t0;
-  const double t5 = cache[16] * t2;
-  J[14] = t5;
-  const double t6 = cache[17] * t2;
-  J[15] = t6;
+  J[13] = -cache[3] * t0;
+  const double t6 = cache[13] * t3;
+  J[14] = t6;
+  const double t7 = cache[14] * t3;
+  J[15] = t7;
   J[16] = 0.0;
   J[17] = 0.0;
   J[18] = 0.0;
@@ -193,21 +188,22 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[22] = 0.0;
   J[23] = 0.0;
   J[24] = 0.0;
-  J[25] = cache[18] * u[0] + cache[19] * x[0] + cache[20] * x[2] + (cache[21] * t0 + cache[22] * t2);
-  J[26] = cache[23] * (u[0] - x[2]);
-  J[27] = cache[23] * t1;
+  const double t8 = u[0] - x[2];
+  J[25] = cache[15] * (t1 + cache[4] * t8 + t4);
+  J[26] = cache[5] * t8;
+  J[27] = cache[5] * t2;
   J[28] = 0.0;
-  J[29] = -cache[23] * t0;
-  J[30] = cache[24] * t2;
-  J[31] = cache[25] * t2;
-  J[32] = cache[26] * t0 + t3;
+  J[29] = -cache[5] * t0;
+  J[30] = cache[16] * t3;
+  J[31] = cache[17] * t3;
+  J[32] = cache[12] * t4 + cache[18] * t0;
   J[33] = 0.0;
   J[34] = 0.0;
-  J[35] = t4;
-  J[36] = cache[27] * t0;
-  J[37] = cache[28] * t0;
-  J[38] = t5;
-  J[39] = t6;
+  J[35] = t5;
+  J[36] = cache[19] * t0;
+  J[37] = cache[20] * t0;
+  J[38] = t6;
+  J[39] = t7;
 }
 
 void out_jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
@@ -216,12 +212,12 @@ void out_jac_x(const double* p, const double* cache, const double* x, const doub
   (void)x;
   (void)u;
   const double t0 = x[0] - x[2];
-  const double t1 = cache[10] * t0 * t0;
-  J[0] = cache[0] + t1;
+  const double t1 = cache[3] * (cache[1] + cache[7] * t0 * t0);
+  J[0] = t1;
   J[1] = 0.0;
-  J[2] = -(cache[0] + t1);
-  J[3] = cache[1];
-  J[4] = -cache[1];
+  J[2] = -t1;
+  J[3] = cache[8];
+  J[4] = -cache[8];
   J[5] = 1.0;
   J[6] = 0.0;
   J[7] = -1.0;
@@ -229,7 +225,7 @@ void out_jac_x(const double* p, const double* cache, const double* x, const doub
   J[9] = 0.0;
   J[10] = 0.0;
   J[11] = 0.0;
-  J[12] = -cache[9];
+  J[12] = cache[4];
   J[13] = 0.0;
   J[14] = 0.0;
 }
@@ -245,7 +241,7 @@ void out_jac_u(const double* p, const double* cache, const double* x, const doub
   J[3] = 0.0;
   J[4] = 0.0;
   J[5] = 0.0;
-  J[6] = cache[9];
+  J[6] = -cache[4];
   J[7] = 0.0;
   J[8] = 0.0;
 }
@@ -258,26 +254,26 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   A[2] = 0.0;
   A[3] = 0.0;
   A[4] = 0.0;
-  A[5] = cache[0];
+  A[5] = cache[21];
   A[6] = 0.0;
-  A[7] = -cache[0];
-  A[8] = cache[1];
-  A[9] = -cache[1];
+  A[7] = -cache[21];
+  A[8] = cache[8];
+  A[9] = -cache[8];
   A[10] = 0.0;
   A[11] = 0.0;
   A[12] = 0.0;
   A[13] = 1.0;
   A[14] = 0.0;
-  A[15] = cache[4];
+  A[15] = cache[22];
   A[16] = 0.0;
-  A[17] = cache[29];
-  A[18] = cache[6];
-  A[19] = -cache[6];
-  A[20] = cache[0];
+  A[17] = cache[23];
+  A[18] = cache[10];
+  A[19] = -cache[10];
+  A[20] = cache[21];
   A[21] = 0.0;
-  A[22] = -cache[0];
-  A[23] = cache[8];
-  A[24] = -cache[8];
+  A[22] = -cache[21];
+  A[23] = cache[6];
+  A[24] = -cache[6];
   B[0] = 0.0;
   B[1] = 0.0;
   B[2] = 0.0;
@@ -287,17 +283,17 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   B[6] = 0.0;
   B[7] = 0.0;
   B[8] = 0.0;
-  B[9] = cache[3];
+  B[9] = cache[11];
   B[10] = 0.0;
   B[11] = 0.0;
   B[12] = 0.0;
   B[13] = 0.0;
   B[14] = 0.0;
-  C[0] = cache[0];
+  C[0] = cache[21];
   C[1] = 0.0;
-  C[2] = -cache[0];
-  C[3] = cache[1];
-  C[4] = -cache[1];
+  C[2] = -cache[21];
+  C[3] = cache[8];
+  C[4] = -cache[8];
   C[5] = 1.0;
   C[6] = 0.0;
   C[7] = -1.0;
@@ -305,7 +301,7 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   C[9] = 0.0;
   C[10] = 0.0;
   C[11] = 0.0;
-  C[12] = -cache[9];
+  C[12] = cache[4];
   C[13] = 0.0;
   C[14] = 0.0;
   D[0] = 0.0;
@@ -314,7 +310,7 @@ void linear(const double* p, const double* cache, double* A, double* B, double* 
   D[3] = 0.0;
   D[4] = 0.0;
   D[5] = 0.0;
-  D[6] = cache[9];
+  D[6] = -cache[4];
   D[7] = 0.0;
   D[8] = 0.0;
 }
@@ -325,14 +321,14 @@ void rhs_batch(size_t count, const double* __restrict cache, const double* __res
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     dxdt[i] = x[1 * count + i];
-    const double t0 = x[3 * count + i] - x[4 * count + i];
-    const double t1 = x[2 * count + i] - x[i];
-    const double t2 = t1 * t1 * t1;
-    const double t3 = cache[2 * count + i] * t2 + cache[i] * t1;
-    dxdt[1 * count + i] = cache[1 * count + i] * t0 - t3;
+    const double t0 = x[2 * count + i] - x[i];
+    const double t1 = cache[1 * count + i] * t0 + cache[i] * t0 * t0 * t0;
+    const double t2 = x[3 * count + i] - x[4 * count + i];
+    const double t3 = cache[2 * count + i] * t2;
+    dxdt[1 * count + i] = -cache[3 * count + i] * (t1 - t3);
     dxdt[2 * count + i] = x[3 * count + i];
-    dxdt[3 * count + i] = cache[3 * count + i] * u[i] + cache[4 * count + i] * x[i] + cache[5 * count + i] * x[2 * count + i] + cache[6 * count + i] * t0 - cache[7 * count + i] * t2;
-    dxdt[4 * count + i] = cache[8 * count + i] * t0 - t3;
+    dxdt[3 * count + i] = -cache[5 * count + i] * (t1 - t3 - cache[4 * count + i] * (u[i] - x[2 * count + i]));
+    dxdt[4 * count + i] = cache[6 * count + i] * t2 - cache[3 * count + i] * t1;
   }
 }
 
@@ -342,9 +338,9 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   (void)u;
   for (size_t i = 0; i < count; ++i) {
     const double t0 = x[2 * count + i] - x[i];
-    y[i] = cache[1 * count + i] * (x[3 * count + i] - x[4 * count + i]) - cache[2 * count + i] * t0 * t0 * t0 - cache[i] * t0;
+    y[i] = -cache[3 * count + i] * (cache[1 * count + i] * t0 + cache[i] * t0 * t0 * t0 - cache[2 * count + i] * (x[3 * count + i] - x[4 * count + i]));
     y[1 * count + i] = x[i] - x[2 * count + i];
-    y[2 * count + i] = cache[9 * count + i] * (u[i] - x[2 * count + i]);
+    y[2 * count + i] = -cache[4 * count + i] * (u[i] - x[2 * count + i]);
   }
 }
 
@@ -372,58 +368,58 @@ inline size_t simulate_road_t(const double* __restrict cache, double* __restrict
     if (Record) {
       double y[3];
       const double t0 = x[0] - x[2];
-      y[0] = cache[0] * t0 + cache[1] * (x[3] - x[4]) + cache[2] * t0 * t0 * t0;
+      y[0] = cache[3] * (cache[0] * t0 * t0 * t0 + cache[1] * t0 + cache[2] * (x[3] - x[4]));
       y[1] = t0;
-      y[2] = cache[9] * (u1[0] - x[2]);
+      y[2] = -cache[4] * (u1[0] - x[2]);
       for (int o = 0; o < 3; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];
     }
     double k1[5], k2[5], k3[5], k4[5], xt[5];
     {
       k1[0] = x[1];
       const double t0 = x[3] - x[4];
-      const double t1 = x[0] - x[2];
-      const double t2 = t1 * t1 * t1;
-      const double t3 = cache[0] * t1 + cache[2] * t2;
-      k1[1] = cache[1] * t0 + t3;
+      const double t1 = cache[2] * t0;
+      const double t2 = x[0] - x[2];
+      const double t3 = cache[0] * t2 * t2 * t2 + cache[1] * t2;
+      k1[1] = cache[3] * (t1 + t3);
       k1[2] = x[3];
-      k1[3] = cache[3] * u1[0] + cache[4] * x[0] + cache[5] * x[2] + (cache[6] * t0 + cache[7] * t2);
-      k1[4] = cache[8] * t0 + t3;
+      k1[3] = cache[5] * (t1 + cache[4] * (u1[0] - x[2]) + t3);
+      k1[4] = cache[3] * t3 + cache[6] * t0;
     }
     for (int j = 0; j < 5; ++j) xt[j] = x[j] + h2 * k1[j];
     {
       k2[0] = xt[1];
       const double t0 = xt[3] - xt[4];
-      const double t1 = xt[0] - xt[2];
-      const double t2 = t1 * t1 * t1;
-      const double t3 = cache[0] * t1 + cache[2] * t2;
-      k2[1] = cache[1] * t0 + t3;
+      const double t1 = cache[2] * t0;
+      const double t2 = xt[0] - xt[2];
+      const double t3 = cache[0] * t2 * t2 * t2 + cache[1] * t2;
+      k2[1] = cache[3] * (t1 + t3);
       k2[2] = xt[3];
-      k2[3] = cache[3] * u2[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t0 + cache[7] * t2);
-      k2[4] = cache[8] * t0 + t3;
+      k2[3] = cache[5] * (t1 + cache[4] * (u2[0] - xt[2]) + t3);
+      k2[4] = cache[3] * t3 + cache[6] * t0;
     }
     for (int j = 0; j < 5; ++j) xt[j] = x[j] + h2 * k2[j];
     {
       k3[0] = xt[1];
       const double t0 = xt[3] - xt[4];
-      const double t1 = xt[0] - xt[2];
-      const double t2 = t1 * t1 * t1;
-      const double t3 = cache[0] * t1 + cache[2] * t2;
-      k3[1] = cache[1] * t0 + t3;
+      const double t1 = cache[2] * t0;
+      const double t2 = xt[0] - xt[2];
+      const double t3 = cache[0] * t2 * t2 * t2 + cache[1] * t2;
+      k3[1] = cache[3] * (t1 + t3);
       k3[2] = xt[3];
-      k3[3] = cache[3] * u3[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t0 + cache[7] * t2);
-      k3[4] = cache[8] * t0 + t3;
+      k3[3] = cache[5] * (t1 + cache[4] * (u3[0] - xt[2]) + t3);
+      k3[4] = cache[3] * t3 + cache[6] * t0;
     }
     for (int j = 0; j < 5; ++j) xt[j] = x[j] + h * k3[j];
     {
       k4[0] = xt[1];
       const double t0 = xt[3] - xt[4];
-      const double t1 = xt[0] - xt[2];
-      const double t2 = t1 * t1 * t1;
-      const double t3 = cache[0] * t1 + cache[2] * t2;
-      k4[1] = cache[1] * t0 + t3;
+      const double t1 = cache[2] * t0;
+      const double t2 = xt[0] - xt[2];
+      const double t3 = cache[0] * t2 * t2 * t2 + cache[1] * t2;
+      k4[1] = cache[3] * (t1 + t3);
       k4[2] = xt[3];
-      k4[3] = cache[3] * u4[0] + cache[4] * xt[0] + cache[5] * xt[2] + (cache[6] * t0 + cache[7] * t2);
-      k4[4] = cache[8] * t0 + t3;
+      k4[3] = cache[5] * (t1 + cache[4] * (u4[0] - xt[2]) + t3);
+      k4[4] = cache[3] * t3 + cache[6] * t0;
     }
     bool bad = false;
     for (int j = 0; j < 5; ++j) {
@@ -447,123 +443,218 @@ size_t simulate_road(const double* cache, double* z, const double* w, size_t ste
   return simulate_road_t<false>(cache, z, w, steps, dt, a, g, blowup, nullptr, nullptr);
 }
 
+constexpr int kLanes = 8;      // one AVX-512 register of doubles (two AVX2, four SSE2 ones)
+constexpr size_t kChunk = 256;  // steps whose road stages are computed at a time
+typedef double Lanes __attribute__((vector_size(8 * kLanes)));
+typedef decltype(Lanes{} < Lanes{}) LaneMask;
+
+inline unsigned lane_bits(const LaneMask& m) {
+  unsigned bits = 0;
+  for (int l = 0; l < kLanes; ++l) bits |= (m[l] != 0 ? 1u : 0u) << l;
+  return bits;
+}
+
+struct LaneBlock {  // lane l holds member i0 + l
+  Lanes c[7];
+  Lanes x[5];
+  Lanes sy[3], sy2[3];
+};
+
+/// Advances the block by `steps` steps; road[8 s … 8 s + 7] = (q, q̇) at the four stages of step s.
+/// Returns the lanes (bits) that left the bounds on some step. StopAtBad: stops after the first
+/// step on which a lane of `live` did. *taken: the steps done.
+template <bool Record, bool StopAtBad>
+inline unsigned block_steps(LaneBlock& b, const double* __restrict road, size_t steps, double h, double blowup,
+                            unsigned live, size_t* taken) {
+  const double h2 = 0.5 * h, h6 = h / 6.0;
+  const Lanes bound = Lanes{} + blowup;
+  Lanes c[7];
+  for (int k = 0; k < 7; ++k) c[k] = b.c[k];
+  Lanes x[5];
+  for (int j = 0; j < 5; ++j) x[j] = b.x[j];
+  Lanes sy[3], sy2[3];
+  if (Record)
+    for (int o = 0; o < 3; ++o) sy[o] = b.sy[o], sy2[o] = b.sy2[o];
+  LaneMask bad = {};
+  size_t step = 0;
+  while (step < steps) {
+    const double* r = road + 8 * step;
+    const Lanes u1[3] = {Lanes{} + r[0], Lanes{} + r[1], Lanes{}}, u2[3] = {Lanes{} + r[2], Lanes{} + r[3], Lanes{}};
+    const Lanes u3[3] = {Lanes{} + r[4], Lanes{} + r[5], Lanes{}}, u4[3] = {Lanes{} + r[6], Lanes{} + r[7], Lanes{}};
+    (void)u1, (void)u2, (void)u3, (void)u4;
+    if (Record) {
+      Lanes y[3];
+      const Lanes t0 = x[0] - x[2];
+      y[0] = c[3] * (c[0] * t0 * t0 * t0 + c[1] * t0 + c[2] * (x[3] - x[4]));
+      y[1] = t0;
+      y[2] = -c[4] * (u1[0] - x[2]);
+      for (int o = 0; o < 3; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];
+    }
+    Lanes k[5], acc[5], xt[5];
+    {
+      k[0] = x[1];
+      const Lanes t0 = x[3] - x[4];
+      const Lanes t1 = c[2] * t0;
+      const Lanes t2 = x[0] - x[2];
+      const Lanes t3 = c[0] * t2 * t2 * t2 + c[1] * t2;
+      k[1] = c[3] * (t1 + t3);
+      k[2] = x[3];
+      k[3] = c[5] * (t1 + c[4] * (u1[0] - x[2]) + t3);
+      k[4] = c[3] * t3 + c[6] * t0;
+    }
+    for (int j = 0; j < 5; ++j) acc[j] = k[j], xt[j] = x[j] + h2 * k[j];
+    {
+      k[0] = xt[1];
+      const Lanes t0 = xt[3] - xt[4];
+      const Lanes t1 = c[2] * t0;
+      const Lanes t2 = xt[0] - xt[2];
+      const Lanes t3 = c[0] * t2 * t2 * t2 + c[1] * t2;
+      k[1] = c[3] * (t1 + t3);
+      k[2] = xt[3];
+      k[3] = c[5] * (t1 + c[4] * (u2[0] - xt[2]) + t3);
+      k[4] = c[3] * t3 + c[6] * t0;
+    }
+    for (int j = 0; j < 5; ++j) acc[j] = acc[j] + 2.0 * k[j], xt[j] = x[j] + h2 * k[j];
+    {
+      k[0] = xt[1];
+      const Lanes t0 = xt[3] - xt[4];
+      const Lanes t1 = c[2] * t0;
+      const Lanes t2 = xt[0] - xt[2];
+      const Lanes t3 = c[0] * t2 * t2 * t2 + c[1] * t2;
+      k[1] = c[3] * (t1 + t3);
+      k[2] = xt[3];
+      k[3] = c[5] * (t1 + c[4] * (u3[0] - xt[2]) + t3);
+      k[4] = c[3] * t3 + c[6] * t0;
+    }
+    for (int j = 0; j < 5; ++j) acc[j] = acc[j] + 2.0 * k[j], xt[j] = x[j] + h * k[j];
+    {
+      k[0] = xt[1];
+      const Lanes t0 = xt[3] - xt[4];
+      const Lanes t1 = c[2] * t0;
+      const Lanes t2 = xt[0] - xt[2];
+      const Lanes t3 = c[0] * t2 * t2 * t2 + c[1] * t2;
+      k[1] = c[3] * (t1 + t3);
+      k[2] = xt[3];
+      k[3] = c[5] * (t1 + c[4] * (u4[0] - xt[2]) + t3);
+      k[4] = c[3] * t3 + c[6] * t0;
+    }
+    for (int j = 0; j < 5; ++j) {
+      x[j] += h6 * (acc[j] + k[j]);  // h/6 (k1 + 2 k2 + 2 k3 + k4), summed in that order
+      bad |= ~((x[j] <= bound) & (x[j] >= -bound));  // also catches NaN
+    }
+    ++step;
+    if (StopAtBad && (lane_bits(bad) & live) != 0) break;
+  }
+  for (int j = 0; j < 5; ++j) b.x[j] = x[j];
+  if (Record)
+    for (int o = 0; o < 3; ++o) b.sy[o] = sy[o], b.sy2[o] = sy2[o];
+  *taken = step;
+  return lane_bits(bad);
+}
+
 template <bool Record>
 inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache, double* __restrict x,
                                     double* __restrict qp, const double* __restrict w, size_t steps, double dt,
-                                    double a, double g, double blowup, const unsigned char* __restrict alive,
-                                    double* __restrict sum_y, double* __restrict sum_y2) {
+                                    double a, double g, double blowup, unsigned char* __restrict alive,
+                                    size_t* __restrict fail_step, double* __restrict sum_y,
+                                    double* __restrict sum_y2) {
   const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;
+  double road[8 * kChunk];
   double q = *qp;
-  size_t step = 0;
-  for (; step < steps; ++step) {
-    const double gw = g * w[step];
-    const double q1 = q, qd1 = -a * q1 + gw;
-    const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;
-    const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;
-    const double q4 = q + h * qd3, qd4 = -a * q4 + gw;
-    const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);
-    const double u1[3] = {q1, qd1, 0.0}, u2[3] = {q2, qd2, 0.0}, u3[3] = {q3, qd3, 0.0}, u4[3] = {q4, qd4, 0.0};
-    (void)u1, (void)u2, (void)u3, (void)u4;
-    int bad = 0;
-    // Rows j·count + i of x and o·count + i of the sums never overlap across members; the
-    // compiler cannot prove it for a run-time count, so say it (else it gives up vectorising).
-#if defined(__clang__)
-#pragma clang loop vectorize(assume_safety)
-#elif defined(__GNUC__)
-#pragma GCC ivdep
-#endif
-    for (size_t i = 0; i < count; ++i) {
-      double xi[5];
-      for (int j = 0; j < 5; ++j) xi[j] = x[j * count + i];
-      double ci[10];
-      for (int k = 0; k < 10; ++k) ci[k] = cache[k * count + i];
-      if (Record) {
-        double y[3];
-        const double t0 = xi[0] - xi[2];
-        y[0] = ci[0] * t0 + ci[1] * (xi[3] - xi[4]) + ci[2] * t0 * t0 * t0;
-        y[1] = t0;
-        y[2] = ci[9] * (u1[0] - xi[2]);
+  for (size_t done = 0; done < steps;) {
+    size_t len = steps - done < kChunk ? steps - done : kChunk;
+    bool road_out = false;
+    for (size_t s = 0; s < len; ++s) {  // the road's stages, exactly as in the scalar kernel
+      const double gw = g * w[done + s];
+      const double q1 = q, qd1 = -a * q1 + gw;
+      const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;
+      const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;
+      const double q4 = q + h * qd3, qd4 = -a * q4 + gw;
+      double* r = road + 8 * s;
+      r[0] = q1, r[1] = qd1, r[2] = q2, r[3] = qd2, r[4] = q3, r[5] = qd3, r[6] = q4, r[7] = qd4;
+      q = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);
+      if (!(std::fabs(q) <= blowup)) {
+        len = s + 1;
+        road_out = true;
+        break;
+      }
+    }
+    for (size_t i0 = 0; i0 < count; i0 += kLanes) {
+      const size_t n = count - i0 < kLanes ? count - i0 : kLanes;
+      unsigned live = 0;
+      for (size_t l = 0; l < n; ++l) live |= (alive[i0 + l] != 0 ? 1u : 0u) << l;
+      if (live == 0) continue;
+      const unsigned entered = live;
+      LaneBlock b;  // dead and padding lanes are zero, so they stay finite
+      for (size_t l = 0; l < static_cast<size_t>(kLanes); ++l) {
+        const bool on = (live >> l) & 1u;
+        for (int k = 0; k < 7; ++k) b.c[k][l] = on ? cache[k * count + i0 + l] : 0.0;
+        for (int j = 0; j < 5; ++j) b.x[j][l] = on ? x[j * count + i0 + l] : 0.0;
         for (int o = 0; o < 3; ++o) {
-          sum_y[o * count + i] += y[o];
-          sum_y2[o * count + i] += y[o] * y[o];
+          b.sy[o][l] = Record && on ? sum_y[o * count + i0 + l] : 0.0;
+          b.sy2[o][l] = Record && on ? sum_y2[o * count + i0 + l] : 0.0;
         }
       }
-      double k1[5], k2[5], k3[5], k4[5], xt[5];
-      {
-        k1[0] = xi[1];
-        const double t0 = xi[3] - xi[4];
-        const double t1 = xi[0] - xi[2];
-        const double t2 = t1 * t1 * t1;
-        const double t3 = ci[0] * t1 + ci[2] * t2;
-        k1[1] = ci[1] * t0 + t3;
-        k1[2] = xi[3];
-        k1[3] = ci[3] * u1[0] + ci[4] * xi[0] + ci[5] * xi[2] + ci[6] * t0 + ci[7] * t2;
-        k1[4] = ci[8] * t0 + t3;
+      // Fast: the chunk without a check per step. A member leaving the bounds is rare; then the
+      // segment is run again, stopping at the failure, the failed lanes are set aside, and the
+      // rest go on from there.
+      Lanes failed_x[5];
+      size_t at = 0;
+      while (at < len) {
+        const LaneBlock start = b;
+        size_t taken = 0;
+        unsigned out = block_steps<Record, false>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;
+        if (out == 0) break;
+        b = start;
+        out = block_steps<Record, true>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;
+        for (size_t l = 0; l < n; ++l)
+          if ((out >> l) & 1u) {
+            for (int j = 0; j < 5; ++j) failed_x[j][l] = b.x[j][l];
+            fail_step[i0 + l] = done + at + taken - 1;
+          }
+        live &= ~out;
+        at += taken;
       }
-      for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h2 * k1[j];
-      {
-        k2[0] = xt[1];
-        const double t0 = xt[3] - xt[4];
-        const double t1 = xt[0] - xt[2];
-        const double t2 = t1 * t1 * t1;
-        const double t3 = ci[0] * t1 + ci[2] * t2;
-        k2[1] = ci[1] * t0 + t3;
-        k2[2] = xt[3];
-        k2[3] = ci[3] * u2[0] + ci[4] * xt[0] + ci[5] * xt[2] + ci[6] * t0 + ci[7] * t2;
-        k2[4] = ci[8] * t0 + t3;
+      for (size_t l = 0; l < n; ++l) {
+        if (!((entered >> l) & 1u)) continue;
+        const bool ok = (live >> l) & 1u;
+        for (int j = 0; j < 5; ++j) x[j * count + i0 + l] = ok ? b.x[j][l] : failed_x[j][l];
+        if (!ok) {
+          alive[i0 + l] = 0;
+          continue;
+        }
+        if (Record)
+          for (int o = 0; o < 3; ++o) {
+            sum_y[o * count + i0 + l] = b.sy[o][l];
+            sum_y2[o * count + i0 + l] = b.sy2[o][l];
+          }
       }
-      for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h2 * k2[j];
-      {
-        k3[0] = xt[1];
-        const double t0 = xt[3] - xt[4];
-        const double t1 = xt[0] - xt[2];
-        const double t2 = t1 * t1 * t1;
-        const double t3 = ci[0] * t1 + ci[2] * t2;
-        k3[1] = ci[1] * t0 + t3;
-        k3[2] = xt[3];
-        k3[3] = ci[3] * u3[0] + ci[4] * xt[0] + ci[5] * xt[2] + ci[6] * t0 + ci[7] * t2;
-        k3[4] = ci[8] * t0 + t3;
-      }
-      for (int j = 0; j < 5; ++j) xt[j] = xi[j] + h * k3[j];
-      {
-        k4[0] = xt[1];
-        const double t0 = xt[3] - xt[4];
-        const double t1 = xt[0] - xt[2];
-        const double t2 = t1 * t1 * t1;
-        const double t3 = ci[0] * t1 + ci[2] * t2;
-        k4[1] = ci[1] * t0 + t3;
-        k4[2] = xt[3];
-        k4[3] = ci[3] * u4[0] + ci[4] * xt[0] + ci[5] * xt[2] + ci[6] * t0 + ci[7] * t2;
-        k4[4] = ci[8] * t0 + t3;
-      }
-      int out = 0;
-      for (int j = 0; j < 5; ++j) {
-        xi[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
-        out |= !(std::fabs(xi[j]) <= blowup);
-        x[j * count + i] = xi[j];
-      }
-      bad |= out & (alive[i] != 0);
     }
-    q = q_next;
-    if (bad || !(std::fabs(q) <= blowup)) break;
+    done += len;
+    if (road_out) {
+      *qp = q;
+      return done - 1;
+    }
   }
   *qp = q;
-  return step;
+  return steps;
 }
 
 size_t simulate_road_batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps,
-                           double dt, double a, double g, double blowup, const unsigned char* alive,
+                           double dt, double a, double g, double blowup, unsigned char* alive, size_t* fail_step,
                            double* sum_y, double* sum_y2) {
   if (sum_y != nullptr && sum_y2 != nullptr)
-    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, sum_y, sum_y2);
-  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, nullptr, nullptr);
+    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, sum_y,
+                                       sum_y2);
+  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, nullptr,
+                                      nullptr);
 }
 
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "series_isd",
-    "d85dc1d50b32876e",
-    5, 8, 3, 30,  // n_states, n_params, n_outputs, n_cache
+    "5f6176aa90e1f69d",
+    5, 8, 3, 24,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,
     0, kOutputInputOrder, 1,  // input_order, output_input_order, is_nonlinear

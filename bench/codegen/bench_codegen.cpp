@@ -166,11 +166,12 @@ void fused_rk4_batch(benchmark::State& state, const isd_model& m) {
   const int steps = kSteps / 10;
   std::vector<double> x(n * kSets), sy(ny * kSets), sy2(sy.size());
   std::vector<unsigned char> alive(kSets, 1);
+  std::vector<size_t> fail(kSets);
   for (auto _ : state) {
     std::fill(x.begin(), x.end(), 0.0);
     double q = 0;
     const size_t done = m.simulate_road_batch(kSets, cache.data(), x.data(), &q, noise().data(), steps, kDt, kPole,
-                                              kGain, 1e6, alive.data(), sy.data(), sy2.data());
+                                              kGain, 1e6, alive.data(), fail.data(), sy.data(), sy2.data());
     benchmark::DoNotOptimize(done);
     benchmark::DoNotOptimize(x.data());
   }

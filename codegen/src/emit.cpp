@@ -87,6 +87,8 @@ class Emitter {
       hot_[dm.inputs[k]] = "u[" + std::to_string(k) + "]";
       batch_[dm.inputs[k]] = soa("u", k);
     }
+    keyb_ = pbind_;
+    keyb_.insert(hot_.begin(), hot_.end());
   }
 
   /// e rewritten as Σ cache_m · μ_m(x, u): no parameter left outside the cache.
@@ -128,6 +130,12 @@ class Emitter {
  private:
   using Terms = std::vector<std::pair<ex, ex>>;  // (parameter-only coefficient, monomial in x, u)
 
+  bool has_param(const ex& e) const {
+    for (const auto& kv : pbind_)
+      if (e.has(kv.first)) return true;
+    return false;
+  }
+
   bool param_only(const ex& e) const {
     for (const auto& v : vars_)
       if (e.has(v)) return false;
@@ -143,19 +151,46 @@ class Emitter {
   Terms terms(const ex& e) {
     if (param_only(e)) return {{e, 1}};
     if (is_exactly_a<symbol>(e)) return {{1, e}};
+    // A sum of states and inputs alone (x1 − x2, a spring's extension) stays whole, as the force
+    // law wrote it: k1·(x1 − x2)/m2 − k2·(x2 − q)/m2 then keeps one product per force instead of
+    // merging the two forces' x2 terms into −(k1 + k2)/m2 · x2 (one product more), and the
+    // difference is shared with the other equations by CSE.
+    if (is_exactly_a<add>(e) && !has_param(e)) return {{1, e}};
     if (is_exactly_a<add>(e)) {
       Terms out;
-      for (size_t i = 0; i < e.nops(); ++i) {
-        Terms t = terms(e.op(i));
+      for (const ex& op : ordered_ops(e)) {
+        Terms t = terms(op);
         out.insert(out.end(), t.begin(), t.end());
       }
       return out;
     }
     if (is_exactly_a<mul>(e)) {
+      // (param-only) × (one sum of forces), e.g. −(c·(v_mid − v2) + k1·(x1 − x2))/m1: the sum is
+      // hoisted on its own and scaled once, as the physics writes it (forces, then ÷ mass),
+      // rather than distributed into a coefficient per force and equation. Equal force sums in
+      // several equations are then one temporary.
+      {
+        ex scale = 1, sum;
+        bool one_sum = true;
+        for (size_t i = 0; i < e.nops() && one_sum; ++i) {
+          if (param_only(e.op(i)))
+            scale *= e.op(i);
+          else if (is_exactly_a<add>(e.op(i)) && sum.is_zero())
+            sum = e.op(i);
+          else
+            one_sum = false;
+        }
+        if (one_sum && !sum.is_zero() && has_param(sum)) {
+          // GiNaC may hold −(a + b) as (−a − b) in one run and not the next: orient the sum first,
+          // or the signs of the cache entries it creates would vary.
+          if (canonical_signed_key(sum, keyb_).second) sum = -sum, scale = -scale;
+          return {{scale, hoist(sum)}};
+        }
+      }
       Terms acc{{1, 1}};
-      for (size_t i = 0; i < e.nops(); ++i) {
-        Terms f = terms(e.op(i));
-        if (acc.size() * f.size() > kMaxDistributedTerms) f = {{1, hoist(e.op(i))}};
+      for (const ex& op : ordered_ops(e)) {
+        Terms f = terms(op);
+        if (acc.size() * f.size() > kMaxDistributedTerms) f = {{1, hoist(op)}};
         Terms next;
         next.reserve(acc.size() * f.size());
         for (const auto& a : acc)
@@ -189,9 +224,22 @@ class Emitter {
     return {k, false};
   }
 
+  // The operands of a sum or product in canonical order, not GiNaC's (which varies from run to
+  // run): nested hoists create cache entries as they go, so the order they are met in is the
+  // order of the cache.
+  std::vector<ex> ordered_ops(const ex& e) const {
+    std::vector<std::pair<std::string, ex>> keyed;
+    for (size_t i = 0; i < e.nops(); ++i) keyed.emplace_back(canonical_key(e.op(i), keyb_), e.op(i));
+    std::stable_sort(keyed.begin(), keyed.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    std::vector<ex> out;
+    for (auto& k : keyed) out.push_back(k.second);
+    return out;
+  }
+
   const DerivedModel& dm_;
   std::vector<ex> vars_;
   Bindings pbind_, hot_, batch_;
+  Bindings keyb_;  // parameters, states and inputs: for ordering expressions canonically
   std::vector<symbol> cache_sym_;
   std::vector<ex> cache_expr_;
   std::map<std::string, int> cache_index_;
@@ -246,7 +294,6 @@ std::string list(size_t n, Join item) {
 struct KernelInputs {
   const DerivedModel* dm;
   const Bindings* hot;    // cache → cache[k]
-  const Bindings* batch;  // cache → cache[k * count + i]
   const std::vector<ex>* f;
   const std::vector<ex>* h;
   size_t n_hot_cache;     // f and h read cache entries 0 … n_hot_cache − 1 only (hoisted first)
@@ -335,57 +382,190 @@ std::string road_kernels(const KernelInputs& in) {
        "    return simulate_road_t<true>(cache, z, w, steps, dt, a, g, blowup, sum_y, sum_y2);\n"
        "  return simulate_road_t<false>(cache, z, w, steps, dt, a, g, blowup, nullptr, nullptr);\n}\n\n";
 
-  // ---- batch: members innermost, each member's whole step in registers ----
+  // ---- batch: blocks of kLanes members, each block's steps in SIMD registers ----
+  // Members are independent, so a block of them is advanced step after step with its state held in
+  // vector registers (GCC/Clang vector extensions: no intrinsics, any target), and the road's
+  // stages, shared by all members, are computed once per chunk of steps. Every member runs the
+  // same vector code, whatever its position (padding lanes are dead members), so a member's result
+  // does not depend on how a population is split into calls or threads.
+  const size_t nc = in.n_hot_cache;
+  const std::string NC = std::to_string(nc);
+  Bindings lanes_b = *in.hot;  // cache[k] → c[k] (the block's copy)
+  for (auto& [sym, text] : lanes_b)
+    if (text.rfind("cache[", 0) == 0) text = "c" + text.substr(5);
+  // `lhs[i] = f_i` over Lanes values; a constant f_i is broadcast (a double is not a Lanes).
+  auto vassign = [&](const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& ind) {
+    Block blk(b, "t", false);  // throughput-bound (the FP pipes are the limit): chained sums
+    blk.set_vector_type("Lanes", "lanes");
+    std::string consts;
+    for (size_t i = 0; i < exprs.size(); ++i) {
+      const std::string target = lhs + "[" + std::to_string(i) + "]";
+      if (is_a<numeric>(exprs[i]))
+        consts += ind + target + " = Lanes{} + " + format_double(ex_to<numeric>(exprs[i]).to_double()) + ";\n";
+      else
+        blk.assign(target, exprs[i]);
+    }
+    return blk.code(ind) + consts;
+  };
+  auto vstage = [&](const std::string& xs, const std::string& us, const std::string& ind) {
+    return ind + "{\n" + vassign(bind(lanes_b, xs, us), "k", *in.f, ind + "  ") + ind + "}\n";
+  };
+  std::string record;
+  if (ny > 0)
+    record = "    if (Record) {\n      Lanes y[" + NY + "];\n" + vassign(bind(lanes_b, "x", "u1"), "y", *in.h, "      ") +
+             "      for (int o = 0; o < " + NY + "; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];\n    }\n";
+  const std::string steps_body = record + "    Lanes k[" + NS + "], acc[" + NS + "], xt[" + NS + "];\n" +
+                                 vstage("x", "u1", "    ") +
+                                 loop("    ", "acc[j] = k[j], xt[j] = x[j] + h2 * k[j];") +
+                                 vstage("xt", "u2", "    ") +
+                                 loop("    ", "acc[j] = acc[j] + 2.0 * k[j], xt[j] = x[j] + h2 * k[j];") +
+                                 vstage("xt", "u3", "    ") +
+                                 loop("    ", "acc[j] = acc[j] + 2.0 * k[j], xt[j] = x[j] + h * k[j];") +
+                                 vstage("xt", "u4", "    ");
+  // Lane-wise math for force laws that call functions (printed as lanes::f by the block above).
+  std::string math;
+  for (const char* fn : {"exp", "log", "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
+                         "acosh", "atanh", "fabs", "sqrt"})
+    if (steps_body.find("lanes::" + std::string(fn) + "(") != std::string::npos)
+      math += "inline Lanes " + std::string(fn) + "(Lanes v) {\n  for (int l = 0; l < kLanes; ++l) v[l] = std::" + fn +
+              "(v[l]);\n  return v;\n}\n";
+  for (const char* fn : {"pow", "atan2"})
+    if (steps_body.find("lanes::" + std::string(fn) + "(") != std::string::npos)
+      math += "template <class A, class B>\ninline Lanes " + std::string(fn) +
+              "(A a, B b) {\n  Lanes v = Lanes{} + a, e = Lanes{} + b;\n  for (int l = 0; l < kLanes; ++l) v[l] = std::" +
+              fn + "(v[l], e[l]);\n  return v;\n}\n";
+
+  s += "constexpr int kLanes = 8;      // one AVX-512 register of doubles (two AVX2, four SSE2 ones)\n"
+       "constexpr size_t kChunk = 256;  // steps whose road stages are computed at a time\n"
+       "typedef double Lanes __attribute__((vector_size(8 * kLanes)));\n"
+       "typedef decltype(Lanes{} < Lanes{}) LaneMask;\n\n"
+       "inline unsigned lane_bits(const LaneMask& m) {\n"
+       "  unsigned bits = 0;\n"
+       "  for (int l = 0; l < kLanes; ++l) bits |= (m[l] != 0 ? 1u : 0u) << l;\n"
+       "  return bits;\n}\n\n";
+  if (!math.empty()) s += "namespace lanes {\n" + math + "}  // namespace lanes\n\n";
+  s += "struct LaneBlock {  // lane l holds member i0 + l\n";
+  if (nc > 0) s += "  Lanes c[" + NC + "];\n";
+  s += "  Lanes x[" + NS + "];\n";
+  if (ny > 0) s += "  Lanes sy[" + NY + "], sy2[" + NY + "];\n";
+  s += "};\n\n";
+  s += "/// Advances the block by `steps` steps; road[8 s … 8 s + 7] = (q, q̇) at the four stages of step s.\n"
+       "/// Returns the lanes (bits) that left the bounds on some step. StopAtBad: stops after the first\n"
+       "/// step on which a lane of `live` did. *taken: the steps done.\n"
+       "template <bool Record, bool StopAtBad>\n"
+       "inline unsigned block_steps(LaneBlock& b, const double* __restrict road, size_t steps, double h, double blowup,\n"
+       "                            unsigned live, size_t* taken) {\n"
+       "  const double h2 = 0.5 * h, h6 = h / 6.0;\n"
+       "  const Lanes bound = Lanes{} + blowup;\n";
+  if (nc > 0) s += "  Lanes c[" + NC + "];\n  for (int k = 0; k < " + NC + "; ++k) c[k] = b.c[k];\n";
+  s += "  Lanes x[" + NS + "];\n" + loop("  ", "x[j] = b.x[j];");
+  if (ny > 0)
+    s += "  Lanes sy[" + NY + "], sy2[" + NY + "];\n"
+         "  if (Record)\n    for (int o = 0; o < " + NY + "; ++o) sy[o] = b.sy[o], sy2[o] = b.sy2[o];\n";
+  s += "  LaneMask bad = {};\n"
+       "  size_t step = 0;\n"
+       "  while (step < steps) {\n"
+       "    const double* r = road + 8 * step;\n"
+       "    const Lanes u1[3] = {Lanes{} + r[0], Lanes{} + r[1], Lanes{}}, u2[3] = {Lanes{} + r[2], Lanes{} + r[3], Lanes{}};\n"
+       "    const Lanes u3[3] = {Lanes{} + r[4], Lanes{} + r[5], Lanes{}}, u4[3] = {Lanes{} + r[6], Lanes{} + r[7], Lanes{}};\n"
+       "    (void)u1, (void)u2, (void)u3, (void)u4;\n" +
+       steps_body +
+       "    for (int j = 0; j < " + NS + "; ++j) {\n"
+       "      x[j] += h6 * (acc[j] + k[j]);  // h/6 (k1 + 2 k2 + 2 k3 + k4), summed in that order\n"
+       "      bad |= ~((x[j] <= bound) & (x[j] >= -bound));  // also catches NaN\n"
+       "    }\n"
+       "    ++step;\n"
+       "    if (StopAtBad && (lane_bits(bad) & live) != 0) break;\n"
+       "  }\n" + loop("  ", "b.x[j] = x[j];");
+  if (ny > 0) s += "  if (Record)\n    for (int o = 0; o < " + NY + "; ++o) b.sy[o] = sy[o], b.sy2[o] = sy2[o];\n";
+  s += "  *taken = step;\n  return lane_bits(bad);\n}\n\n";
+
   s += "template <bool Record>\n"
        "inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache, double* __restrict x,\n"
        "                                    double* __restrict qp, const double* __restrict w, size_t steps, double dt,\n"
-       "                                    double a, double g, double blowup, const unsigned char* __restrict alive,\n"
-       "                                    double* __restrict sum_y, double* __restrict sum_y2) {\n"
+       "                                    double a, double g, double blowup, unsigned char* __restrict alive,\n"
+       "                                    size_t* __restrict fail_step, double* __restrict sum_y,\n"
+       "                                    double* __restrict sum_y2) {\n"
        "  const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;\n"
+       "  double road[8 * kChunk];\n"
        "  double q = *qp;\n"
-       "  size_t step = 0;\n  for (; step < steps; ++step) {\n" + road("    ") +
-       "    int bad = 0;\n"
-       "    // Rows j·count + i of x and o·count + i of the sums never overlap across members; the\n"
-       "    // compiler cannot prove it for a run-time count, so say it (else it gives up vectorising).\n"
-       "#if defined(__clang__)\n#pragma clang loop vectorize(assume_safety)\n#elif defined(__GNUC__)\n#pragma GCC ivdep\n#endif\n"
-       "    for (size_t i = 0; i < count; ++i) {\n"
-       "      double xi[" + NS + "];\n" + loop("      ", "xi[j] = x[j * count + i];");
-  // The member's cache row is copied into locals once per step (as the hand-written kernel does):
-  // the four stages then read registers, not nine strided streams with their own addresses.
-  Bindings member = *in.batch;
-  if (in.n_hot_cache > 0) {
-    const std::string NC = std::to_string(in.n_hot_cache);
-    s += "      double ci[" + NC + "];\n      for (int k = 0; k < " + NC + "; ++k) ci[k] = cache[k * count + i];\n";
-    for (const auto& [sym, text] : *in.hot)
-      if (text.rfind("cache[", 0) == 0) member[sym] = "ci" + text.substr(5);
-  }
-  if (ny > 0)
-    s += "      if (Record) {\n        double y[" + NY + "];\n" +
-         assign(bind(member, "xi", "u1"), "y", *in.h, "        ", false) +
-         "        for (int o = 0; o < " + NY + "; ++o) {\n"
-         "          sum_y[o * count + i] += y[o];\n"
-         "          sum_y2[o * count + i] += y[o] * y[o];\n"
-         "        }\n      }\n";
-  else
-    s += "      (void)sum_y, (void)sum_y2;\n";
-  s += stages(member, "xi", "      ", false);
-  s += "      int out = 0;\n"
-       "      for (int j = 0; j < " + NS + "; ++j) {\n"
-       "        xi[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);\n"
-       "        out |= !(std::fabs(xi[j]) <= blowup);\n"
-       "        x[j * count + i] = xi[j];\n"
-       "      }\n"
-       "      bad |= out & (alive[i] != 0);\n"
+       "  for (size_t done = 0; done < steps;) {\n"
+       "    size_t len = steps - done < kChunk ? steps - done : kChunk;\n"
+       "    bool road_out = false;\n"
+       "    for (size_t s = 0; s < len; ++s) {  // the road's stages, exactly as in the scalar kernel\n"
+       "      const double gw = g * w[done + s];\n"
+       "      const double q1 = q, qd1 = -a * q1 + gw;\n"
+       "      const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;\n"
+       "      const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;\n"
+       "      const double q4 = q + h * qd3, qd4 = -a * q4 + gw;\n"
+       "      double* r = road + 8 * s;\n"
+       "      r[0] = q1, r[1] = qd1, r[2] = q2, r[3] = qd2, r[4] = q3, r[5] = qd3, r[6] = q4, r[7] = qd4;\n"
+       "      q = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);\n"
+       "      if (!(std::fabs(q) <= blowup)) {\n        len = s + 1;\n        road_out = true;\n        break;\n      }\n"
        "    }\n"
-       "    q = q_next;\n"
-       "    if (bad || !(std::fabs(q) <= blowup)) break;\n"
-       "  }\n  *qp = q;\n  return step;\n}\n\n";
+       "    for (size_t i0 = 0; i0 < count; i0 += kLanes) {\n"
+       "      const size_t n = count - i0 < kLanes ? count - i0 : kLanes;\n"
+       "      unsigned live = 0;\n"
+       "      for (size_t l = 0; l < n; ++l) live |= (alive[i0 + l] != 0 ? 1u : 0u) << l;\n"
+       "      if (live == 0) continue;\n"
+       "      const unsigned entered = live;\n"
+       "      LaneBlock b;  // dead and padding lanes are zero, so they stay finite\n"
+       "      for (size_t l = 0; l < static_cast<size_t>(kLanes); ++l) {\n"
+       "        const bool on = (live >> l) & 1u;\n";
+  if (nc > 0) s += "        for (int k = 0; k < " + NC + "; ++k) b.c[k][l] = on ? cache[k * count + i0 + l] : 0.0;\n";
+  s += "        for (int j = 0; j < " + NS + "; ++j) b.x[j][l] = on ? x[j * count + i0 + l] : 0.0;\n";
+  if (ny > 0)
+    s += "        for (int o = 0; o < " + NY + "; ++o) {\n"
+         "          b.sy[o][l] = Record && on ? sum_y[o * count + i0 + l] : 0.0;\n"
+         "          b.sy2[o][l] = Record && on ? sum_y2[o * count + i0 + l] : 0.0;\n"
+         "        }\n";
+  s += "      }\n"
+       "      // Fast: the chunk without a check per step. A member leaving the bounds is rare; then the\n"
+       "      // segment is run again, stopping at the failure, the failed lanes are set aside, and the\n"
+       "      // rest go on from there.\n"
+       "      Lanes failed_x[" + NS + "];\n"
+       "      size_t at = 0;\n"
+       "      while (at < len) {\n"
+       "        const LaneBlock start = b;\n"
+       "        size_t taken = 0;\n"
+       "        unsigned out = block_steps<Record, false>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;\n"
+       "        if (out == 0) break;\n"
+       "        b = start;\n"
+       "        out = block_steps<Record, true>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;\n"
+       "        for (size_t l = 0; l < n; ++l)\n"
+       "          if ((out >> l) & 1u) {\n"
+       "            for (int j = 0; j < " + NS + "; ++j) failed_x[j][l] = b.x[j][l];\n"
+       "            fail_step[i0 + l] = done + at + taken - 1;\n"
+       "          }\n"
+       "        live &= ~out;\n"
+       "        at += taken;\n"
+       "      }\n"
+       "      for (size_t l = 0; l < n; ++l) {\n"
+       "        if (!((entered >> l) & 1u)) continue;\n"
+       "        const bool ok = (live >> l) & 1u;\n"
+       "        for (int j = 0; j < " + NS + "; ++j) x[j * count + i0 + l] = ok ? b.x[j][l] : failed_x[j][l];\n"
+       "        if (!ok) {\n          alive[i0 + l] = 0;\n          continue;\n        }\n";
+  if (ny > 0)
+    s += "        if (Record)\n"
+         "          for (int o = 0; o < " + NY + "; ++o) {\n"
+         "            sum_y[o * count + i0 + l] = b.sy[o][l];\n"
+         "            sum_y2[o * count + i0 + l] = b.sy2[o][l];\n"
+         "          }\n";
+  s += "      }\n"
+       "    }\n"
+       "    done += len;\n"
+       "    if (road_out) {\n      *qp = q;\n      return done - 1;\n    }\n"
+       "  }\n"
+       "  *qp = q;\n"
+       "  return steps;\n}\n\n";
   s += "size_t simulate_road_batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps,\n"
-       "                           double dt, double a, double g, double blowup, const unsigned char* alive,\n"
+       "                           double dt, double a, double g, double blowup, unsigned char* alive, size_t* fail_step,\n"
        "                           double* sum_y, double* sum_y2) {\n"
        "  if (sum_y != nullptr && sum_y2 != nullptr)\n"
-       "    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, sum_y, sum_y2);\n"
-       "  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, nullptr, nullptr);\n"
+       "    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, sum_y,\n"
+       "                                       sum_y2);\n"
+       "  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, nullptr,\n"
+       "                                      nullptr);\n"
        "}\n\n";
   return s;
 }
@@ -451,6 +631,17 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
     return blk.code(indent);
   };
 
+  // rhs() and outputs() compute every result before storing any: as far as the compiler knows, the
+  // result array may alias x or the cache, and a store before the last load would make it read
+  // them again from memory.
+  auto hot_block = [&](const std::string& lhs, const std::vector<ex>& exprs) {
+    Block blk(em.hot(), "t", true);
+    for (size_t i = 0; i < exprs.size(); ++i) blk.assign("const double r" + std::to_string(i), exprs[i]);
+    std::string s = blk.code("  ");
+    for (size_t i = 0; i < exprs.size(); ++i) s += "  " + lhs + "[" + std::to_string(i) + "] = r" + std::to_string(i) + ";\n";
+    return s;
+  };
+
   // prepare(): the conditions first (nothing is computed from an inadmissible p), then the cache.
   std::string prep;
   {
@@ -471,8 +662,8 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
   const std::string rb = "const double* __restrict cache, const double* __restrict x, const double* __restrict u, ";
   std::vector<Function> fns = {
       {"int prepare(const double* p, double* cache)", {"p", "cache"}, prep},
-      {"void rhs(" + hot_args + "double* dxdt)", {"cache", "x", "u"}, block(em.hot(), "dxdt", f, "  ")},
-      {"void outputs(" + hot_args + "double* y)", {"cache", "x", "u"}, block(em.hot(), "y", h, "  ")},
+      {"void rhs(" + hot_args + "double* dxdt)", {"cache", "x", "u"}, hot_block("dxdt", f)},
+      {"void outputs(" + hot_args + "double* y)", {"cache", "x", "u"}, hot_block("y", h)},
       {"void jac_x(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", fx, "  ")},
       {"void jac_u(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", fu, "  ")},
       {"void jac_p(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", fp, "  ")},
@@ -541,7 +732,7 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
         << list(ny, [&](size_t i) { return std::to_string(dm.output_input_order[i]); }) << "};\n";
   src << "\n";
   for (const auto& fn : fns) src << render(fn) << "\n";
-  src << road_kernels({&dm, &em.hot(), &em.batch(), &f, &h, n_hot_cache});
+  src << road_kernels({&dm, &em.hot(), &f, &h, n_hot_cache});
   auto arr = [&](bool has, const char* n) { return has ? std::string(n) : std::string("nullptr"); };
   src << "const isd_model kModel = {\n"
       << "    ISD_MODEL_ABI_VERSION,\n"

@@ -162,7 +162,10 @@ class Dag {
       int best_n = 1;
       std::string best_key;
       for (const auto& [pr, n] : count) {
-        const std::string k = node(pr.first).key + "," + node(pr.second).key;
+        // By keys, not node ids: ids follow GiNaC's operand order, which varies between runs.
+        const std::string& ka = node(pr.first).key;
+        const std::string& kb = node(pr.second).key;
+        const std::string k = ka < kb ? ka + "," + kb : kb + "," + ka;
         if (n > best_n || (n == best_n && n > 1 && k < best_key)) best = pr, best_n = n, best_key = k;
       }
       if (best.first < 0) return;
@@ -186,6 +189,7 @@ class Dag {
   /// Sums as balanced trees (short dependency chains, for latency-bound code) or left-to-right
   /// chains (fewest operations after FMA contraction, for throughput-bound code).
   bool balanced_sums = true;
+  std::string call_namespace;  // non-empty: print std::f as call_namespace::f
 
   /// Σ terms[lo, hi) printed as a balanced tree: a + b + (c + d). A single term is printed at
   /// `min_prec`; a compound sum is parenthesised when min_prec is above that of +.
@@ -238,7 +242,7 @@ class Dag {
       case Kind::Div: s = print(n.ch[0], 20, names) + " / " + print(n.ch[1], 21, names); break;
       case Kind::Neg: s = "-" + print(n.ch[0], 20, names); break;
       case Kind::Call:
-        s = n.text + "(";
+        s = (call_namespace.empty() || n.text.rfind("std::", 0) != 0 ? n.text : call_namespace + n.text.substr(3)) + "(";
         for (size_t k = 0; k < n.ch.size(); ++k) s += (k == 0 ? "" : ", ") + print(n.ch[k], 0, names);
         s += ")";
         break;
@@ -388,6 +392,7 @@ std::pair<std::string, bool> canonical_signed_key(const GiNaC::ex& e, const Bind
 struct Block::Impl {
   Bindings bindings;  // owned: the Dag holds a reference
   std::string prefix;
+  std::string value_type = "double";
   Dag dag{bindings};
   std::vector<std::pair<std::string, int>> assignments;
   mutable int n_temps = 0;
@@ -397,6 +402,10 @@ struct Block::Impl {
 Block::Block(const Bindings& bindings, std::string temp_prefix, bool balanced_sums)
     : impl_(std::make_unique<Impl>(bindings, std::move(temp_prefix))) {
   impl_->dag.balanced_sums = balanced_sums;
+}
+void Block::set_vector_type(const std::string& value_type, const std::string& call_namespace) {
+  impl_->value_type = value_type;
+  impl_->dag.call_namespace = call_namespace;
 }
 Block::~Block() = default;
 Block::Block(Block&&) noexcept = default;
@@ -456,7 +465,7 @@ std::string Block::code(const std::string& indent) const {
     for (int c : dag.node(id).ch) declare(c);
     if (is_temp(id)) {
       const std::string name = impl_->prefix + std::to_string(count++);
-      out += indent + "const double " + name + " = " + dag.print(id, 0, names) + ";\n";
+      out += indent + "const " + impl_->value_type + " " + name + " = " + dag.print(id, 0, names) + ";\n";
       names[static_cast<size_t>(id)] = name;
     }
   };

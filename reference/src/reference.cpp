@@ -95,13 +95,16 @@ struct RoadKernel {
     return scalar_t<false>(cache, z, w, steps, h, a, g, blowup, nullptr, nullptr);
   }
 
+  // Members innermost (SoA rows, vectorised), one step at a time. A dead member's row is kept
+  // (a blend, not a branch, so the loop still vectorises); one that leaves the bounds is found
+  // after the step, outside the vector loop, which is rare.
   template <bool Record>
   static size_t batch_t(size_t count, const double* __restrict cache, double* __restrict x, double* __restrict qp,
                         const double* __restrict w, size_t steps, double h, double a, double g, double blowup,
-                        const unsigned char* __restrict alive, double* __restrict sum_y, double* __restrict sum_y2) {
+                        unsigned char* __restrict alive, size_t* __restrict fail_step, double* __restrict sum_y,
+                        double* __restrict sum_y2) {
     double q = *qp;
-    size_t s = 0;
-    for (; s < steps; ++s) {
+    for (size_t s = 0; s < steps; ++s) {
       double us[4][3];
       const double q_next = road(q, g * w[s], a, h, us);
       int bad = 0;
@@ -110,7 +113,8 @@ struct RoadKernel {
 #elif defined(__GNUC__)
 #pragma GCC ivdep
 #endif
-      for (size_t i = 0; i < count; ++i) {  // members innermost: SoA rows, vectorised
+      for (size_t i = 0; i < count; ++i) {
+        const bool on = alive[i] != 0;
         double c[NC], xi[NS];
         for (int k = 0; k < NC; ++k) c[k] = cache[static_cast<size_t>(k) * count + i];
         for (int j = 0; j < NS; ++j) xi[j] = x[static_cast<size_t>(j) * count + i];
@@ -118,29 +122,44 @@ struct RoadKernel {
           double y[NY];
           OUT(c, 1, xi, us[0], y);
           for (int o = 0; o < NY; ++o) {
-            sum_y[static_cast<size_t>(o) * count + i] += y[o];
-            sum_y2[static_cast<size_t>(o) * count + i] += y[o] * y[o];
+            double& s1 = sum_y[static_cast<size_t>(o) * count + i];
+            double& s2 = sum_y2[static_cast<size_t>(o) * count + i];
+            s1 = on ? s1 + y[o] : s1;
+            s2 = on ? s2 + y[o] * y[o] : s2;
           }
         }
-        step(c, xi, us, h);
+        double xn[NS];
+        for (int j = 0; j < NS; ++j) xn[j] = xi[j];
+        step(c, xn, us, h);
         int out = 0;
         for (int j = 0; j < NS; ++j) {
-          out |= !(std::fabs(xi[j]) <= blowup);
-          x[static_cast<size_t>(j) * count + i] = xi[j];
+          out |= !(std::fabs(xn[j]) <= blowup);
+          x[static_cast<size_t>(j) * count + i] = on ? xn[j] : xi[j];
         }
-        bad |= out & (alive[i] != 0);
+        bad |= out & static_cast<int>(on);
       }
+      if (bad)
+        for (size_t i = 0; i < count; ++i) {
+          if (!alive[i]) continue;
+          bool out = false;
+          for (int j = 0; j < NS; ++j) out |= !(std::fabs(x[static_cast<size_t>(j) * count + i]) <= blowup);
+          if (out) alive[i] = 0, fail_step[i] = s;
+        }
       q = q_next;
-      if (bad || !(std::fabs(q) <= blowup)) break;
+      if (!(std::fabs(q) <= blowup)) {
+        *qp = q;
+        return s;
+      }
     }
     *qp = q;
-    return s;
+    return steps;
   }
   static size_t batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps, double h,
-                      double a, double g, double blowup, const unsigned char* alive, double* sum_y, double* sum_y2) {
+                      double a, double g, double blowup, unsigned char* alive, size_t* fail_step, double* sum_y,
+                      double* sum_y2) {
     if (sum_y != nullptr && sum_y2 != nullptr)
-      return batch_t<true>(count, cache, x, q, w, steps, h, a, g, blowup, alive, sum_y, sum_y2);
-    return batch_t<false>(count, cache, x, q, w, steps, h, a, g, blowup, alive, nullptr, nullptr);
+      return batch_t<true>(count, cache, x, q, w, steps, h, a, g, blowup, alive, fail_step, sum_y, sum_y2);
+    return batch_t<false>(count, cache, x, q, w, steps, h, a, g, blowup, alive, fail_step, nullptr, nullptr);
   }
 };
 

@@ -792,7 +792,8 @@ void run_batch_fused(const Model& model, const double* cache, std::size_t cnt, c
   const auto kernel = model->simulate_road_batch;
   const size_t nc = static_cast<size_t>(n) * cnt, yc = static_cast<size_t>(ny) * cnt;
   std::vector<double> x(nc, 0.0), sy(yc, 0.0), sy2(yc, 0.0), noise(kFusedBlock);
-  std::vector<unsigned char> alive(cnt, 1);
+  std::vector<unsigned char> alive(cnt, 1), alive_before(cnt);
+  std::vector<size_t> fail(cnt, 0);
   double q = P.q0;
   NormalSource src(seed);
   const std::uint64_t total = P.transient + P.samples;
@@ -804,33 +805,28 @@ void run_batch_fused(const Model& model, const double* cache, std::size_t cnt, c
     const bool ok = for_segments(
         P, i, len, batch,
         [&](std::uint64_t off, std::uint64_t seg, long rec) {
-          std::uint64_t done = 0;
-          while (done < seg) {
-            const std::uint64_t r = kernel(cnt, cache, x.data(), &q, noise.data() + off + done,
-                                           static_cast<size_t>(seg - done), P.h, P.a, P.g, blowup, alive.data(),
-                                           rec >= 0 ? sy.data() : nullptr, rec >= 0 ? sy2.data() : nullptr);
-            if (r == seg - done) break;
-            const double t = static_cast<double>(i + off + done + r + 1) * P.h, tr = static_cast<double>(P.transient) * P.h;
-            if (!(std::fabs(q) <= blowup)) {  // cannot happen for a validated road; as in run_batch
-              for (size_t m = 0; m < cnt; ++m)
-                if (alive[m]) {
-                  alive[m] = 0;
-                  message[m] = divergence_message(model, n, q, t, tr);
-                }
-              return false;
-            }
-            for (size_t m = 0; m < cnt; ++m) {
-              if (!alive[m]) continue;
-              int j = 0;
-              while (j < n && std::fabs(x[static_cast<size_t>(j) * cnt + m]) <= blowup) ++j;
-              if (j == n) continue;
-              alive[m] = 0;
-              message[m] = divergence_message(model, j, x[static_cast<size_t>(j) * cnt + m], t, tr);
-              for (int jj = 0; jj < n; ++jj) x[static_cast<size_t>(jj) * cnt + m] = 0.0;  // masked from here on
-            }
-            done += r + 1;
+          // The kernel sets members that leave the bounds aside itself (alive, fail_step).
+          std::copy(alive.begin(), alive.end(), alive_before.begin());
+          const std::uint64_t r = kernel(cnt, cache, x.data(), &q, noise.data() + off, static_cast<size_t>(seg), P.h, P.a,
+                                         P.g, blowup, alive.data(), fail.data(), rec >= 0 ? sy.data() : nullptr,
+                                         rec >= 0 ? sy2.data() : nullptr);
+          const double tr = static_cast<double>(P.transient) * P.h;
+          for (size_t m = 0; m < cnt; ++m) {
+            if (!alive_before[m] || alive[m]) continue;
+            int j = 0;
+            while (j < n && std::fabs(x[static_cast<size_t>(j) * cnt + m]) <= blowup) ++j;
+            const double t = static_cast<double>(i + off + fail[m] + 1) * P.h;
+            message[m] = divergence_message(model, j, x[static_cast<size_t>(std::min(j, n - 1)) * cnt + m], t, tr);
           }
-          return true;
+          if (r == seg) return true;
+          // The road itself left the bounds: cannot happen for a validated road; as in run_batch.
+          const double t = static_cast<double>(i + off + r + 1) * P.h;
+          for (size_t m = 0; m < cnt; ++m)
+            if (alive[m]) {
+              alive[m] = 0;
+              message[m] = divergence_message(model, n, q, t, tr);
+            }
+          return false;
         },
         [&](std::uint64_t b) {
           for (size_t m = 0; m < cnt; ++m)

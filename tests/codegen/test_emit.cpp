@@ -7,7 +7,10 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstdlib>
+#include <random>
+#include <vector>
 #include <filesystem>
 
 namespace isd::codegen::test {
@@ -148,8 +151,25 @@ TEST(Emit, MonomialsSharingACacheEntryAreFactored) {
     }
     pos = eol == std::string::npos ? rhs.size() : eol + 1;
   }
-  // The fused batch kernel reads each member's cache row once per step into locals.
-  EXPECT_NE(code.source.find("ci[k] = cache[k * count + i];"), std::string::npos);
+  // The fused batch kernel holds a block's cache entries in SIMD registers for a whole chunk.
+  EXPECT_NE(code.source.find("; ++k) c[k] = b.c[k];"), std::string::npos);
+}
+
+TEST(Emit, ScalarHotFunctionsLoadEverythingBeforeTheFirstStore) {
+  // dxdt may alias x or the cache as far as the compiler knows: a store before the last load
+  // would force it to read them again.
+  const EmittedCode code = emit_model(series_isd_by_hand());
+  for (const char* fn : {"void rhs(", "void outputs("}) {
+    const auto begin = code.source.find(fn);
+    const std::string body = code.source.substr(begin, code.source.find("\n}\n", begin) - begin);
+    const std::string out = std::string(fn) == "void rhs(" ? "  dxdt[" : "  y[";
+    const auto first_store = body.find(out);
+    ASSERT_NE(first_store, std::string::npos) << body;
+    const std::string tail = body.substr(first_store);
+    EXPECT_EQ(tail.find("x["), std::string::npos) << body;
+    EXPECT_EQ(tail.find("cache["), std::string::npos) << body;
+    EXPECT_EQ(tail.find("u["), std::string::npos) << body;
+  }
 }
 
 TEST(Emit, HotPathHasNoParameterArithmeticDivisionOrPow) {
@@ -210,6 +230,46 @@ TEST(Compiled, SaturatingDamperAgreesWithGinac) {
   const isd::Model m = compile(dm);
   check_against_ginac(dm, m.raw(), 12);
   EXPECT_GT(refusal(m.raw(), "v0", 0.0), 0);
+}
+
+TEST(Compiled, SaturatingDamperFusedBatchEqualsItsScalarKernel) {
+  // Its force laws call tanh and divide by a state expression: the batch kernel evaluates them
+  // lane by lane (lanes::tanh) and must agree with the scalar kernel member by member.
+  const isd::synth::DerivedModel dm = saturating_damper_by_hand();
+  EXPECT_NE(emit_model(dm).source.find("lanes::tanh("), std::string::npos);
+  const isd::Model model = compile(dm);
+  const isd_model& m = model.raw();
+  ASSERT_NE(m.simulate_road_batch, nullptr);
+  const size_t cnt = 11, n = static_cast<size_t>(m.n_states), ny = static_cast<size_t>(m.n_outputs),
+               nc = static_cast<size_t>(m.n_cache);
+  std::vector<double> w(2000);
+  std::mt19937_64 rng(31);
+  std::normal_distribution<double> N(0.0, std::sqrt(1000.0));
+  for (double& v : w) v = N(rng);
+  std::vector<double> cache(nc * cnt), x(n * cnt, 0.0), sy(ny * cnt, 0.0), sy2(ny * cnt, 0.0);
+  std::vector<std::vector<double>> caches;
+  for (size_t i = 0; i < cnt; ++i) {
+    auto p = model.defaults();
+    p[static_cast<size_t>(model.param_index("c"))] *= 0.5 + 0.1 * static_cast<double>(i);
+    caches.push_back(isd::prepare(model, p).cache);
+    for (size_t k = 0; k < nc; ++k) cache[k * cnt + i] = caches.back()[k];
+  }
+  std::vector<unsigned char> alive(cnt, 1);
+  std::vector<size_t> fail(cnt, 0);
+  double q = 0.02;
+  ASSERT_EQ(m.simulate_road_batch(cnt, cache.data(), x.data(), &q, w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6,
+                                  alive.data(), fail.data(), sy.data(), sy2.data()),
+            w.size());
+  for (size_t i = 0; i < cnt; ++i) {
+    std::vector<double> z(n + 1, 0.0), s1(ny, 0.0), s2(ny, 0.0);
+    z[n] = 0.02;
+    ASSERT_EQ(m.simulate_road(caches[i].data(), z.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6, s1.data(), s2.data()),
+              w.size());
+    EXPECT_EQ(alive[i], 1);
+    for (size_t j = 0; j < n; ++j) EXPECT_NEAR(x[j * cnt + i], z[j], 1e-11 * std::fabs(z[j]) + 1e-300) << i << " " << j;
+    for (size_t o = 0; o < ny; ++o) EXPECT_NEAR(sy2[o * cnt + i], s2[o], 1e-11 * s2[o]) << i << " " << o;
+  }
+  EXPECT_NE(x[0], x[1]);  // the members differ
 }
 
 }  // namespace

@@ -167,3 +167,123 @@ TEST(FusedKernel, RecordsSumsOnlyWhenAsked) {
     EXPECT_GT(sy2[static_cast<size_t>(o)], 2.0);  // += Σ y², from the caller's value
   }
 }
+
+namespace {
+// Direct calls of the batched kernel: `count` members, member i with parameters ps[i].
+struct BatchRun {
+  std::vector<double> x, sy, sy2;
+  std::vector<unsigned char> alive;
+  std::vector<size_t> fail;
+  size_t returned = 0;
+};
+BatchRun run_batch_kernel(const isd::Model& model, const std::vector<std::vector<double>>& ps,
+                          const std::vector<double>& w, const std::vector<unsigned char>& alive) {
+  const isd_model* m = &model.raw();
+  const size_t cnt = ps.size(), n = static_cast<size_t>(m->n_states), nc = static_cast<size_t>(m->n_cache),
+               ny = static_cast<size_t>(m->n_outputs);
+  std::vector<double> cache(nc * cnt);
+  for (size_t i = 0; i < cnt; ++i) {
+    const auto pr = isd::prepare(model, ps[i]);
+    for (size_t k = 0; k < nc; ++k) cache[k * cnt + i] = pr.cache[k];
+  }
+  BatchRun r;
+  r.x.assign(n * cnt, 0.0);
+  r.sy.assign(ny * cnt, 0.0);
+  r.sy2.assign(ny * cnt, 0.0);
+  r.alive = alive;
+  r.fail.assign(cnt, 999999);
+  for (size_t i = 0; i < cnt; ++i)
+    if (!alive[i]) {  // sentinels: a dead member's rows must be left alone
+      for (size_t j = 0; j < n; ++j) r.x[j * cnt + i] = 123.0 + static_cast<double>(j);
+      for (size_t o = 0; o < ny; ++o) r.sy[o * cnt + i] = r.sy2[o * cnt + i] = -7.0;
+    }
+  double q = 0.01;
+  r.returned = m->simulate_road_batch(cnt, cache.data(), r.x.data(), &q, w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6,
+                                      r.alive.data(), r.fail.data(), r.sy.data(), r.sy2.data());
+  return r;
+}
+}  // namespace
+
+TEST(FusedKernel, BatchSetsFailedMembersAsideWithTheirStepAndStateAndGoesOn) {
+  std::vector<double> w(3000);
+  NormalSource src(17);
+  src.fill(w.data(), w.size(), std::sqrt(1000.0));
+  for (const isd_model* raw : all_models()) {
+    const isd::Model model(raw);
+    const size_t cnt = 19, n = static_cast<size_t>(raw->n_states), ny = static_cast<size_t>(raw->n_outputs);
+    std::vector<std::vector<double>> ps;
+    for (size_t i = 0; i < cnt; ++i) {
+      auto p = nonlinear_design(model);
+      p[static_cast<size_t>(model.param_index("c"))] *= 1.0 + 0.03 * static_cast<double>(i);
+      ps.push_back(p);
+    }
+    for (size_t i : {size_t{2}, size_t{11}, size_t{17}}) {  // linear and unstable: these diverge
+      ps[i][static_cast<size_t>(model.param_index("eps"))] = 0.0;
+      ps[i][static_cast<size_t>(model.param_index("k1"))] = i == 11 ? -1e5 : -1e7 * static_cast<double>(i);
+    }
+    std::vector<unsigned char> alive(cnt, 1);
+    alive[5] = 0;
+    const BatchRun r = run_batch_kernel(model, ps, w, alive);
+    const std::string what = raw->name;
+    EXPECT_EQ(r.returned, w.size()) << what;  // the road stays bounded: every step is taken
+    for (size_t i = 0; i < cnt; ++i) {
+      if (i == 5) {  // dead on entry: untouched
+        EXPECT_EQ(r.alive[i], 0) << what;
+        EXPECT_EQ(r.fail[i], 999999u) << what;
+        for (size_t j = 0; j < n; ++j) EXPECT_EQ(r.x[j * cnt + i], 123.0 + static_cast<double>(j)) << what;
+        for (size_t o = 0; o < ny; ++o) EXPECT_EQ(r.sy2[o * cnt + i], -7.0) << what;
+        continue;
+      }
+      // The member on its own through the scalar kernel: same road, same arithmetic to rounding.
+      const auto pr = isd::prepare(model, ps[i]);
+      std::vector<double> z(n + 1, 0.0), sy(ny, 0.0), sy2(ny, 0.0);
+      z[n] = 0.01;
+      const size_t done = raw->simulate_road(pr.cache.data(), z.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6,
+                                             sy.data(), sy2.data());
+      const bool diverges = i == 2 || i == 11 || i == 17;
+      ASSERT_EQ(done < w.size(), diverges) << what << " #" << i;
+      EXPECT_EQ(r.alive[i] == 0, diverges) << what << " #" << i;
+      if (diverges) {
+        EXPECT_EQ(r.fail[i], done) << what << " #" << i;
+      }
+      for (size_t j = 0; j < n; ++j) {
+        const double a = r.x[j * cnt + i], b = z[j];
+        if (std::isfinite(b)) {
+          EXPECT_NEAR(a, b, 1e-9 * (1e-12 + std::fabs(b))) << what << " #" << i << " state " << j;
+        } else {
+          EXPECT_FALSE(std::isfinite(a)) << what << " #" << i << " state " << j;
+        }
+      }
+      if (!diverges) {
+        for (size_t o = 0; o < ny; ++o) EXPECT_NEAR(r.sy2[o * cnt + i], sy2[o], 1e-9 * sy2[o]) << what << " #" << i;
+      }
+    }
+    EXPECT_NE(r.fail[2], r.fail[11]) << what;  // they fail on different steps, and both are found
+  }
+}
+
+TEST(FusedKernel, GeneratedBatchMemberDoesNotDependOnItsPositionOrCompany) {
+  // Every member runs the same vector code (padding lanes are dead members), so a member's result
+  // is bit for bit the same alone, or at lane 13 of 21: populations split over any number of
+  // threads give identical results.
+  std::vector<double> w(1500);
+  NormalSource src(23);
+  src.fill(w.data(), w.size(), std::sqrt(1000.0));
+  for (const char* name : {"passive", "parallel_isd", "series_isd"}) {
+    const isd::Model model(isd_generated_model(name));
+    std::vector<std::vector<double>> ps;
+    for (int i = 0; i < 21; ++i) {
+      auto p = nonlinear_design(model);
+      p[static_cast<size_t>(model.param_index("k1"))] *= 0.8 + 0.02 * i;
+      ps.push_back(p);
+    }
+    const BatchRun all = run_batch_kernel(model, ps, w, std::vector<unsigned char>(21, 1));
+    const BatchRun one = run_batch_kernel(model, {ps[13]}, w, {1});
+    const size_t n = static_cast<size_t>(model.n_states()), ny = static_cast<size_t>(model.n_outputs());
+    for (size_t j = 0; j < n; ++j) EXPECT_EQ(all.x[j * 21 + 13], one.x[j]) << name << " state " << j;
+    for (size_t o = 0; o < ny; ++o) {
+      EXPECT_EQ(all.sy[o * 21 + 13], one.sy[o]) << name << " output " << o;
+      EXPECT_EQ(all.sy2[o * 21 + 13], one.sy2[o]) << name << " output " << o;
+    }
+  }
+}

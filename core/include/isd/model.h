@@ -30,9 +30,10 @@
 extern "C" {
 #endif
 
-/* Version 2 appended the fused road kernels (simulate_road, simulate_road_batch); tables built for
- * version 1 are refused (their struct is shorter). */
-#define ISD_MODEL_ABI_VERSION 2
+/* Version 2 appended the fused road kernels (simulate_road, simulate_road_batch). Version 3 gave
+ * simulate_road_batch per-member failure reporting (alive in/out, fail_step). Tables built for an
+ * older version are refused. */
+#define ISD_MODEL_ABI_VERSION 3
 #define ISD_N_INPUTS 3
 
 /* Name of the symbol a run-time compiled shared object exports: `const isd_model* isd_model_entry(void)`. */
@@ -112,14 +113,18 @@ typedef struct isd_model {
 
   /* Batched over `count` parameter sets on ONE road (common random numbers), structure of arrays:
    * cache[k*count + i], x[j*count + i], sum_y / sum_y2 [o*count + i] (or both NULL); *q is the
-   * shared road state, in/out. alive[i] != 0 marks members still simulated; dead members are
-   * integrated along (their values are meaningless) but never stop the kernel. The kernel returns
-   * r < steps as soon as step r takes any alive member (or q) out of the bounds, with x and *q
-   * after that step; the caller records which members failed, clears their alive flags (zeroing
-   * their states) and calls again for the remaining steps from w + r + 1. */
+   * shared road state, in/out. alive[i] != 0 marks members still simulated (in/out). Every member
+   * is advanced by the same arithmetic whatever its position, so its result does not depend on
+   * `count` or on which other members share the call (results are identical for any split of a
+   * population into calls or threads). A member that leaves the bounds on step r (0-based, counted
+   * from this call's w) gets alive[i] = 0 and fail_step[i] = r, and its row of x holds its state
+   * after that step; the others go on. Members dead on entry are not simulated: their rows of x
+   * and of the sums are left untouched. Returns `steps`, or r < steps when the road state q itself
+   * left the bounds on step r (then nothing after step r is meaningful).
+   * (ABI 3: the members' failures are handled inside the kernel; ABI 2 returned at the first.) */
   size_t (*simulate_road_batch)(size_t count, const double* cache, double* x, double* q, const double* w,
                                 size_t steps, double dt, double a, double g, double blowup,
-                                const unsigned char* alive, double* sum_y, double* sum_y2);
+                                unsigned char* alive, size_t* fail_step, double* sum_y, double* sum_y2);
 } isd_model;
 
 /* Signature of the entry point exported by run-time compiled models. */

@@ -51,6 +51,10 @@ class Block {
   Block(Block&&) noexcept;
   Block& operator=(Block&&) noexcept;
 
+  /// Print for a SIMD type instead of double (the fused batch kernels): temporaries are declared
+  /// `const <value_type>`, and a call `std::f(…)` prints as `<call_namespace>::f(…)`, so that the
+  /// kernel can supply lane-wise overloads of the math functions.
+  void set_vector_type(const std::string& value_type, const std::string& call_namespace);
   /// Append `lhs = e;` (lhs is copied verbatim, e.g. "dxdt[2]" or "const double r0").
   void assign(const std::string& lhs, const GiNaC::ex& e);
   /// The code: temporaries first (each declared just before its first use), one statement a line,
