@@ -310,11 +310,9 @@ std::string road_kernels(const KernelInputs& in) {
     for (size_t k = 0; k < dm.inputs.size(); ++k) b[dm.inputs[k]] = us + "[" + std::to_string(k) + "]";
     return b;
   };
-  // `balanced`: balanced sums for the latency-bound scalar kernel, chains (fewest operations)
-  // for the throughput-bound batch kernel.
-  auto assign = [&](const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& ind,
-                    bool balanced) {
-    Block blk(b, "t", balanced);
+  // The scalar kernel is one dependency chain (latency-bound): balanced sums.
+  auto assign = [&](const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& ind) {
+    Block blk(b, "t", true);
     for (size_t i = 0; i < exprs.size(); ++i) blk.assign(lhs + "[" + std::to_string(i) + "]", exprs[i]);
     return blk.code(ind);
   };
@@ -333,17 +331,17 @@ std::string road_kernels(const KernelInputs& in) {
            ind + "(void)u1, (void)u2, (void)u3, (void)u4;\n";
   };
   // The four stages and the update of the member state `xv` (local array).
-  auto stages = [&](const Bindings& base, const std::string& xv, const std::string& ind, bool balanced) {
+  auto stages = [&](const Bindings& base, const std::string& xv, const std::string& ind) {
     const std::string in2 = ind + "  ";
     std::string s;
     s += ind + "double k1[" + NS + "], k2[" + NS + "], k3[" + NS + "], k4[" + NS + "], xt[" + NS + "];\n";
-    s += ind + "{\n" + assign(bind(base, xv, "u1"), "k1", *in.f, in2, balanced) + ind + "}\n";
+    s += ind + "{\n" + assign(bind(base, xv, "u1"), "k1", *in.f, in2) + ind + "}\n";
     s += loop(ind, "xt[j] = " + xv + "[j] + h2 * k1[j];");
-    s += ind + "{\n" + assign(bind(base, "xt", "u2"), "k2", *in.f, in2, balanced) + ind + "}\n";
+    s += ind + "{\n" + assign(bind(base, "xt", "u2"), "k2", *in.f, in2) + ind + "}\n";
     s += loop(ind, "xt[j] = " + xv + "[j] + h2 * k2[j];");
-    s += ind + "{\n" + assign(bind(base, "xt", "u3"), "k3", *in.f, in2, balanced) + ind + "}\n";
+    s += ind + "{\n" + assign(bind(base, "xt", "u3"), "k3", *in.f, in2) + ind + "}\n";
     s += loop(ind, "xt[j] = " + xv + "[j] + h * k3[j];");
-    s += ind + "{\n" + assign(bind(base, "xt", "u4"), "k4", *in.f, in2, balanced) + ind + "}\n";
+    s += ind + "{\n" + assign(bind(base, "xt", "u4"), "k4", *in.f, in2) + ind + "}\n";
     return s;
   };
 
@@ -363,9 +361,9 @@ std::string road_kernels(const KernelInputs& in) {
     s += "  (void)sum_y, (void)sum_y2;\n";
   s += "  size_t step = 0;\n  for (; step < steps; ++step) {\n" + road("    ");
   if (ny > 0)
-    s += "    if (Record) {\n      double y[" + NY + "];\n" + assign(bind(*in.hot, "x", "u1"), "y", *in.h, "      ", true) +
+    s += "    if (Record) {\n      double y[" + NY + "];\n" + assign(bind(*in.hot, "x", "u1"), "y", *in.h, "      ") +
          "      for (int o = 0; o < " + NY + "; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];\n    }\n";
-  s += stages(*in.hot, "x", "    ", true);
+  s += stages(*in.hot, "x", "    ");
   s += "    bool bad = false;\n"
        "    for (int j = 0; j < " + NS + "; ++j) {\n"
        "      x[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);\n"
