@@ -257,7 +257,8 @@ void linear(const double* p, const double* k, double* A, double* B, double* C, d
 const isd_model model = {ISD_MODEL_ABI_VERSION, "passive", "", NS, NP, 3, NC, states, params, outputs,
                          defaults, lo, hi, 0, out_order, 1, prepare, 3, reasons, rhs, outs, jac_x, jac_u, jac_p,
                          out_jac_x, out_jac_u, linear, rhs_batch, outs_batch,
-                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch};
+                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch,
+                         nullptr};  // linear_p: not hand-written (the covariance gradient needs the generated model)
 }  // namespace passive
 
 // ------------------------------------------------------------------------------------------------
@@ -391,7 +392,8 @@ void linear(const double* p, const double* k, double* A, double* B, double* C, d
 const isd_model model = {ISD_MODEL_ABI_VERSION, "parallel_isd", "", NS, NP, 3, NC, states, params, outputs,
                          defaults, lo, hi, 0, out_order, 1, prepare, 4, reasons, rhs, outs, jac_x, jac_u, jac_p,
                          out_jac_x, out_jac_u, linear, rhs_batch, outs_batch,
-                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch};
+                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch,
+                         nullptr};  // linear_p: not hand-written (the covariance gradient needs the generated model)
 }  // namespace parallel
 
 // ------------------------------------------------------------------------------------------------
@@ -532,7 +534,8 @@ void linear(const double* p, const double* k, double* A, double* B, double* C, d
 const isd_model model = {ISD_MODEL_ABI_VERSION, "series_isd", "", NS, NP, 3, NC, states, params, outputs,
                          defaults, lo, hi, 0, out_order, 1, prepare, 4, reasons, rhs, outs, jac_x, jac_u, jac_p,
                          out_jac_x, out_jac_u, linear, rhs_batch, outs_batch,
-                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch};
+                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch,
+                         nullptr};  // linear_p: not hand-written (the covariance gradient needs the generated model)
 }  // namespace series
 
 }  // namespace

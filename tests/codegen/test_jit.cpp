@@ -6,10 +6,15 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <cstdlib>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <thread>
+
+namespace isd::codegen::detail {
+extern const char* const kModelHeaderText;  // model.h as embedded in the loader
+}
 
 namespace isd::codegen::test {
 namespace {
@@ -90,6 +95,44 @@ TEST_F(Jit, TruncatedCacheEntryIsRebuilt) {
   const LoadedNetwork again = load_network(net_, options_);
   EXPECT_EQ(again.origin, "compiled");
   EXPECT_EQ(compiles_, 2);
+  expect_usable(again.model);
+}
+
+TEST_F(Jit, ObjectOfAnOlderModelAbiIsRefusedAndRebuilt) {
+  // An object built for ABI 2 (its table says so, and its struct has no linear_p) must never be
+  // used as an ABI 3 table, even under the file name the current loader looks for. Build such an
+  // object from the current source with the table's version field set to 2, put it in the cache
+  // slot, and load again: the loader refuses it and compiles afresh.
+  fs::path so;
+  EmittedCode code;
+  {
+    const LoadedNetwork first = load_network(net_, options_);
+    ASSERT_EQ(objects().size(), 1u);
+    so = objects()[0];
+    EmitOptions eo;
+    eo.shared_object_entry = true;
+    code = emit_model(first.derived, eo);
+  }
+  const fs::path old_dir = root_ / "old";
+  fs::create_directories(old_dir / "isd");
+  std::ofstream(old_dir / "isd" / "model.h") << detail::kModelHeaderText;
+  std::ofstream(old_dir / code.header_file) << code.header;
+  std::string src = code.source;
+  const std::string field = "    ISD_MODEL_ABI_VERSION,\n";
+  ASSERT_NE(src.find(field), std::string::npos);
+  src.replace(src.find(field), field.size(), "    2,  // an ABI 2 object\n");
+  std::ofstream(old_dir / code.source_file) << src;
+  const fs::path old_so = old_dir / "old.so";
+  const std::string cmd = "c++ -std=c++17 -O0 -fPIC -shared -I" + old_dir.string() + " -o " + old_so.string() + " " +
+                          (old_dir / code.source_file).string() + " 2>&1";
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  fs::copy_file(old_so, so, fs::copy_options::overwrite_existing);
+
+  const LoadedNetwork again = load_network(net_, options_);
+  EXPECT_EQ(again.origin, "compiled") << "an ABI 2 object was taken from the cache";
+  EXPECT_EQ(compiles_, 2);
+  EXPECT_EQ(again.model->abi_version, ISD_MODEL_ABI_VERSION);
+  EXPECT_NE(again.model->linear_p, nullptr);
   expect_usable(again.model);
 }
 

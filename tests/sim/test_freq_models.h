@@ -133,7 +133,8 @@ inline const isd_model oscillator_model = {
     osc_rhs, osc_outputs_fn,
     osc_jac_x, osc_jac_u, osc_jac_p, osc_out_jac_x, osc_out_jac_u,
     osc_linear, osc_rhs_batch, osc_outputs_batch,
-    nullptr, nullptr};  // no fused road kernels: the generic simulator
+    nullptr, nullptr,  // no fused road kernels: the generic simulator
+    nullptr};          // no linear_p
 
 // ───────────── statespace ─────────────
 constexpr int kSsN = 6, kSsNy = 3;
@@ -235,7 +236,7 @@ inline const isd_model& statespace_model() {
       ss_rhs, ss_outputs_fn,
       ss_jac_x, ss_jac_u, ss_jac_p, ss_out_jac_x, ss_out_jac_u,
       ss_linear, ss_rhs_batch, ss_outputs_batch,
-      nullptr, nullptr};
+      nullptr, nullptr, nullptr};
   return m;
 }
 

@@ -30,9 +30,10 @@
 extern "C" {
 #endif
 
-/* Version 2 appended the fused road kernels (simulate_road, simulate_road_batch); tables built for
- * version 1 are refused (their struct is shorter). */
-#define ISD_MODEL_ABI_VERSION 2
+/* Version 2 appended the fused road kernels (simulate_road, simulate_road_batch); version 3 appended
+ * linear_p (the parameter derivatives of the linearisation). Tables built for an older version are
+ * refused (their struct is shorter), and so are run-time compiled objects of an older version. */
+#define ISD_MODEL_ABI_VERSION 3
 #define ISD_N_INPUTS 3
 
 /* Name of the symbol a run-time compiled shared object exports: `const isd_model* isd_model_entry(void)`. */
@@ -120,6 +121,18 @@ typedef struct isd_model {
   size_t (*simulate_road_batch)(size_t count, const double* cache, double* x, double* q, const double* w,
                                 size_t steps, double dt, double a, double g, double blowup,
                                 const unsigned char* alive, double* sum_y, double* sum_y2);
+
+  /* ---- Parameter derivatives of the linearisation (ABI 3; optional: NULL means "not provided"). ----
+   *
+   * The derivatives of linear()'s A, B, C, D with respect to every parameter, at p (cache filled by
+   * prepare(p)), each parameter's matrix stored after the previous one's, row-major within:
+   *   dA[k*n*n + i*n + j]   = ∂A_ij/∂p_k     (n = n_states;   n_params × n × n)
+   *   dB[k*n*3 + i*3 + m]   = ∂B_im/∂p_k     (n_params × n × 3)
+   *   dC[k*ny*n + o*n + j]  = ∂C_oj/∂p_k     (ny = n_outputs; n_params × ny × n)
+   *   dD[k*ny*3 + o*3 + m]  = ∂D_om/∂p_k     (n_params × ny × 3)
+   * Every entry is written (zeros included). The covariance analysis uses it for exact RMS
+   * sensitivities (sim::rms_covariance_gradient). Hot-path rules: never throws, never allocates. */
+  void (*linear_p)(const double* p, const double* cache, double* dA, double* dB, double* dC, double* dD);
 } isd_model;
 
 /* Signature of the entry point exported by run-time compiled models. */
