@@ -8,7 +8,7 @@
 #define ISD_PASSIVE_N_STATES 4
 #define ISD_PASSIVE_N_PARAMS 7
 #define ISD_PASSIVE_N_OUTPUTS 3
-#define ISD_PASSIVE_N_CACHE 26
+#define ISD_PASSIVE_N_CACHE 27
 
 #ifdef __cplusplus
 extern "C" {

@@ -8,7 +8,7 @@
 #define ISD_SERIES_ISD_N_STATES 5
 #define ISD_SERIES_ISD_N_PARAMS 8
 #define ISD_SERIES_ISD_N_OUTPUTS 3
-#define ISD_SERIES_ISD_N_CACHE 30
+#define ISD_SERIES_ISD_N_CACHE 31
 
 #ifdef __cplusplus
 extern "C" {

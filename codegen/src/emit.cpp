@@ -390,6 +390,50 @@ std::string road_kernels(const KernelInputs& in) {
   return s;
 }
 
+/// isd_model::linear_p: ∂A/∂p_k, ∂B/∂p_k, ∂C/∂p_k, ∂D/∂p_k in the ABI's layout (parameter k's
+/// matrix after parameter k−1's). Each entry is GiNaC's `diff` of the raw linearisation entry (the
+/// Jacobian of f or h evaluated at x = 0, u = 0, as linear() is made) with respect to p_k. The entries
+/// depend on p only, so hoisting makes each one a cache entry (equal ones, or negatives, share one):
+/// the function body is loads and stores, the divisions and powers are paid once in prepare().
+/// The entries are hoisted after everything else, so the cache entries of the other functions keep
+/// their indices, and prepare()'s finiteness check does not look at them (a derivative may be
+/// infinite where the value is finite; the covariance gradient checks what it reads).
+Function linear_p_function(const DerivedModel& dm, Emitter& em) {
+  exmap at_zero;
+  for (const auto& s : dm.states) at_zero[s] = 0;
+  for (const auto& s : dm.inputs) at_zero[s] = 0;
+  auto block_of = [&](const std::vector<ex>& exprs, const auto& wrt, const char* what) {
+    std::vector<ex> lin;  // the raw linearisation, row-major
+    for (const auto& e : exprs)
+      for (const auto& v : wrt) lin.push_back(e.diff(v).subs(at_zero));
+    std::vector<ex> out;
+    out.reserve(lin.size() * dm.params.size());
+    for (size_t k = 0; k < dm.params.size(); ++k)
+      for (size_t i = 0; i < lin.size(); ++i) {
+        try {
+          out.push_back(em.hoist(lin[i].diff(dm.params[k])));
+        } catch (const std::exception& e) {
+          throw std::invalid_argument("codegen: model '" + dm.name + "', " + what + " entry " + std::to_string(i) +
+                                      " by parameter " + dm.param_names[k] + ": " + e.what());
+        }
+      }
+    return out;
+  };
+  const std::vector<ex> dA = block_of(dm.rhs, dm.states, "dA");
+  const std::vector<ex> dB = block_of(dm.rhs, dm.inputs, "dB");
+  const std::vector<ex> dC = block_of(dm.outputs, dm.states, "dC");
+  const std::vector<ex> dD = block_of(dm.outputs, dm.inputs, "dD");
+  std::string body;
+  for (const auto& [lhs, exprs] : {std::pair{"dA", &dA}, {"dB", &dB}, {"dC", &dC}, {"dD", &dD}}) {
+    Block blk(em.hot(), "t");
+    for (size_t i = 0; i < exprs->size(); ++i) blk.assign(std::string(lhs) + "[" + std::to_string(i) + "]", (*exprs)[i]);
+    body += blk.code("  ");
+  }
+  return {"void linear_p(const double* p, const double* cache, double* dA, double* dB, double* dC, double* dD)",
+          {"p", "cache", "dA", "dB", "dC", "dD"},
+          body};
+}
+
 }  // namespace
 
 EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
@@ -442,6 +486,8 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
   const std::vector<ex> B = at0(raw_jacobian(dm.rhs, dm.inputs), "B entry");
   const std::vector<ex> C = at0(raw_jacobian(dm.outputs, dm.states), "C entry");
   const std::vector<ex> D = at0(raw_jacobian(dm.outputs, dm.inputs), "D entry");
+  const size_t n_checked_cache = em.cache_exprs().size();  // the entries prepare() checks for finiteness
+  const Function lin_p = linear_p_function(dm, em);
   const size_t n_cache = em.cache_exprs().size();
 
   auto block = [&](const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& indent,
@@ -461,8 +507,8 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
       prep += "  if (!(std::isfinite(r" + std::to_string(k) + ") && r" + std::to_string(k) + " != 0.0)) return " +
               std::to_string(k + 1) + ";\n";
     prep += block(em.params(), "cache", em.cache_exprs(), "  ");
-    if (n_cache > 0)
-      prep += "  for (int k = 0; k < " + std::to_string(n_cache) + "; ++k)\n    if (!std::isfinite(cache[k])) return " +
+    if (n_checked_cache > 0)
+      prep += "  for (int k = 0; k < " + std::to_string(n_checked_cache) + "; ++k)\n    if (!std::isfinite(cache[k])) return " +
               std::to_string(dm.conditions.size() + 1) + ";\n";
     prep += "  return 0;\n";
   }
@@ -486,6 +532,7 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
        block(em.batch(), "dxdt", f, "    ", true), true},
       {"void outputs_batch(size_t count, " + rb + "double* __restrict y)", {"cache", "x", "u"},
        block(em.batch(), "y", h, "    ", true), true},
+      lin_p,
   };
 
   std::vector<std::string> reasons;
@@ -555,7 +602,8 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
       << ",  // input_order, output_input_order, is_nonlinear\n"
       << "    prepare, " << reasons.size() << ", kReasons,\n"
       << "    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch,\n"
-      << "    simulate_road, simulate_road_batch};\n\n"
+      << "    simulate_road, simulate_road_batch,\n"
+      << "    linear_p};\n\n"
       << "}  // namespace\n\n"
       << "extern \"C\" const isd_model* isd_model_" << dm.name << "(void) { return &kModel; }\n";
 
