@@ -101,6 +101,7 @@ namespace {
 /// Per-thread work arrays: resize() keeps capacity, so repeated evaluations do not allocate.
 struct Scratch {
   std::vector<double> cache, A, B, C, D, jx, ju, ojx, oju;
+  std::vector<double> dA, dB, dC, dD;  // linear_p: the covariance gradient
 };
 Scratch& scratch() {
   thread_local Scratch s;
@@ -174,6 +175,56 @@ struct LA {
   using Mat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, MaxN, MaxN>;
   using Vec = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, MaxN, 1>;
 
+  /// The factorised operator of lyapunov() (row interchanges, multipliers below the diagonal, U on
+  /// and above), kept so that further equations A X + X Aᵀ + Q = 0 with the same A — the
+  /// sensitivity equations of the covariance gradient — cost one permutation, one forward and one
+  /// back substitution each instead of a new elimination.
+  struct LyapunovFactor {
+    int n = 0, N = 0;
+    std::vector<double> LU;  // N × N, row-major
+    std::vector<int> piv;    // step c swapped rows c and piv[c]
+
+    /// Solves A X + X Aᵀ + Q = 0 for symmetric Q; false when the solution is not finite.
+    bool solve(const Mat& Q, Mat& X) const {
+      auto idx = [this](int i, int j) {
+        if (i > j) std::swap(i, j);
+        return i * n - i * (i - 1) / 2 + (j - i);
+      };
+      double stack_rhs[MaxN == Eigen::Dynamic ? 1 : MaxN * (MaxN + 1) / 2];
+      std::vector<double> heap_rhs;
+      double* r = stack_rhs;
+      if (MaxN == Eigen::Dynamic) {
+        heap_rhs.resize(static_cast<size_t>(N));
+        r = heap_rhs.data();
+      }
+      for (int i = 0; i < n; ++i)
+        for (int j = i; j < n; ++j) r[idx(i, j)] = -Q(i, j);
+      // P·rhs first (all interchanges, in order), then L and U: the multipliers were swapped with
+      // their rows, so L is that of the fully permuted matrix (LAPACK's getrf/getrs convention).
+      for (int c = 0; c < N; ++c)
+        if (piv[static_cast<size_t>(c)] != c) std::swap(r[c], r[piv[static_cast<size_t>(c)]]);
+      for (int c = 0; c < N; ++c) {
+        const double rc = r[c];
+        if (rc == 0) continue;
+        for (int k = c + 1; k < N; ++k) r[k] -= LU[static_cast<size_t>(k * N + c)] * rc;
+      }
+      for (int c = N - 1; c >= 0; --c) {
+        const double* row = LU.data() + static_cast<size_t>(c * N);
+        double acc = r[c];
+        for (int k = c + 1; k < N; ++k) acc -= row[k] * r[k];
+        r[c] = acc / row[c];
+      }
+      X.resize(n, n);
+      for (int i = 0; i < n; ++i)
+        for (int j = i; j < n; ++j) {
+          const double v = r[idx(i, j)];
+          if (!std::isfinite(v)) return false;
+          X(i, j) = X(j, i) = v;
+        }
+      return true;
+    }
+  };
+
   /// Solves A P + P Aᵀ + b bᵀ = 0 and, with the same factorisation, A X + X Aᵀ + I = 0, as the
   /// symmetric Kronecker system in the n(n+1)/2 unknowns P_ij, i ≤ j:
   ///   Σ_k A_ik P_kj + Σ_k A_jk P_ik = −Q_ij.
@@ -181,8 +232,9 @@ struct LA {
   /// certificate (Lyapunov's theorem: A is Hurwitz iff X is positive definite), which spares an
   /// eigenvalue computation on the fast path. Gaussian elimination with partial pivoting on a
   /// stack buffer (N ≤ 78 for MaxN = 12): Eigen's blocked LU costs more than the arithmetic here.
-  /// Returns false when the system is singular or the solution is not finite.
-  static bool lyapunov(const Mat& A, const Vec& b, Mat& P, Mat* X) {
+  /// Returns false when the system is singular or the solution is not finite. With `keep`, the
+  /// factorisation is copied out for further right-hand sides (P and X are the same either way).
+  static bool lyapunov(const Mat& A, const Vec& b, Mat& P, Mat* X, LyapunovFactor* keep = nullptr) {
     const int n = static_cast<int>(A.rows());
     const int N = n * (n + 1) / 2;
     const int W = N + 2;  // [M | −b bᵀ | −I]
@@ -216,14 +268,24 @@ struct LA {
       for (int r = c + 1; r < N; ++r)
         if (std::fabs(M[r * W + c]) > best) best = std::fabs(M[r * W + c]), piv = r;
       if (!(best > 0)) return false;
+      if (keep != nullptr) keep->piv.push_back(piv);
+      // Columns left of c hold the multipliers of earlier steps; they move with their rows when
+      // the factorisation is kept (they are never read otherwise).
       if (piv != c)
-        for (int k = c; k < W; ++k) std::swap(M[c * W + k], M[piv * W + k]);
+        for (int k = keep != nullptr ? 0 : c; k < W; ++k) std::swap(M[c * W + k], M[piv * W + k]);
       const double inv = 1.0 / M[c * W + c];
       for (int r = c + 1; r < N; ++r) {
         const double f = M[r * W + c] * inv;
+        M[r * W + c] = f;  // the multiplier, in the place its elimination zeroed
         if (f == 0) continue;
         for (int k = c + 1; k < W; ++k) M[r * W + k] -= f * M[c * W + k];
       }
+    }
+    if (keep != nullptr) {
+      keep->n = n;
+      keep->N = N;
+      keep->LU.resize(static_cast<size_t>(N) * static_cast<size_t>(N));
+      for (int r = 0; r < N; ++r) std::copy(M + r * W, M + r * W + N, keep->LU.begin() + r * N);
     }
     for (int c = N - 1; c >= 0; --c) {
       const double* row = M + c * W;
@@ -286,9 +348,10 @@ struct LA {
   /// eigenvalue when the Lyapunov certificate X is not positive definite (or the system is singular,
   /// e.g. an eigenvalue at 0 from a cyclic coordinate).
   static bool solve_stationary(const Model& model, const Aug& aug, RmsMethod method, const char* what, Mat& P,
-                               RmsResult& out) {
+                               RmsResult& out, LyapunovFactor* keep = nullptr) {
     Mat X;
-    if (lyapunov(aug.A, aug.b, P, &X) && Eigen::LLT<Mat>(X).info() == Eigen::Success) return true;
+    if (keep != nullptr) keep->piv.clear();
+    if (lyapunov(aug.A, aug.b, P, &X, keep) && Eigen::LLT<Mat>(X).info() == Eigen::Success) return true;
     const std::complex<double> bad = rightmost_eigenvalue(aug.A);
     std::string msg = std::string(what) + " of '" + model.name() + "' is not asymptotically stable: eigenvalue " +
                       format_complex(bad) + " has Re >= 0";
@@ -324,6 +387,84 @@ struct LA {
     output_rms(aug, P, r);
     mark_white_outputs(model, s.D.data(), r);
     return r;
+  }
+
+  /// covariance() and the derivatives of its RMS values with respect to the parameters `wrt`:
+  /// differentiating A P + P Aᵀ + b bᵀ = 0 (augmented system) by p_k gives
+  ///   A dP + dP Aᵀ + (dA P + P dAᵀ + db bᵀ + b dbᵀ) = 0,
+  /// one more solve with the factorisation of the first; then d var_o = 2 dc_o P c_oᵀ + c_o dP c_oᵀ
+  /// and d rms_o = d var_o / (2 rms_o). The RMS values are covariance()'s, bit for bit (same calls).
+  static RmsGradient covariance_gradient(const Model& model, const double* p, const double* cache,
+                                         const RoadSpec& road, const std::vector<int>& wrt) {
+    const int n = model.n_states(), ny = model.n_outputs(), np = model.n_params();
+    const int nw = static_cast<int>(wrt.size());
+    Scratch& s = scratch();
+    s.A.resize(static_cast<size_t>(n * n));
+    s.B.resize(static_cast<size_t>(n * 3));
+    s.C.resize(static_cast<size_t>(ny * n));
+    s.D.resize(static_cast<size_t>(ny * 3));
+    model->linear(p, cache, s.A.data(), s.B.data(), s.C.data(), s.D.data());
+    Aug aug;
+    augment(n, ny, s.A.data(), s.B.data(), s.C.data(), s.D.data(), road.pole(), road.gain(), model->input_order, aug);
+    RmsGradient out;
+    RmsResult& r = out.value;
+    r.method = RmsMethod::Covariance;
+    Mat P;
+    LyapunovFactor F;
+    if (!solve_stationary(model, aug, r.method, "the linearisation", P, r, &F)) return out;
+    r.rms.resize(static_cast<size_t>(ny));
+    output_rms(aug, P, r);
+    mark_white_outputs(model, s.D.data(), r);
+
+    s.dA.resize(static_cast<size_t>(np * n * n));
+    s.dB.resize(static_cast<size_t>(np * n * 3));
+    s.dC.resize(static_cast<size_t>(np * ny * n));
+    s.dD.resize(static_cast<size_t>(np * ny * 3));
+    model->linear_p(p, cache, s.dA.data(), s.dB.data(), s.dC.data(), s.dD.data());
+    out.d_rms.assign(static_cast<size_t>(ny * nw), std::numeric_limits<double>::quiet_NaN());
+    Aug d;
+    Mat Q, dP;
+    for (int w = 0; w < nw; ++w) {
+      const int k = wrt[static_cast<size_t>(w)];
+      const double* dA = s.dA.data() + static_cast<size_t>(k * n * n);
+      const double* dB = s.dB.data() + static_cast<size_t>(k * n * 3);
+      const double* dC = s.dC.data() + static_cast<size_t>(k * ny * n);
+      const double* dD = s.dD.data() + static_cast<size_t>(k * ny * 3);
+      bool finite = true;
+      for (int i = 0; i < n * n; ++i) finite = finite && std::isfinite(dA[i]);
+      for (int i = 0; i < n * 3; ++i) finite = finite && std::isfinite(dB[i]);
+      for (int i = 0; i < ny * n; ++i) finite = finite && std::isfinite(dC[i]);
+      for (int i = 0; i < ny * 3; ++i) finite = finite && std::isfinite(dD[i]);
+      if (!finite) {
+        r = failure(r.method, Status::Inadmissible,
+                    "design not admissible for '" + model.name() + "': a derivative of the linearisation by " +
+                        model->param_names[k] + " is not finite");
+        out.d_rms.clear();
+        return out;
+      }
+      // The augmented system's derivative: the road filter's own entries (−a, g) do not depend on p.
+      augment(n, ny, dA, dB, dC, dD, road.pole(), road.gain(), model->input_order, d);
+      d.A(n, n) = 0.0;
+      d.b(n) = 0.0;
+      Q = d.A * P;
+      Q += Q.transpose().eval();
+      Q += d.b * aug.b.transpose() + aug.b * d.b.transpose();
+      if (!F.solve(Q, dP)) {
+        r = failure(r.method, Status::Unstable,
+                    "the covariance sensitivity of '" + model.name() + "' by " + model->param_names[k] +
+                        " is not finite (the Lyapunov operator is numerically singular)");
+        out.d_rms.clear();
+        return out;
+      }
+      for (int o = 0; o < ny; ++o) {
+        const double rms = r.rms[static_cast<size_t>(o)];
+        if (!(rms > 0) || !std::isfinite(rms)) continue;  // not differentiable: stays NaN
+        const double dvar = 2.0 * (d.C.row(o) * P * aug.C.row(o).transpose()).value() +
+                            (aug.C.row(o) * dP * aug.C.row(o).transpose()).value();
+        out.d_rms[static_cast<size_t>(o * nw + w)] = dvar / (2.0 * rms);
+      }
+    }
+    return out;
   }
 
   /// Gaussian statistical linearisation: with z ~ N(0, P), A_eq = E[∂f/∂x], B_eq = E[∂f/∂u],
@@ -405,7 +546,7 @@ struct LA {
 };
 
 template <class Fn>
-RmsResult with_linear_algebra(const Model& model, Fn&& fn) {
+auto with_linear_algebra(const Model& model, Fn&& fn) {
   if (model.n_states() + 1 <= kStackMax && model.n_outputs() <= kStackMax) return fn(LA<kStackMax>{});
   return fn(LA<Eigen::Dynamic>{});
 }
@@ -860,6 +1001,37 @@ RmsResult rms_covariance(const Model& model, const std::vector<double>& p, const
   if (!prepare_into(model, p.data(), s.cache.data(), RmsMethod::Covariance, out)) return out;
   const double* cache = s.cache.data();
   return with_linear_algebra(model, [&](auto la) { return decltype(la)::covariance(model, p.data(), cache, road); });
+}
+
+RmsGradient rms_covariance_gradient(const Model& model, const std::vector<double>& p, const RoadSpec& road,
+                                    const std::vector<int>& wrt) {
+  check_sizes(model, p);
+  road.validate();
+  std::vector<int> all;
+  if (wrt.empty()) {
+    for (int k = 0; k < model.n_params(); ++k) all.push_back(k);
+  } else {
+    for (int k : wrt)
+      if (k < 0 || k >= model.n_params())
+        throw std::invalid_argument("rms_covariance_gradient: parameter index " + std::to_string(k) +
+                                    " out of range for model '" + model.name() + "'");
+  }
+  const std::vector<int>& ks = wrt.empty() ? all : wrt;
+  RmsGradient out;
+  if (!road_order_supported(model, RmsMethod::Covariance, out.value)) return out;
+  if (model->linear_p == nullptr) {
+    out.value = failure(RmsMethod::Covariance, Status::Unsupported,
+                        "model '" + model.name() +
+                            "' does not provide linear_p (the parameter derivatives of its linearisation); "
+                            "use finite differences of rms_covariance");
+    return out;
+  }
+  Scratch& s = scratch();
+  s.cache.resize(static_cast<size_t>(std::max(model->n_cache, 1)));
+  if (!prepare_into(model, p.data(), s.cache.data(), RmsMethod::Covariance, out.value)) return out;
+  const double* cache = s.cache.data();
+  return with_linear_algebra(
+      model, [&](auto la) { return decltype(la)::covariance_gradient(model, p.data(), cache, road, ks); });
 }
 
 RmsResult rms_equivalent_linearization(const Model& model, const std::vector<double>& p, const RoadSpec& road,

@@ -54,6 +54,25 @@ struct RmsResult {
 /// equation A P + P Aᵀ + B Bᵀ = 0.
 RmsResult rms_covariance(const Model& model, const std::vector<double>& p, const RoadSpec& road);
 
+/// RMS values and their parameter derivatives from the covariance method (rms_covariance_gradient).
+struct RmsGradient {
+  RmsResult value;            ///< exactly what rms_covariance returns for the same arguments
+  /// ∂rms_o/∂p_wrt[w] at d_rms[o·wrt.size() + w] (n_outputs × wrt.size(), row-major); NaN where rms_o
+  /// is 0 or infinite (not differentiable). Empty unless value.ok().
+  std::vector<double> d_rms;
+  bool ok() const { return value.ok(); }
+};
+
+/// rms_covariance and the exact derivatives of its RMS values with respect to the parameters `wrt`
+/// (indices into p; empty = all, in order), by differentiating the Lyapunov equation:
+///   A dP + dP Aᵀ + (dA P + P dAᵀ + dQ) = 0,  d var = d(C P Cᵀ),  d rms = d var / (2 rms),
+/// one extra solve per parameter with the same factorisation. dA … dD come from the model's
+/// linear_p (ABI 3); a model without it gives Status::Unsupported. Nonlinear models: exact for what
+/// rms_covariance computes (the linearisation at 0). Same statuses as rms_covariance otherwise;
+/// throws std::invalid_argument for a wrong parameter count or an index out of range.
+RmsGradient rms_covariance_gradient(const Model& model, const std::vector<double>& p, const RoadSpec& road,
+                                    const std::vector<int>& wrt = {});
+
 /// Gaussian statistical linearisation iterated to a fixed point: A_eq = E[∂f/∂x] under x ~ N(0, P).
 RmsResult rms_equivalent_linearization(const Model& model, const std::vector<double>& p, const RoadSpec& road,
                                        const EqlOptions& options = {});
