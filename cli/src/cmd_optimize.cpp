@@ -94,7 +94,9 @@ ordered_json result_json(const optim::OptimizeResult& r) {
     j["refine"] = {{"accepted", r.refine.accepted}, {"initial_J", number(r.refine.initial_J)},
                    {"final_J", number(r.refine.final_J)}, {"initial_cost", number(r.refine.initial_cost)},
                    {"final_cost", number(r.refine.final_cost)}, {"iterations", r.refine.iterations},
-                   {"termination", r.refine.termination}, {"derivatives", r.refine.derivatives}};
+                   {"termination", r.refine.termination}, {"derivatives", r.refine.derivatives},
+                   {"rms_evaluations", r.refine.rms_evaluations},
+                   {"jacobian_evaluations", r.refine.jacobian_evaluations}};
   ordered_json bounds = ordered_json::array();
   for (const auto& b : r.bounds)
     bounds.push_back({{"name", b.name}, {"value", b.value}, {"lo", b.lo}, {"hi", b.hi}, {"position", b.position}, {"note", b.note}});
@@ -178,7 +180,10 @@ int run_optimize(const OptimizeArgs& a) {
     r = optim::optimize_nsga2(pb, configure(optim::Nsga2Options{}));
   if (a.refine && !r.interrupted) {
     message("refining with Ceres from J = " + fmt(r.J, 7));
-    optim::refine(pb, r);
+    const optim::RefineReport& rep = optim::refine(pb, r);
+    message("refined: J = " + fmt(rep.final_J, 7) + (rep.accepted ? "" : " (not accepted: kept the GA's design)") +
+            ", " + std::to_string(rep.iterations) + " iterations, " + std::to_string(rep.rms_evaluations) +
+            " RMS evaluations; derivatives: " + rep.derivatives);
   }
   std::signal(SIGINT, SIG_DFL);
 

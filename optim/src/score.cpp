@@ -209,6 +209,51 @@ Score Scorer::score(const std::vector<double>& x) const {
   return finish(x, r);
 }
 
+bool Scorer::has_exact_gradient(std::string* why) const {
+  const auto set = [&](const char* w) {
+    if (why != nullptr) *why = w;
+    return false;
+  };
+  if (problem_.method != sim::RmsMethod::Covariance)
+    return set("only the covariance method has exact derivatives (equivalent linearisation and simulation do not)");
+  if (problem_.model->linear_p == nullptr)
+    return set("the model does not provide linear_p (the parameter derivatives of its linearisation)");
+  return true;
+}
+
+Score Scorer::score_gradient(const std::vector<double>& x, std::vector<double>& d_rms) const {
+  d_rms.clear();
+  if (!has_exact_gradient()) {
+    Score s = score(x);
+    if (s.feasible()) {
+      s.status = sim::Status::Unsupported;
+      s.message = "no exact derivatives for this problem";
+      s.J = infeasible_score(s.status);
+    }
+    return s;
+  }
+  // The same argument checks as score(): an ill-formed x never reaches the analysis.
+  bool well_formed = x.size() == problem_.variables.size();
+  for (double v : x) well_formed = well_formed && std::isfinite(v);
+  if (!well_formed) return score(x);
+  std::vector<int> wrt;
+  for (const auto& v : problem_.variables) wrt.push_back(v.index);
+  sim::RmsGradient g;
+  try {
+    g = sim::rms_covariance_gradient(problem_.model, params(x), problem_.road, wrt);
+  } catch (const std::exception& e) {
+    g.value.status = sim::Status::Inadmissible;
+    g.value.message = e.what();
+  }
+  Score s = finish(x, g.value);
+  if (!s.feasible()) return s;
+  const size_t n = wrt.size();
+  d_rms.resize(3 * n);
+  for (size_t k = 0; k < 3; ++k)
+    for (size_t i = 0; i < n; ++i) d_rms[k * n + i] = g.d_rms[static_cast<size_t>(out_idx_[k]) * n + i];
+  return s;
+}
+
 std::vector<Score> Scorer::score_all(const std::vector<std::vector<double>>& xs, unsigned threads) const {
   std::vector<Score> out(xs.size());
   if (xs.empty()) return out;

@@ -125,6 +125,13 @@ class Scorer {
   /// Full parameter vector for design-variable values x (size = variables.size()).
   std::vector<double> params(const std::vector<double>& x) const;
   Score score(const std::vector<double>& x) const;
+  /// Whether score_gradient() gives exact derivatives for this problem: the covariance method on a
+  /// model with linear_p (ABI 3). Otherwise the reason, in `why` if given.
+  bool has_exact_gradient(std::string* why = nullptr) const;
+  /// score(x) (the same Score, bit for bit) and d_rms[k·n + i] = ∂rms_k/∂x_i of the three scored
+  /// outputs by the design variables (3 × n, row-major) from sim::rms_covariance_gradient. d_rms is
+  /// empty when the design is infeasible or has_exact_gradient() is false (then the Score says why).
+  Score score_gradient(const std::vector<double>& x, std::vector<double>& d_rms) const;
   /// Scores many candidates on `threads` threads (0 = hardware concurrency). Work is split in
   /// fixed chunks independent of `threads` and every result lands in its own slot, so the output is
   /// bit-identical for any thread count. With the simulation method each chunk goes through
@@ -185,6 +192,9 @@ struct RefineOptions {
   double barrier_weight = 100.0;   ///< softplus barrier: r = √μ·τ·log(1 + exp((ratio − 1)/τ))
   double barrier_width = 0.005;    ///< τ
   double relative_step = 1e-5;     ///< central-difference step in normalised variables (u ∈ [0, 1])
+  /// Use the exact Jacobian (Lyapunov sensitivity) where the problem allows it: covariance method,
+  /// a model with linear_p, no engineering constraints. false: central differences always.
+  bool exact_derivatives = true;
 };
 
 /// Where an optimum lies against its bounds.
@@ -205,7 +215,11 @@ struct RefineReport {
   double final_J = 0.0;           ///< true J (with penalty) of the returned point
   int iterations = 0;
   std::string termination;        ///< Ceres termination type and message
-  std::string derivatives = "central finite differences of the RMS in normalised variables";
+  /// "exact (Lyapunov sensitivity)" or "numeric (central differences): WHY"
+  std::string derivatives = "numeric (central differences)";
+  bool exact = false;                     ///< which of the two was used
+  std::uint64_t rms_evaluations = 0;      ///< RMS analyses run (each finite-difference point counts)
+  std::uint64_t jacobian_evaluations = 0; ///< Jacobians Ceres asked for
 };
 
 /// One member of a Pareto front.
