@@ -1,3 +1,3 @@
 # Google Benchmark programs of the optimiser (not part of the test run).
 add_executable(bench_optim bench_optim.cpp)
-target_link_libraries(bench_optim PRIVATE isd_optim isd_reference isd_warnings benchmark::benchmark)
+target_link_libraries(bench_optim PRIVATE isd_optim isd_reference isd_generated isd_warnings benchmark::benchmark)

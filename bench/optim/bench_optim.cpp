@@ -1,11 +1,18 @@
 // Timings of the optimiser: the paper GA (60 × 20) on covariance and on 100 s / 1 ms simulations,
-// NSGA-II 200 × 200 on covariance, a Ceres refinement and the paper calibration.
+// NSGA-II 200 × 200 on covariance, a Ceres refinement and the paper calibration; the refinement with
+// exact (Lyapunov-sensitivity) against numeric derivatives from the same start, and the covariance
+// gradient against the 2·n_params + 1 rms_covariance calls of central differences.
 //   bench_optim --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include "isd/optim/calibrate.h"
 #include "isd/optim/optimize.h"
+#include "isd/generated/registry.h"
 #include "isd/reference/reference.h"
 
 #include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
 
 using namespace isd;
 using namespace isd::optim;
@@ -77,9 +84,79 @@ void BM_RefineCovariance(benchmark::State& state) {
     const auto rep = refine(P, r);
     benchmark::DoNotOptimize(rep.final_J);
     state.counters["iterations"] = rep.iterations;
+    state.counters["J"] = rep.final_J;
+    state.counters["rms_evaluations"] = static_cast<double>(rep.rms_evaluations);
   }
+  state.SetLabel("reference models: numeric (no linear_p)");
 }
 BENCHMARK(BM_RefineCovariance)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The linear series problem on the generated models (they provide linear_p), calibrated passive
+// baseline and road (docs/calibration.md); both refinements start from the same GA optimum.
+DesignProblem series_generated() {
+  DesignProblem P;
+  P.model = Model(isd_generated_model("series_isd"));
+  P.base_params = P.model.defaults();
+  P.base_params[static_cast<size_t>(P.model.param_index("eps"))] = 0.0;
+  P.base_params[static_cast<size_t>(P.model.param_index("k3"))] = 0.0;
+  P.variables = {make_variable(P.model, "k1", 0, 30000), make_variable(P.model, "b", 0, 300),
+                 make_variable(P.model, "c", 0, 3000)};
+  P.baseline_model = Model(isd_generated_model("passive"));
+  P.baseline_params = P.baseline_model.defaults();
+  P.road.intensity_scale = 0.507;
+  P.road.f0_hz = 1.26;
+  return P;
+}
+
+void BM_RefineSeries(benchmark::State& state) {
+  const bool exact = state.range(0) != 0;
+  const DesignProblem P = series_generated();
+  GaOptions go;
+  go.threads = 1;
+  const OptimizeResult ga = optimize_paper_ga(P, go);
+  RefineOptions o;
+  o.exact_derivatives = exact;
+  for (auto _ : state) {
+    OptimizeResult r = ga;
+    const auto rep = refine(P, r, o);
+    benchmark::DoNotOptimize(rep.final_J);
+    if (rep.exact != exact) state.SkipWithError("refine did not use the requested derivatives");
+    state.counters["J"] = rep.final_J;
+    state.counters["iterations"] = rep.iterations;
+    state.counters["rms_evaluations"] = static_cast<double>(rep.rms_evaluations);
+    state.counters["jacobians"] = static_cast<double>(rep.jacobian_evaluations);
+  }
+  state.SetLabel(exact ? "exact (Lyapunov sensitivity)" : "numeric (central differences)");
+}
+BENCHMARK(BM_RefineSeries)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// All n_params derivatives of the RMS at the series defaults: one gradient call (Arg 1) against
+// central differences, 2·n_params + 1 rms_covariance calls (Arg 0).
+void BM_CovarianceGradient(benchmark::State& state) {
+  const bool exact = state.range(0) != 0;
+  const Model m(isd_generated_model("series_isd"));
+  const std::vector<double> p = m.defaults();
+  const sim::RoadSpec road;
+  for (auto _ : state) {
+    if (exact) {
+      const auto g = sim::rms_covariance_gradient(m, p, road);
+      benchmark::DoNotOptimize(g.d_rms.data());
+    } else {
+      benchmark::DoNotOptimize(sim::rms_covariance(m, p, road).rms.data());
+      for (size_t k = 0; k < p.size(); ++k) {
+        std::vector<double> q = p;
+        const double h = 1e-5 * std::max(std::fabs(p[k]), 1e-3);
+        q[k] = p[k] + h;
+        benchmark::DoNotOptimize(sim::rms_covariance(m, q, road).rms.data());
+        q[k] = p[k] - h;
+        benchmark::DoNotOptimize(sim::rms_covariance(m, q, road).rms.data());
+      }
+    }
+  }
+  state.counters["n_params"] = static_cast<double>(p.size());
+  state.SetLabel(exact ? "rms_covariance_gradient" : "2 n_params + 1 rms_covariance");
+}
+BENCHMARK(BM_CovarianceGradient)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 void BM_CalibratePaper(benchmark::State& state) {
   const auto cases = paper_calibration_cases(Model(isd_reference_model("passive")),

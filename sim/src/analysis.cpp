@@ -184,21 +184,10 @@ struct LA {
     std::vector<double> LU;  // N × N, row-major
     std::vector<int> piv;    // step c swapped rows c and piv[c]
 
-    /// Solves A X + X Aᵀ + Q = 0 for symmetric Q; false when the solution is not finite.
-    bool solve(const Mat& Q, Mat& X) const {
-      auto idx = [this](int i, int j) {
-        if (i > j) std::swap(i, j);
-        return i * n - i * (i - 1) / 2 + (j - i);
-      };
-      double stack_rhs[MaxN == Eigen::Dynamic ? 1 : MaxN * (MaxN + 1) / 2];
-      std::vector<double> heap_rhs;
-      double* r = stack_rhs;
-      if (MaxN == Eigen::Dynamic) {
-        heap_rhs.resize(static_cast<size_t>(N));
-        r = heap_rhs.data();
-      }
-      for (int i = 0; i < n; ++i)
-        for (int j = i; j < n; ++j) r[idx(i, j)] = -Q(i, j);
+    /// Solves A X + X Aᵀ + Q = 0 for symmetric Q given packed as r[k] = −Q_ij, k = idx(i, j), i ≤ j
+    /// (row by row, j from i: the order of lyapunov()'s unknowns); X replaces r in the same
+    /// packing. False when the solution is not finite.
+    bool solve_packed(double* r) const {
       // P·rhs first (all interchanges, in order), then L and U: the multipliers were swapped with
       // their rows, so L is that of the fully permuted matrix (LAPACK's getrf/getrs convention).
       for (int c = 0; c < N; ++c)
@@ -208,20 +197,15 @@ struct LA {
         if (rc == 0) continue;
         for (int k = c + 1; k < N; ++k) r[k] -= LU[static_cast<size_t>(k * N + c)] * rc;
       }
+      bool finite = true;
       for (int c = N - 1; c >= 0; --c) {
         const double* row = LU.data() + static_cast<size_t>(c * N);
         double acc = r[c];
         for (int k = c + 1; k < N; ++k) acc -= row[k] * r[k];
         r[c] = acc / row[c];
+        finite = finite && std::isfinite(r[c]);
       }
-      X.resize(n, n);
-      for (int i = 0; i < n; ++i)
-        for (int j = i; j < n; ++j) {
-          const double v = r[idx(i, j)];
-          if (!std::isfinite(v)) return false;
-          X(i, j) = X(j, i) = v;
-        }
-      return true;
+      return finite;
     }
   };
 
@@ -422,8 +406,21 @@ struct LA {
     s.dD.resize(static_cast<size_t>(np * ny * 3));
     model->linear_p(p, cache, s.dA.data(), s.dB.data(), s.dC.data(), s.dD.data());
     out.d_rms.assign(static_cast<size_t>(ny * nw), std::numeric_limits<double>::quiet_NaN());
-    Aug d;
-    Mat Q, dP;
+    // Plain loops on the packed unknowns: at these sizes (m = 6) Eigen's dynamic-size products
+    // cost more than the arithmetic. The derivative of the augmented system (the road filter's
+    // own entries −a and g do not depend on p):
+    //   dA_aug = [dA, dB₀ − a dB₁; 0, 0],  db = [g dB₁; 0],  dc_o = [dC_o, dD_o0].
+    const int m = n + 1, N = F.N;
+    const double a = road.pole(), g = road.gain();
+    const bool rate = model->input_order >= 1;
+    std::vector<double> dAz(static_cast<size_t>(m * m), 0.0), db(static_cast<size_t>(m), 0.0),
+        DP(static_cast<size_t>(m * m)), rhs(static_cast<size_t>(N)), Pc(static_cast<size_t>(ny * m));
+    for (int o = 0; o < ny; ++o)  // P c_oᵀ, shared by every parameter
+      for (int i = 0; i < m; ++i) {
+        double acc = 0;
+        for (int j = 0; j < m; ++j) acc += P(i, j) * aug.C(o, j);
+        Pc[static_cast<size_t>(o * m + i)] = acc;
+      }
     for (int w = 0; w < nw; ++w) {
       const int k = wrt[static_cast<size_t>(w)];
       const double* dA = s.dA.data() + static_cast<size_t>(k * n * n);
@@ -431,8 +428,13 @@ struct LA {
       const double* dC = s.dC.data() + static_cast<size_t>(k * ny * n);
       const double* dD = s.dD.data() + static_cast<size_t>(k * ny * 3);
       bool finite = true;
-      for (int i = 0; i < n * n; ++i) finite = finite && std::isfinite(dA[i]);
-      for (int i = 0; i < n * 3; ++i) finite = finite && std::isfinite(dB[i]);
+      for (int i = 0; i < n; ++i) {
+        for (int j = 0; j < n; ++j) dAz[static_cast<size_t>(i * m + j)] = dA[i * n + j];
+        dAz[static_cast<size_t>(i * m + n)] = dB[i * 3] - (rate ? a * dB[i * 3 + 1] : 0.0);
+        db[static_cast<size_t>(i)] = rate ? g * dB[i * 3 + 1] : 0.0;
+      }
+      for (double v : dAz) finite = finite && std::isfinite(v);
+      for (double v : db) finite = finite && std::isfinite(v);
       for (int i = 0; i < ny * n; ++i) finite = finite && std::isfinite(dC[i]);
       for (int i = 0; i < ny * 3; ++i) finite = finite && std::isfinite(dD[i]);
       if (!finite) {
@@ -442,14 +444,19 @@ struct LA {
         out.d_rms.clear();
         return out;
       }
-      // The augmented system's derivative: the road filter's own entries (−a, g) do not depend on p.
-      augment(n, ny, dA, dB, dC, dD, road.pole(), road.gain(), model->input_order, d);
-      d.A(n, n) = 0.0;
-      d.b(n) = 0.0;
-      Q = d.A * P;
-      Q += Q.transpose().eval();
-      Q += d.b * aug.b.transpose() + aug.b * d.b.transpose();
-      if (!F.solve(Q, dP)) {
+      // −(dA_aug P + P dA_augᵀ + db bᵀ + b dbᵀ), packed in lyapunov()'s order (rows n of dA_aug are 0).
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < m; ++j) {
+          double acc = 0;
+          for (int l = 0; l < m; ++l) acc += dAz[static_cast<size_t>(i * m + l)] * P(l, j);
+          DP[static_cast<size_t>(i * m + j)] = acc;
+        }
+      for (int j = 0; j < m; ++j) DP[static_cast<size_t>(n * m + j)] = 0.0;
+      for (int i = 0, q = 0; i < m; ++i)
+        for (int j = i; j < m; ++j, ++q)
+          rhs[static_cast<size_t>(q)] = -(DP[static_cast<size_t>(i * m + j)] + DP[static_cast<size_t>(j * m + i)] +
+                                          db[static_cast<size_t>(i)] * aug.b(j) + aug.b(i) * db[static_cast<size_t>(j)]);
+      if (!F.solve_packed(rhs.data())) {
         r = failure(r.method, Status::Unstable,
                     "the covariance sensitivity of '" + model.name() + "' by " + model->param_names[k] +
                         " is not finite (the Lyapunov operator is numerically singular)");
@@ -459,9 +466,14 @@ struct LA {
       for (int o = 0; o < ny; ++o) {
         const double rms = r.rms[static_cast<size_t>(o)];
         if (!(rms > 0) || !std::isfinite(rms)) continue;  // not differentiable: stays NaN
-        const double dvar = 2.0 * (d.C.row(o) * P * aug.C.row(o).transpose()).value() +
-                            (aug.C.row(o) * dP * aug.C.row(o).transpose()).value();
-        out.d_rms[static_cast<size_t>(o * nw + w)] = dvar / (2.0 * rms);
+        // d var = 2 dc P cᵀ + c dP cᵀ, dP symmetric and packed.
+        double dcPc = dD[o * 3] * Pc[static_cast<size_t>(o * m + n)];
+        for (int j = 0; j < n; ++j) dcPc += dC[o * n + j] * Pc[static_cast<size_t>(o * m + j)];
+        double cdPc = 0;
+        for (int i = 0, q = 0; i < m; ++i)
+          for (int j = i; j < m; ++j, ++q)
+            cdPc += (i == j ? 1.0 : 2.0) * aug.C(o, i) * aug.C(o, j) * rhs[static_cast<size_t>(q)];
+        out.d_rms[static_cast<size_t>(o * nw + w)] = (2.0 * dcPc + cdPc) / (2.0 * rms);
       }
     }
     return out;

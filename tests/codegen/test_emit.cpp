@@ -173,7 +173,15 @@ TEST(Emit, HotPathHasNoParameterArithmeticDivisionOrPow) {
   EXPECT_EQ(kernel.find("rhs("), std::string::npos);
   EXPECT_EQ(kernel.find("p["), std::string::npos);
   EXPECT_NE(kernel.find("k4[4] = "), std::string::npos);  // series_isd has 5 states
-  EXPECT_NE(code.source.find("simulate_road, simulate_road_batch};"), std::string::npos);
+  EXPECT_NE(code.source.find("simulate_road, simulate_road_batch,\n    linear_p};"), std::string::npos);
+  // linear_p (ABI 3): its entries are cache entries, so it is loads and stores only.
+  const auto lp = code.source.find("void linear_p(");
+  ASSERT_NE(lp, std::string::npos);
+  const std::string lin_p = code.source.substr(lp, code.source.find("\n}\n", lp) - lp);
+  EXPECT_EQ(lin_p.find(" / "), std::string::npos) << lin_p;
+  EXPECT_EQ(lin_p.find("pow"), std::string::npos) << lin_p;
+  EXPECT_EQ(lin_p.find("p["), std::string::npos) << lin_p;
+  EXPECT_NE(lin_p.find("= cache["), std::string::npos) << lin_p;
 }
 
 TEST(Emit, RejectsInconsistentModels) {
