@@ -207,12 +207,6 @@ RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const 
   };
   solve();
   rep.initial_cost = summary.initial_cost;
-  // Ceres projects each trust-region step onto the box. When the optimum has a variable on a bound
-  // (b at 300 in the series layout) the step keeps pushing that variable outwards, the projected
-  // step decreases the cost far less than the model predicts, the steps are rejected and the trust
-  // region shrinks until the parameter tolerance stops the solve short of the optimum in the other
-  // variables (with exact and numeric derivatives alike). So solve once more with the variables
-  // that ended on a bound held there (an active set, one pass).
   // ∂(½Σr²)/∂u at the current u, from the cost function itself (all n components, fixed or not).
   auto gradient = [&] {
     std::vector<double> r(static_cast<size_t>(n_res)), J(static_cast<size_t>(n_res) * n), g;

@@ -261,6 +261,10 @@ OptimizeResult optimize_paper_ga(const DesignProblem& problem, const GaOptions& 
 OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& options = {});
 /// Refines result.best_x with Ceres (covariance or whatever method the problem uses); updates result
 /// (best, J, rms, bounds, refine) only when the true J does not increase. Returns result.refine.
+/// The Jacobian is exact (Lyapunov sensitivity, sim::rms_covariance_gradient) for the covariance
+/// method on a model with linear_p and no engineering constraints, central differences otherwise
+/// (RefineReport::derivatives says which and why). Variables that end on a bound with the gradient
+/// pointing outwards are held there and the solve repeated (an active set, at most 4 passes).
 RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const RefineOptions& options = {});
 
 /// For each design's RMS ratios (or RMS; compare like with like), whether some front member is at
