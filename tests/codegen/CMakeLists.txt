@@ -17,4 +17,4 @@ add_test(NAME codegen_freshness COMMAND ${CMAKE_COMMAND}
   -DCHECKED_IN=${PROJECT_SOURCE_DIR}/generated -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fresh
   "-DMODELS=passive;parallel_isd;series_isd" -P ${CMAKE_CURRENT_SOURCE_DIR}/freshness.cmake)
 set_tests_properties(codegen_freshness PROPERTIES LABELS "freshness" TIMEOUT 120)
-isd_codegen_test(test_linear_p unit isd_generated)
+isd_codegen_test(test_linear_p unit isd_generated isd_sim)

@@ -5,6 +5,7 @@
 #include "isd/codegen/emit.h"
 #include "isd/codegen/loader.h"
 #include "isd/generated/registry.h"
+#include "isd/sim/analysis.h"
 #include "isd/synth/derive.h"
 #include "isd/synth/network.h"
 
@@ -177,6 +178,60 @@ output DTL = force(tyre)
   // body row 2·2k1/(1000 m1) + wheel row 2·2k1/(1000 m2)
   const double want = 2 * (2 * p[k1] / 1000.0) * (1.0 / p[0] + 1.0 / p[1]);
   EXPECT_NEAR(total, want, 1e-12 * want);
+}
+
+TEST(CompiledLinearP, CovarianceGradientOfARoadVelocityDrivenNetwork) {
+  // A tyre with damping: the dynamics use q̇ (input_order 1), so the white noise enters through B's
+  // q̇ column and dB₁ appears in both the augmented drift and the noise column (a path the shipped
+  // models do not take). The gradient against central differences of rms_covariance. (No inerter:
+  // across the suspension it would put q̇ into the body acceleration, a white-noise output.)
+  const isd::synth::DerivedModel dm = isd::synth::derive(isd::synth::parse_network(R"(network damped_tyre
+param m1 = 320
+param m2 = 45
+param k2 = 190000
+param ct = 300 [0, 1000]
+param k1 = 17000 [0, 30000]
+param c  = 1300 [0, 3000]
+mass body  sprung   m1
+mass wheel unsprung m2
+spring  main  sprung   unsprung k = k1
+damper  damp  sprung   unsprung c = c
+spring  tyre  unsprung road     k = k2
+damper  tyred unsprung road     c = ct
+road road
+output BA  = acc(sprung)
+output SWS = disp(sprung) - disp(unsprung)
+output DTL = force(tyre)
+)",
+                                                                                           "damped_tyre.isd"));
+  const isd::Model m = compile(dm);
+  ASSERT_EQ(m->input_order, 1);
+  const isd::sim::RoadSpec road;
+  std::mt19937_64 rng(45);
+  std::uniform_real_distribution<double> U(-0.3, 0.3);
+  int nonzero = 0;
+  for (int t = 0; t < 4; ++t) {
+    std::vector<double> p = m.defaults();
+    for (double& v : p) v *= 1 + U(rng);
+    const isd::sim::RmsGradient g = isd::sim::rms_covariance_gradient(m, p, road);
+    ASSERT_TRUE(g.ok()) << g.value.message;
+    const size_t np = p.size(), ny = g.value.rms.size();
+    for (size_t k = 0; k < np; ++k) {
+      const double h = 1e-4 * std::fabs(p[k]);
+      std::vector<double> pp = p, pm = p;
+      pp[k] += h;
+      pm[k] -= h;
+      const auto rp = isd::sim::rms_covariance(m, pp, road), rm = isd::sim::rms_covariance(m, pm, road);
+      ASSERT_TRUE(rp.ok() && rm.ok());
+      for (size_t o = 0; o < ny; ++o) {
+        const double fd = (rp.rms[o] - rm.rms[o]) / (2 * h), exact = g.d_rms[o * np + k];
+        EXPECT_NEAR(exact, fd, 1e-5 * std::fabs(exact) + 5e-8 * g.value.rms[o] / std::fabs(p[k]))
+            << "d " << m->output_names[o] << " / d " << m->param_names[k] << " at point " << t;
+        nonzero += std::fabs(exact) > 1e-3 * g.value.rms[o] / std::fabs(p[k]);
+      }
+    }
+  }
+  EXPECT_GT(nonzero, 20);
 }
 
 }  // namespace
