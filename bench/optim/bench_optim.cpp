@@ -19,13 +19,16 @@ using namespace isd::optim;
 
 namespace {
 
-DesignProblem problem(const char* network, sim::RmsMethod method) {
+// The generated models are what `isd optimize` runs (baseline: the shipped, calibrated passive
+// suspension); `reference` selects the hand-written ones (their own passive defaults).
+DesignProblem problem(const char* network, sim::RmsMethod method, bool reference = false) {
+  auto table = [&](const char* name) { return reference ? isd_reference_model(name) : isd_generated_model(name); };
   DesignProblem P;
-  P.model = Model(isd_reference_model(network));
+  P.model = Model(table(network));
   P.base_params = P.model.defaults();
   P.variables = {make_variable(P.model, "k1", 0, 30000), make_variable(P.model, "b", 0, 300),
                  make_variable(P.model, "c", 0, 3000)};
-  P.baseline_model = Model(isd_reference_model("passive"));
+  P.baseline_model = Model(table("passive"));
   P.baseline_params = P.baseline_model.defaults();
   P.method = method;
   P.sim.duration_s = 100.0;
@@ -76,7 +79,7 @@ void BM_Nsga2Covariance(benchmark::State& state) {
 BENCHMARK(BM_Nsga2Covariance)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_RefineCovariance(benchmark::State& state) {
-  const DesignProblem P = problem("parallel_isd", sim::RmsMethod::Covariance);
+  const DesignProblem P = problem("parallel_isd", sim::RmsMethod::Covariance, /*reference=*/true);
   GaOptions o;
   const OptimizeResult ga = optimize_paper_ga(P, o);
   for (auto _ : state) {

@@ -481,7 +481,12 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
       L.front = res.pareto;
       L.nsga_evaluations = static_cast<unsigned>(res.evaluations);
       std::vector<std::vector<double>> pts;
-      for (const DesignResult* d : {&L.paper_lin, &L.paper_nl, &L.ours_lin, &L.ours_nl}) pts.push_back(d->cov.rms);
+      // The front holds ratios to the passive RMS: compare like with like.
+      for (const DesignResult* d : {&L.paper_lin, &L.paper_nl, &L.ours_lin, &L.ours_nl}) {
+        std::vector<double> r = d->cov.rms;
+        for (size_t k = 0; k < r.size() && k < rms_pass.size(); ++k) r[k] /= rms_pass[k];
+        pts.push_back(r);
+      }
       L.dominated = optim::dominated_by_front(L.front, pts);
     }
   }

@@ -8,6 +8,8 @@
 
 #include <unistd.h>
 
+#include <array>
+#include <vector>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -138,6 +140,45 @@ void check_ReportIsSelfContainedAndReferencesEveryFigure(const fs::path* out_, c
     EXPECT_NE(html.find(section), std::string::npos) << section;
 }
 
+// summary.json's dominated_by_front flags against the front in tables/pareto.csv (RMS printed to
+// 5 significant digits, hence the 1e-4 margins): a flagged design has a front point at least as
+// good in all three outputs, an unflagged one has none clearly better in all three.
+void check_DominanceFlagsAgreeWithTheFront(const fs::path* out_, const isd::report::ReproduceResult* result_) {
+  (void)result_;
+  const auto j = nlohmann::json::parse(slurp(*out_ / "summary.json"));
+  std::ifstream csv(*out_ / "tables" / "pareto.csv");
+  std::string line;
+  std::getline(csv, line);
+  ASSERT_EQ(line, "layout,k1,b,c,BA,SWS,DTL,J");
+  std::map<std::string, std::vector<std::array<double, 3>>> front;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    ASSERT_EQ(f.size(), 8u) << line;
+    front[f[0]].push_back({std::stod(f[4]), std::stod(f[5]), std::stod(f[6])});
+  }
+  for (const char* layout : {"parallel", "series"}) {
+    const auto& L = j.at("layouts").at(layout);
+    const auto& flags = L.at("dominated_by_front");
+    ASSERT_EQ(flags.size(), L.at("designs").size());
+    ASSERT_FALSE(front[layout].empty()) << layout;
+    for (size_t i = 0; i < flags.size(); ++i) {
+      const auto& rms = L.at("designs")[i].at("rms_covariance");
+      const std::array<double, 3> d{rms.at("BA").get<double>(), rms.at("SWS").get<double>(), rms.at("DTL").get<double>()};
+      auto all_within = [&](double factor) {
+        for (const auto& p : front[layout])
+          if (p[0] <= d[0] * factor && p[1] <= d[1] * factor && p[2] <= d[2] * factor) return true;
+        return false;
+      };
+      if (flags[i].get<bool>())
+        EXPECT_TRUE(all_within(1 + 1e-4)) << layout << " design " << i << " is flagged dominated";
+      else
+        EXPECT_FALSE(all_within(1 - 1e-4)) << layout << " design " << i << " is flagged not dominated";
+    }
+  }
+}
+
 class QuickRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -173,6 +214,10 @@ TEST_F(QuickRun, WritesEveryFileWithTheExpectedContent) {
   {
     SCOPED_TRACE("ReportIsSelfContainedAndReferencesEveryFigure");
     check_ReportIsSelfContainedAndReferencesEveryFigure(out_, result_);
+  }
+  {
+    SCOPED_TRACE("DominanceFlagsAgreeWithTheFront");
+    check_DominanceFlagsAgreeWithTheFront(out_, result_);
   }
 }
 
