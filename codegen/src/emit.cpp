@@ -441,7 +441,14 @@ std::string road_kernels(const KernelInputs& in) {
        "  unsigned bits = 0;\n"
        "  for (int l = 0; l < kLanes; ++l) bits |= (m[l] != 0 ? 1u : 0u) << l;\n"
        "  return bits;\n}\n\n";
-  if (!math.empty()) s += "namespace lanes {\n" + math + "}  // namespace lanes\n\n";
+  // The wrappers take and return a Lanes by value, which GCC warns may change ABI between targets
+  // with and without AVX-512 (-Wpsabi). They have internal linkage and are inlined: no call
+  // crosses a translation unit, so there is no ABI to keep.
+  if (!math.empty())
+    s += "#if defined(__GNUC__) && !defined(__clang__)\n#pragma GCC diagnostic push\n"
+         "#pragma GCC diagnostic ignored \"-Wpsabi\"\n#endif\n"
+         "namespace lanes {\n" + math + "}  // namespace lanes\n"
+         "#if defined(__GNUC__) && !defined(__clang__)\n#pragma GCC diagnostic pop\n#endif\n\n";
   s += "struct LaneBlock {  // lane l holds member i0 + l\n";
   if (nc > 0) s += "  Lanes c[" + NC + "];\n";
   s += "  Lanes x[" + NS + "];\n";

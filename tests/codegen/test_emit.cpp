@@ -6,12 +6,18 @@
 #include "isd/codegen/loader.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
 #include <random>
 #include <vector>
 #include <filesystem>
+#include <fstream>
+
+namespace isd::codegen::detail {
+extern const char* const kModelHeaderText;  // the model.h the run-time compiler writes (loader)
+}  // namespace isd::codegen::detail
 
 namespace isd::codegen::test {
 namespace {
@@ -238,6 +244,27 @@ TEST(Compiled, SaturatingDamperAgreesWithGinac) {
   const isd::Model m = compile(dm);
   check_against_ginac(dm, m.raw(), 12);
   EXPECT_GT(refusal(m.raw(), "v0", 0.0), 0);
+}
+
+TEST(Compiled, EmittedCodeCompilesWithWallWextraWerror) {
+  // generated/ is built with these flags; models with function calls (the lane-wise lanes::tanh
+  // of the batch kernel), division by a state expression and sqrt only go through the run-time
+  // compiler, so check them here, for this machine and for the generic x86-64 target.
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("isd-werror-" + std::to_string(::getpid()));
+  fs::create_directories(dir / "isd");
+  { std::ofstream(dir / "isd" / "model.h") << isd::codegen::detail::kModelHeaderText; }
+  for (const auto& dm : {saturating_damper_by_hand(), series_isd_by_hand()}) {
+    const EmittedCode code = emit_model(dm);
+    { std::ofstream(dir / code.header_file) << code.header; }
+    { std::ofstream(dir / code.source_file) << code.source; }
+    for (const char* arch : {"-march=native", ""}) {
+      const std::string cmd = "c++ -std=c++17 -O2 -fsyntax-only -Wall -Wextra -Werror " + std::string(arch) + " -I" +
+                              dir.string() + " " + (dir / code.source_file).string() + " 2>&1";
+      EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
+    }
+  }
+  fs::remove_all(dir);
 }
 
 TEST(Compiled, SaturatingDamperFusedBatchEqualsItsScalarKernel) {
