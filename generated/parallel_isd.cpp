@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstddef>
+#include <cstring>
 #include <limits>
 
 namespace {
@@ -842,10 +843,15 @@ constexpr int kLanes = 8;      // one AVX-512 register of doubles (two AVX2, fou
 constexpr size_t kChunk = 256;  // steps whose road stages are computed at a time
 typedef double Lanes __attribute__((vector_size(8 * kLanes)));
 typedef decltype(Lanes{} < Lanes{}) LaneMask;
+static_assert(sizeof(LaneMask) == sizeof(long long) * kLanes, "a lane mask is kLanes 64-bit integers");
 
 inline unsigned lane_bits(const LaneMask& m) {
+  // Through a plain array: GCC 12 with -fsanitize=undefined warns that subscripting the mask
+  // uses an uninitialised value (it does not).
+  long long v[kLanes];
+  std::memcpy(v, &m, sizeof v);
   unsigned bits = 0;
-  for (int l = 0; l < kLanes; ++l) bits |= (m[l] != 0 ? 1u : 0u) << l;
+  for (int l = 0; l < kLanes; ++l) bits |= (v[l] != 0 ? 1u : 0u) << l;
   return bits;
 }
 
@@ -1041,7 +1047,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "parallel_isd",
-    "e02f7f8b6e969589",
+    "de8db313c7640e30",
     4, 8, 3, 51,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

@@ -436,19 +436,25 @@ std::string road_kernels(const KernelInputs& in) {
   s += "constexpr int kLanes = 8;      // one AVX-512 register of doubles (two AVX2, four SSE2 ones)\n"
        "constexpr size_t kChunk = 256;  // steps whose road stages are computed at a time\n"
        "typedef double Lanes __attribute__((vector_size(8 * kLanes)));\n"
-       "typedef decltype(Lanes{} < Lanes{}) LaneMask;\n\n"
+       "typedef decltype(Lanes{} < Lanes{}) LaneMask;\n"
+       "static_assert(sizeof(LaneMask) == sizeof(long long) * kLanes, \"a lane mask is kLanes 64-bit integers\");\n\n"
        "inline unsigned lane_bits(const LaneMask& m) {\n"
+       "  // Through a plain array: GCC 12 with -fsanitize=undefined warns that subscripting the mask\n"
+       "  // uses an uninitialised value (it does not).\n"
+       "  long long v[kLanes];\n"
+       "  std::memcpy(v, &m, sizeof v);\n"
        "  unsigned bits = 0;\n"
-       "  for (int l = 0; l < kLanes; ++l) bits |= (m[l] != 0 ? 1u : 0u) << l;\n"
+       "  for (int l = 0; l < kLanes; ++l) bits |= (v[l] != 0 ? 1u : 0u) << l;\n"
        "  return bits;\n}\n\n";
-  // The wrappers take and return a Lanes by value, which GCC warns may change ABI between targets
-  // with and without AVX-512 (-Wpsabi). They have internal linkage and are inlined: no call
-  // crosses a translation unit, so there is no ABI to keep.
+  // The wrappers take and return a Lanes by value, which GCC warns (at them, at every call and at
+  // the end of the file) may change ABI between targets with and without AVX-512 (-Wpsabi). They
+  // have internal linkage and are inlined: no call crosses a translation unit, so there is no ABI
+  // to keep. The warning is off from here to the end of the file (a push/pop would not cover the
+  // notes GCC emits at the end).
   if (!math.empty())
-    s += "#if defined(__GNUC__) && !defined(__clang__)\n#pragma GCC diagnostic push\n"
+    s += "#if defined(__GNUC__) && !defined(__clang__)\n"
          "#pragma GCC diagnostic ignored \"-Wpsabi\"\n#endif\n"
-         "namespace lanes {\n" + math + "}  // namespace lanes\n"
-         "#if defined(__GNUC__) && !defined(__clang__)\n#pragma GCC diagnostic pop\n#endif\n\n";
+         "namespace lanes {\n" + math + "}  // namespace lanes\n\n";
   s += "struct LaneBlock {  // lane l holds member i0 + l\n";
   if (nc > 0) s += "  Lanes c[" + NC + "];\n";
   s += "  Lanes x[" + NS + "];\n";
@@ -571,7 +577,8 @@ std::string road_kernels(const KernelInputs& in) {
        "                                       sum_y2);\n"
        "  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, nullptr,\n"
        "                                      nullptr);\n"
-       "}\n\n";
+       "}\n";
+  s += "\n";
   return s;
 }
 
@@ -762,7 +769,7 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
   const std::string hi = list(np, [&](size_t i) { return bound(dm.param_hi[i]); });
 
   std::ostringstream src;
-  src << "#include \"" << dm.name << ".h\"\n\n#include <cmath>\n#include <cstddef>\n#include <limits>\n\n"
+  src << "#include \"" << dm.name << ".h\"\n\n#include <cmath>\n#include <cstddef>\n#include <cstring>\n#include <limits>\n\n"
       << "namespace {\n\n";
   if (need_nan) src << "constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();\n\n";
   auto names = [&](const char* var, const std::vector<std::string>& v) {

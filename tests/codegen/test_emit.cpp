@@ -259,7 +259,8 @@ TEST(Compiled, EmittedCodeCompilesWithWallWextraWerror) {
     { std::ofstream(dir / code.header_file) << code.header; }
     { std::ofstream(dir / code.source_file) << code.source; }
     for (const char* arch : {"-march=native", ""}) {
-      const std::string cmd = "c++ -std=c++17 -O2 -fsyntax-only -Wall -Wextra -Werror " + std::string(arch) + " -I" +
+      // Compiled, not only parsed: some warnings (-Wuninitialized) come from the optimiser.
+      const std::string cmd = "c++ -std=c++17 -O2 -c -o /dev/null -Wall -Wextra -Werror " + std::string(arch) + " -I" +
                               dir.string() + " " + (dir / code.source_file).string() + " 2>&1";
       EXPECT_EQ(std::system(cmd.c_str()), 0) << cmd;
     }
