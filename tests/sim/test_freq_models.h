@@ -143,7 +143,7 @@ constexpr int kSsA = 0, kSsB = kSsA + kSsN * kSsN, kSsC = kSsB + kSsN * 3, kSsD 
 inline const char* const ss_states[] = {"s0", "s1", "s2", "s3", "s4", "s5"};
 inline const char* const ss_outputs[] = {"y0", "y1", "y2"};
 inline const char* const* ss_param_names() {
-  static char names[kSsParams][8];
+  static char names[kSsParams][16];  // "p" and up to 11 characters of an int, and the NUL
   static const char* ptrs[kSsParams];
   for (int i = 0; i < kSsParams; ++i) {
     std::snprintf(names[i], sizeof names[i], "p%d", i);
