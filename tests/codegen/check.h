@@ -1,7 +1,10 @@
 // Shared checks: an emitted/compiled model against GiNaC's own evaluation of its DerivedModel.
 #pragma once
 
+#include "isd/codegen/emit.h"
+#include "isd/codegen/loader.h"
 #include "isd/model.h"
+#include "isd/synth/network.h"
 #include "isd/synth/derive.h"
 
 #include <gtest/gtest.h>
@@ -30,6 +33,22 @@ inline const std::string& private_cache_dir(const char* prefix) {
     return t;
   }();
   return *dir;
+}
+
+/// A shipped network (short name or path, as `isd` resolves it), parsed and derived.
+inline isd::synth::DerivedModel derive_shipped(const std::string& name) {
+  return isd::synth::derive(isd::synth::parse_network_file(resolve_network(name)));
+}
+
+/// dm emitted and compiled at run time into the private cache `private_cache_dir(prefix)`, never
+/// the built-in table of the same name.
+inline isd::Model compile_private(const isd::synth::DerivedModel& dm, const char* prefix) {
+  EmitOptions eo;
+  eo.shared_object_entry = true;
+  LoadOptions lo;
+  lo.no_builtin = true;
+  lo.cache_dir = private_cache_dir(prefix);
+  return load_emitted(emit_model(dm, eo), lo);
 }
 
 

@@ -25,16 +25,7 @@ namespace {
 using GiNaC::ex;
 using GiNaC::symbol;
 
-const std::string& cache_dir() { return private_cache_dir("isd-codegen-test"); }
-
-isd::Model compile(const isd::synth::DerivedModel& dm) {
-  EmitOptions eo;
-  eo.shared_object_entry = true;
-  LoadOptions lo;
-  lo.no_builtin = true;
-  lo.cache_dir = cache_dir();
-  return load_emitted(emit_model(dm, eo), lo);
-}
+isd::Model compile(const isd::synth::DerivedModel& dm) { return compile_private(dm, "isd-codegen-test"); }
 
 TEST(FormatDouble, RoundTripsAndIsADoubleLiteral) {
   EXPECT_EQ(format_double(2), "2.0");

@@ -19,20 +19,7 @@
 namespace isd::codegen::test {
 namespace {
 
-const std::string& cache_dir() { return private_cache_dir("isd-codegen-linear-p"); }
-
-isd::synth::DerivedModel derive_shipped(const std::string& name) {
-  return isd::synth::derive(isd::synth::parse_network_file(resolve_network(name)));
-}
-
-isd::Model compile(const isd::synth::DerivedModel& dm) {
-  EmitOptions eo;
-  eo.shared_object_entry = true;
-  LoadOptions lo;
-  lo.no_builtin = true;
-  lo.cache_dir = cache_dir();
-  return load_emitted(emit_model(dm, eo), lo);
-}
+isd::Model compile(const isd::synth::DerivedModel& dm) { return compile_private(dm, "isd-codegen-linear-p"); }
 
 struct Linear {
   std::vector<double> A, B, C, D;
