@@ -1098,15 +1098,16 @@ inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache
   for (size_t done = 0; done < steps;) {
     size_t len = steps - done < kChunk ? steps - done : kChunk;
     bool road_out = false;
-    for (size_t s = 0; s < len; ++s) {  // the road's stages, exactly as in the scalar kernel
+    for (size_t s = 0; s < len; ++s) {  // the road's stages, as in the scalar kernel
       const double gw = g * w[done + s];
       const double q1 = q, qd1 = -a * q1 + gw;
       const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;
       const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;
       const double q4 = q + h * qd3, qd4 = -a * q4 + gw;
+      const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);
       double* r = road + 8 * s;
       r[0] = q1, r[1] = qd1, r[2] = q2, r[3] = qd2, r[4] = q3, r[5] = qd3, r[6] = q4, r[7] = qd4;
-      q = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);
+      q = q_next;
       if (!(std::fabs(q) <= blowup)) {
         len = s + 1;
         road_out = true;
@@ -1187,7 +1188,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "series_isd",
-    "e33c2e7da6d4b40a",
+    "847089a034237d6c",
     5, 8, 3, 30,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,

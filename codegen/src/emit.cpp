@@ -320,13 +320,19 @@ std::string road_kernels(const KernelInputs& in) {
     return ind + "for (int j = 0; j < " + NS + "; ++j) " + body + "\n";
   };
   // The road stages of one step, exactly road_rk4(): u1…u4 = (q, q̇, 0) at the four stages.
-  auto road = [&](const std::string& ind) {
-    return ind + "const double gw = g * w[step];\n" +
+  // The road's stages of one step, exactly road_rk4(): q and q̇ at the four RK4 stages, and q_next.
+  // Shared by both kernels (the batch kernel computes them once per step for all members).
+  auto road_stages = [&](const std::string& ind, const std::string& w_k) {
+    return ind + "const double gw = g * " + w_k + ";\n" +
            ind + "const double q1 = q, qd1 = -a * q1 + gw;\n" +
            ind + "const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;\n" +
            ind + "const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;\n" +
            ind + "const double q4 = q + h * qd3, qd4 = -a * q4 + gw;\n" +
-           ind + "const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);\n" +
+           ind + "const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);\n";
+  };
+  // The scalar kernel's stage inputs u1…u4 = (q, q̇, 0).
+  auto road = [&](const std::string& ind) {
+    return road_stages(ind, "w[step]") +
            ind + "const double u1[3] = {q1, qd1, 0.0}, u2[3] = {q2, qd2, 0.0}, u3[3] = {q3, qd3, 0.0}, u4[3] = {q4, qd4, 0.0};\n" +
            ind + "(void)u1, (void)u2, (void)u3, (void)u4;\n";
   };
@@ -503,15 +509,11 @@ std::string road_kernels(const KernelInputs& in) {
        "  for (size_t done = 0; done < steps;) {\n"
        "    size_t len = steps - done < kChunk ? steps - done : kChunk;\n"
        "    bool road_out = false;\n"
-       "    for (size_t s = 0; s < len; ++s) {  // the road's stages, exactly as in the scalar kernel\n"
-       "      const double gw = g * w[done + s];\n"
-       "      const double q1 = q, qd1 = -a * q1 + gw;\n"
-       "      const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;\n"
-       "      const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;\n"
-       "      const double q4 = q + h * qd3, qd4 = -a * q4 + gw;\n"
+       "    for (size_t s = 0; s < len; ++s) {  // the road's stages, as in the scalar kernel\n" +
+       road_stages("      ", "w[done + s]") +
        "      double* r = road + 8 * s;\n"
        "      r[0] = q1, r[1] = qd1, r[2] = q2, r[3] = qd2, r[4] = q3, r[5] = qd3, r[6] = q4, r[7] = qd4;\n"
-       "      q = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);\n"
+       "      q = q_next;\n"
        "      if (!(std::fabs(q) <= blowup)) {\n        len = s + 1;\n        road_out = true;\n        break;\n      }\n"
        "    }\n"
        "    for (size_t i0 = 0; i0 < count; i0 += kLanes) {\n"
