@@ -89,8 +89,9 @@ void compiled_rk4(benchmark::State& state, const isd_model& m) {
   state.counters["steps_per_s"] = benchmark::Counter(double(kSteps) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void compiled_rk4_batch(benchmark::State& state, const isd_model& m) {
-  const size_t n = static_cast<size_t>(m.n_states), nc = static_cast<size_t>(m.n_cache);
+// The caches of kSets parameter sets (each parameter ×U(0.9, 1.1), seeded), structure of arrays.
+std::vector<double> batch_cache(const isd_model& m) {
+  const size_t nc = static_cast<size_t>(m.n_cache);
   std::vector<double> cache(std::max<size_t>(nc, 1) * kSets);
   std::mt19937_64 rng(3);
   std::uniform_real_distribution<double> U(0.9, 1.1);
@@ -100,6 +101,12 @@ void compiled_rk4_batch(benchmark::State& state, const isd_model& m) {
     const isd::Prepared pr = isd::prepare(isd::Model(&m), p);
     for (size_t k = 0; k < nc; ++k) cache[k * kSets + i] = pr.cache[k];
   }
+  return cache;
+}
+
+void compiled_rk4_batch(benchmark::State& state, const isd_model& m) {
+  const size_t n = static_cast<size_t>(m.n_states);
+  const std::vector<double> cache = batch_cache(m);
   const int steps = kSteps / 10;
   std::vector<double> x(n * kSets), t(x.size()), k1(x.size()), k2(x.size()), k3(x.size()), k4(x.size()), u(3 * kSets, 0.0);
   const auto& q = road();
@@ -153,16 +160,8 @@ void fused_rk4(benchmark::State& state, const isd_model& m) {
 
 void fused_rk4_batch(benchmark::State& state, const isd_model& m) {
   if (m.simulate_road_batch == nullptr) return state.SkipWithError("no fused kernel");
-  const size_t n = static_cast<size_t>(m.n_states), nc = static_cast<size_t>(m.n_cache), ny = static_cast<size_t>(m.n_outputs);
-  std::vector<double> cache(std::max<size_t>(nc, 1) * kSets);
-  std::mt19937_64 rng(3);
-  std::uniform_real_distribution<double> U(0.9, 1.1);
-  for (size_t i = 0; i < kSets; ++i) {
-    std::vector<double> p = params(m);
-    for (double& v : p) v *= U(rng);
-    const isd::Prepared pr = isd::prepare(isd::Model(&m), p);
-    for (size_t k = 0; k < nc; ++k) cache[k * kSets + i] = pr.cache[k];
-  }
+  const size_t n = static_cast<size_t>(m.n_states), ny = static_cast<size_t>(m.n_outputs);
+  const std::vector<double> cache = batch_cache(m);
   const int steps = kSteps / 10;
   std::vector<double> x(n * kSets), sy(ny * kSets), sy2(sy.size());
   std::vector<unsigned char> alive(kSets, 1);
