@@ -353,7 +353,10 @@ struct LA {
     }
   }
 
-  static RmsResult covariance(const Model& model, const double* p, const double* cache, const RoadSpec& road) {
+  /// The linearisation at p, augmented with the road filter, its stationary covariance P and the
+  /// output RMS in r (false, with r the failure, when it has none). F: keep the factorisation.
+  static bool stationary(const Model& model, const double* p, const double* cache, const RoadSpec& road, Aug& aug,
+                         Mat& P, RmsResult& r, LyapunovFactor* F = nullptr) {
     const int n = model.n_states(), ny = model.n_outputs();
     Scratch& s = scratch();
     s.A.resize(static_cast<size_t>(n * n));
@@ -361,15 +364,20 @@ struct LA {
     s.C.resize(static_cast<size_t>(ny * n));
     s.D.resize(static_cast<size_t>(ny * 3));
     model->linear(p, cache, s.A.data(), s.B.data(), s.C.data(), s.D.data());
-    Aug aug;
     augment(n, ny, s.A.data(), s.B.data(), s.C.data(), s.D.data(), road.pole(), road.gain(), model->input_order, aug);
-    RmsResult r;
     r.method = RmsMethod::Covariance;
-    Mat P;
-    if (!solve_stationary(model, aug, r.method, "the linearisation", P, r)) return r;
+    if (!solve_stationary(model, aug, r.method, "the linearisation", P, r, F)) return false;
     r.rms.resize(static_cast<size_t>(ny));
     output_rms(aug, P, r);
     mark_white_outputs(model, s.D.data(), r);
+    return true;
+  }
+
+  static RmsResult covariance(const Model& model, const double* p, const double* cache, const RoadSpec& road) {
+    Aug aug;
+    Mat P;
+    RmsResult r;
+    stationary(model, p, cache, road, aug, P, r);
     return r;
   }
 
@@ -382,23 +390,13 @@ struct LA {
                                          const RoadSpec& road, const std::vector<int>& wrt) {
     const int n = model.n_states(), ny = model.n_outputs(), np = model.n_params();
     const int nw = static_cast<int>(wrt.size());
-    Scratch& s = scratch();
-    s.A.resize(static_cast<size_t>(n * n));
-    s.B.resize(static_cast<size_t>(n * 3));
-    s.C.resize(static_cast<size_t>(ny * n));
-    s.D.resize(static_cast<size_t>(ny * 3));
-    model->linear(p, cache, s.A.data(), s.B.data(), s.C.data(), s.D.data());
-    Aug aug;
-    augment(n, ny, s.A.data(), s.B.data(), s.C.data(), s.D.data(), road.pole(), road.gain(), model->input_order, aug);
     RmsGradient out;
     RmsResult& r = out.value;
-    r.method = RmsMethod::Covariance;
+    Aug aug;
     Mat P;
     LyapunovFactor F;
-    if (!solve_stationary(model, aug, r.method, "the linearisation", P, r, &F)) return out;
-    r.rms.resize(static_cast<size_t>(ny));
-    output_rms(aug, P, r);
-    mark_white_outputs(model, s.D.data(), r);
+    if (!stationary(model, p, cache, road, aug, P, r, &F)) return out;
+    Scratch& s = scratch();
 
     s.dA.resize(static_cast<size_t>(np * n * n));
     s.dB.resize(static_cast<size_t>(np * n * 3));
