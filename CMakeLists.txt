@@ -56,12 +56,16 @@ endif()
 # The compiled-model interface (C ABI): the only thing analyses know about a model.
 add_library(isd_core INTERFACE)
 add_library(isd::core ALIAS isd_core)
+set_target_properties(isd_core PROPERTIES EXPORT_NAME core)
 target_include_directories(isd_core INTERFACE
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/core/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 
-# Where the shipped networks live (for the CLI's short names and for tests).
+# Where the shipped networks live (for the CLI's short names and for tests), and the one list of
+# those built into isd (generated/ holds their checked-in code; its registry, the freshness test
+# and the CLI's help are made from this list).
 set(ISD_NETWORKS_DIR "${CMAKE_CURRENT_SOURCE_DIR}/networks")
+set(ISD_SHIPPED_NETWORKS passive parallel_isd series_isd)
 
 if(ISD_BUILD_TESTS)
   enable_testing()
@@ -93,8 +97,9 @@ install(DIRECTORY core/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY networks/ DESTINATION ${CMAKE_INSTALL_DATADIR}/isd/networks)
 install(TARGETS isd_core isd_warnings isd_fast isd_native EXPORT isdTargets)
 include(CMakePackageConfigHelpers)
+set(ISD_INSTALL_NETWORKS_DIR ${CMAKE_INSTALL_DATADIR}/isd/networks)
 configure_package_config_file(cmake/isdConfig.cmake.in ${CMAKE_CURRENT_BINARY_DIR}/isdConfig.cmake
-  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isd)
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isd PATH_VARS ISD_INSTALL_NETWORKS_DIR)
 write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/isdConfigVersion.cmake COMPATIBILITY SameMajorVersion)
 install(EXPORT isdTargets NAMESPACE isd:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/isd)
 install(FILES ${CMAKE_CURRENT_BINARY_DIR}/isdConfig.cmake ${CMAKE_CURRENT_BINARY_DIR}/isdConfigVersion.cmake

@@ -1,24 +1,25 @@
 # codegen: the emitter (DerivedModel → plain C++), the isd-codegen tool, and the run-time loader
 # (compile a user's network into a shared object, cache it, dlopen it). See docs/codegen.md.
 
-# The emitter needs only the DerivedModel struct (a header) and GiNaC, not synth's parser: it is
-# built and unit-tested on hand-made DerivedModels independently of derive().
-add_library(isd_codegen STATIC src/expr.cpp src/emit.cpp)
-add_library(isd::codegen ALIAS isd_codegen)
-target_include_directories(isd_codegen PUBLIC
-  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/synth/include>
-  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(isd_codegen PUBLIC isd_core PkgConfig::GINAC PRIVATE isd_warnings)
-
-# model.h is embedded in the loader so that a run-time compile needs no source tree.
+# The emitter turns synth's DerivedModel into C++ text; it is unit-tested on hand-made DerivedModels
+# independently of derive(). It reaches synth's headers through its link to isd_synth.
+# model.h is embedded in the emitter so that a run-time compile or a standalone build (`isd codegen`)
+# needs no source tree.
 set(ISD_MODEL_H "${PROJECT_SOURCE_DIR}/core/include/isd/model.h")
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${ISD_MODEL_H}")
 file(READ "${ISD_MODEL_H}" ISD_MODEL_H_TEXT)
 configure_file(src/model_h_text.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp" @ONLY)
 
-add_library(isd_loader STATIC src/loader.cpp src/process.cpp "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp")
+add_library(isd_codegen STATIC src/expr.cpp src/emit.cpp src/standalone.cpp "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp")
+add_library(isd::codegen ALIAS isd_codegen)
+set_target_properties(isd_codegen PROPERTIES EXPORT_NAME codegen)
+target_include_directories(isd_codegen PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+target_link_libraries(isd_codegen PUBLIC isd_synth isd_core PkgConfig::GINAC PRIVATE isd_warnings)
+
+add_library(isd_loader STATIC src/loader.cpp src/process.cpp)
 add_library(isd::loader ALIAS isd_loader)
+set_target_properties(isd_loader PROPERTIES EXPORT_NAME loader)
 target_include_directories(isd_loader PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(isd_loader PUBLIC isd_codegen isd_synth PRIVATE isd_generated isd_warnings ${CMAKE_DL_LIBS}

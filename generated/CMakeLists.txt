@@ -2,27 +2,29 @@
 # registry. Plain C++ over isd_core: never GiNaC. Always -Wall -Wextra -Werror: the emitter's output
 # must be warning-free. Refresh with `cmake --build BUILD --target regenerate`; the `freshness` test
 # fails when the checked-in copy differs from what the current generator writes.
-set(ISD_GENERATED_MODELS passive parallel_isd series_isd)
-set(ISD_GENERATED_SOURCES src/registry.cpp)
-set(ISD_GENERATED_BOOTSTRAP OFF)
-foreach(m IN LISTS ISD_GENERATED_MODELS)
+# The built-in models are the shipped networks of ISD_SHIPPED_NETWORKS (top-level CMakeLists.txt);
+# the registry that maps their names to their tables is configured from that one list.
+set(ISD_GENERATED_SOURCES "${CMAKE_CURRENT_BINARY_DIR}/registry.cpp")
+set(ISD_REGISTRY_INCLUDES "")
+set(ISD_REGISTRY_ENTRIES "")
+set(ISD_REGISTRY_NAMES "")
+foreach(m IN LISTS ISD_SHIPPED_NETWORKS)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${m}.cpp)
     list(APPEND ISD_GENERATED_SOURCES ${m}.cpp)
+    string(APPEND ISD_REGISTRY_INCLUDES "#include \"${m}.h\"\n")
+    string(APPEND ISD_REGISTRY_ENTRIES "{\"${m}\", isd_model_${m}}, ")
   else()
-    set(ISD_GENERATED_BOOTSTRAP ON)
+    # Bootstrapping (the copy was deleted to be rewritten from scratch): the registry leaves the
+    # model out, so that isd-codegen and the loader still build; run `regenerate`, then re-configure.
+    message(WARNING "generated/${m}.cpp is missing; building without it (run the regenerate target)")
   endif()
 endforeach()
-if(ISD_GENERATED_BOOTSTRAP)
-  # Bootstrapping (the copy was deleted to be rewritten from scratch): an empty registry, so that
-  # isd-codegen and the loader still build; run the `regenerate` target, then re-configure.
-  message(WARNING "generated/: checked-in models missing; building an empty registry (run the regenerate target)")
-  set(ISD_GENERATED_SOURCES src/registry.cpp)
-endif()
+list(JOIN ISD_SHIPPED_NETWORKS ", " ISD_REGISTRY_NAMES)
+string(APPEND ISD_REGISTRY_ENTRIES "{\"\", nullptr}")
+configure_file(src/registry.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/registry.cpp" @ONLY)
 add_library(isd_generated STATIC ${ISD_GENERATED_SOURCES})
-if(ISD_GENERATED_BOOTSTRAP)
-  target_compile_definitions(isd_generated PRIVATE ISD_GENERATED_BOOTSTRAP)
-endif()
 add_library(isd::generated ALIAS isd_generated)
+set_target_properties(isd_generated PROPERTIES EXPORT_NAME generated)
 target_include_directories(isd_generated PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>
   PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
@@ -31,7 +33,7 @@ target_compile_options(isd_generated PRIVATE -Wall -Wextra -Werror)
 
 # Rewrite the checked-in copy from networks/ with the current generator.
 set(ISD_REGENERATE_COMMANDS)
-foreach(m IN LISTS ISD_GENERATED_MODELS)
+foreach(m IN LISTS ISD_SHIPPED_NETWORKS)
   list(APPEND ISD_REGENERATE_COMMANDS COMMAND isd-codegen ${ISD_NETWORKS_DIR}/${m}.isd -o ${CMAKE_CURRENT_SOURCE_DIR})
 endforeach()
 add_custom_target(regenerate ${ISD_REGENERATE_COMMANDS}

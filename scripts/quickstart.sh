@@ -11,11 +11,19 @@ case "$what" in
   *) echo "usage: scripts/quickstart.sh reproduce|test [args…]" >&2; exit 2 ;;
 esac
 
+# ISD_PRESET picks the CMake configure preset (default `default`, into build/); CI sets `ci`
+# (warnings are errors, into build-ci/).
+preset="${ISD_PRESET:-default}"
+case "$preset" in
+  default) dir=build ;;
+  ci)      dir=build-ci ;;
+  *) echo "quickstart: ISD_PRESET must be default or ci, not '$preset'" >&2; exit 2 ;;
+esac
 jobs=$(nproc 2>/dev/null || echo 2)
-cmake --preset default >&2
-cmake --build --preset default -j "$jobs" >&2
+cmake --preset "$preset" >&2
+cmake --build --preset "$preset" -j "$jobs" >&2
 
 case "$what" in
-  reproduce) exec ./build/cli/isd reproduce "$@" ;;
-  test)      exec ctest --test-dir build --output-on-failure -j "$jobs" "$@" ;;
+  reproduce) exec "./$dir/cli/isd" reproduce "$@" ;;
+  test)      exec ctest --test-dir "$dir" --output-on-failure -j "$jobs" "$@" ;;
 esac

@@ -3,8 +3,13 @@
 file(GLOB ISD_SIM_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(isd_sim STATIC ${ISD_SIM_SOURCES})
 add_library(isd::sim ALIAS isd_sim)
+set_target_properties(isd_sim PROPERTIES EXPORT_NAME sim)
 target_include_directories(isd_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # No isd_native here: sim uses Eigen, and Eigen code must be compiled with the same flags everywhere
 # (see isd_native in the top-level CMakeLists.txt). The hot loops live in the generated kernels.
-target_link_libraries(isd_sim PUBLIC isd_core Eigen3::Eigen PRIVATE isd_warnings isd_fast)
+# Eigen is private: no public header of sim needs it.
+target_link_libraries(isd_sim PUBLIC isd_core PRIVATE Eigen3::Eigen isd_warnings isd_fast)
+
+install(TARGETS isd_sim EXPORT isdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

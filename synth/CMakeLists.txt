@@ -3,6 +3,7 @@
 file(GLOB ISD_SYNTH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(isd_synth STATIC ${ISD_SYNTH_SOURCES})
 add_library(isd::synth ALIAS isd_synth)
+set_target_properties(isd_synth PROPERTIES EXPORT_NAME synth)
 target_include_directories(isd_synth PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(isd_synth PUBLIC PkgConfig::GINAC PRIVATE isd_warnings)

@@ -3,6 +3,7 @@
 #include "common.h"
 
 #include "isd/codegen/emit.h"
+#include "isd/codegen/standalone.h"
 #include "isd/synth/derive.h"
 
 #include <filesystem>
@@ -122,12 +123,17 @@ int run_codegen(const CodegenArgs& a) {
   const synth::Network net = synth::parse_network_file(path);
   const synth::DerivedModel m = synth::derive(net);
   const codegen::EmittedCode code = codegen::emit_model(m);
-  std::filesystem::create_directories(a.out_dir);
-  const auto h = (std::filesystem::path(a.out_dir) / code.header_file).string();
-  const auto c = (std::filesystem::path(a.out_dir) / code.source_file).string();
-  write_file_atomic(h, code.header);
-  write_file_atomic(c, code.source);
-  message("wrote " + h + " and " + c + " (model hash " + code.hash + ")");
+  // Everything a user needs to build it elsewhere: the model, the ABI header, a CMakeLists.txt.
+  std::string written;
+  for (const auto& [rel, text] : codegen::standalone_files(code)) {
+    const std::filesystem::path p = std::filesystem::path(a.out_dir) / rel;
+    std::filesystem::create_directories(p.parent_path());
+    write_file_atomic(p.string(), text);
+    written += (written.empty() ? "" : ", ") + p.string();
+  }
+  message("wrote " + written + " (model hash " + code.hash + ")");
+  message("build it with `cmake -S " + a.out_dir + " -B " + a.out_dir + "/build && cmake --build " + a.out_dir +
+          "/build`, or as a shared object: " + codegen::standalone_compile_command(code, a.out_dir));
   return kOk;
 }
 
@@ -145,7 +151,7 @@ Runner add_derive(CLI::App& app) {
 
 Runner add_codegen(CLI::App& app) {
   auto a = std::make_shared<CodegenArgs>();
-  auto* sub = app.add_subcommand("codegen", "write the specialised C++ (header and source) for a network");
+  auto* sub = app.add_subcommand("codegen", "write the specialised C++ for a network, with the model ABI header and a CMakeLists.txt to build it");
   sub->add_option("network", a->network, "network file (.isd) or shipped network name")->required();
   sub->add_option("-o,--out", a->out_dir, "output directory")->required()->type_name("DIR");
   return [a] { return run_codegen(*a); };

@@ -3,6 +3,7 @@
 #include "commands.h"
 #include "common.h"
 
+#include "isd/generated/registry.h"
 #include "isd/synth/network.h"
 
 #include <iostream>
@@ -14,8 +15,9 @@
 
 int main(int argc, char** argv) {
   using namespace isd::cli;
-  CLI::App app{"isd — inerter–spring–damper networks: derive, generate, simulate, optimise.\n"
-               "NET is a network file (.isd) or the name of a shipped network: passive, parallel_isd, series_isd.",
+  CLI::App app{std::string("isd — inerter–spring–damper networks: derive, generate, simulate, optimise.\n"
+                           "NET is a network file (.isd) or the name of a shipped network: ") +
+                   isd_generated_names() + ".",
                "isd"};
   app.set_version_flag("--version", std::string("isd ") + ISD_VERSION);
   app.require_subcommand(1);

@@ -4,3 +4,9 @@ target_link_libraries(cli_test_contract PRIVATE nlohmann_json::nlohmann_json Pkg
 target_compile_definitions(cli_test_contract PRIVATE ISD_BINARY="$<TARGET_FILE:isd>")
 add_dependencies(cli_test_contract isd)
 gtest_discover_tests(cli_test_contract PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)
+
+add_executable(cli_test_codegen_standalone test_codegen_standalone.cpp)
+target_link_libraries(cli_test_codegen_standalone PRIVATE GTest::gtest_main isd_warnings)
+target_compile_definitions(cli_test_codegen_standalone PRIVATE ISD_BINARY="$<TARGET_FILE:isd>")
+add_dependencies(cli_test_codegen_standalone isd)
+gtest_discover_tests(cli_test_codegen_standalone PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)

@@ -15,6 +15,6 @@ isd_codegen_test(test_jit integration isd_generated)
 add_test(NAME codegen_freshness COMMAND ${CMAKE_COMMAND}
   -DGENERATOR=$<TARGET_FILE:isd-codegen> -DNETWORKS=${ISD_NETWORKS_DIR}
   -DCHECKED_IN=${PROJECT_SOURCE_DIR}/generated -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fresh
-  "-DMODELS=passive;parallel_isd;series_isd" -P ${CMAKE_CURRENT_SOURCE_DIR}/freshness.cmake)
+  "-DMODELS=${ISD_SHIPPED_NETWORKS}" -P ${CMAKE_CURRENT_SOURCE_DIR}/freshness.cmake)
 set_tests_properties(codegen_freshness PROPERTIES LABELS "freshness" TIMEOUT 120)
 isd_codegen_test(test_linear_p unit isd_generated isd_sim)

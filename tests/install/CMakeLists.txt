@@ -1,0 +1,10 @@
+# The installed package as a user embedding isd sees it (label `install`): install this build into a
+# temporary prefix, configure and build a small consumer project with find_package(isd CONFIG
+# REQUIRED), run it (it derives a network from a string, compiles it at run time, and checks its
+# covariance RMS against a closed form), and check the installed `isd` program and version file.
+add_test(NAME install_find_package_consumer COMMAND ${CMAKE_COMMAND}
+  -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work
+  -DCONSUMER=${CMAKE_CURRENT_SOURCE_DIR}/consumer -DVERSION=${PROJECT_VERSION}
+  -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
+set_tests_properties(install_find_package_consumer PROPERTIES LABELS "install" TIMEOUT 900
+  RUN_SERIAL TRUE)

@@ -1,0 +1,33 @@
+# Run by ctest: see CMakeLists.txt beside this file. Fails (FATAL_ERROR) at the first step that does.
+file(REMOVE_RECURSE "${WORK}")
+set(prefix "${WORK}/prefix")
+function(step what)
+  execute_process(COMMAND ${ARGN} RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT rc EQUAL 0)
+    message(FATAL_ERROR "${what} failed (${rc}):\n${out}\n${err}")
+  endif()
+  set(step_out "${out}" PARENT_SCOPE)
+endfunction()
+
+step("cmake --install" ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
+foreach(f bin/isd lib/cmake/isd/isdConfig.cmake lib/cmake/isd/isdConfigVersion.cmake
+          include/isd/model.h include/isd/sim/analysis.h include/isd/synth/network.h
+          include/isd/codegen/loader.h share/isd/networks/series_isd.isd)
+  if(NOT EXISTS "${prefix}/${f}")
+    message(FATAL_ERROR "not installed: ${f}")
+  endif()
+endforeach()
+step("isd --version" "${prefix}/bin/isd" --version)
+if(NOT step_out MATCHES "${VERSION}")
+  message(FATAL_ERROR "installed isd --version printed '${step_out}', expected ${VERSION}")
+endif()
+# The installed program finds the installed networks by name.
+step("installed isd rms series_isd" ${CMAKE_COMMAND} -E env --unset=ISD_NETWORKS_DIR
+  "${prefix}/bin/isd" rms series_isd --json)
+
+step("configure the consumer" ${CMAKE_COMMAND} -S "${CONSUMER}" -B "${WORK}/build"
+  "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_BUILD_TYPE=Release -DISD_EXPECTED_VERSION=${VERSION})
+step("build the consumer" ${CMAKE_COMMAND} --build "${WORK}/build" -j 2)
+step("run the consumer" ${CMAKE_COMMAND} -E env "ISD_CACHE_DIR=${WORK}/cache" "${WORK}/build/consumer")
+message(STATUS "${step_out}")
+file(REMOVE_RECURSE "${WORK}")
