@@ -5,12 +5,8 @@ add_library(isd_report STATIC ${ISD_REPORT_SOURCES})
 add_library(isd::report ALIAS isd_report)
 target_include_directories(isd_report PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set(ISD_REPORT_DEPS isd_optim isd_reference)
 # codegen's loader turns networks/*.isd into compiled models; the reference models are the fallback.
-if(TARGET isd_loader)
-  list(APPEND ISD_REPORT_DEPS isd_loader)
-  target_compile_definitions(isd_report PRIVATE ISD_REPORT_HAVE_LOADER=1)
-endif()
+set(ISD_REPORT_DEPS isd_optim isd_reference isd_loader)
 target_link_libraries(isd_report PUBLIC isd_sim PRIVATE ${ISD_REPORT_DEPS} nlohmann_json::nlohmann_json Ceres::ceres
   Threads::Threads isd_warnings)
 target_compile_definitions(isd_report PRIVATE ISD_VERSION_STRING="${PROJECT_VERSION}"

@@ -3,9 +3,7 @@
 
 #include "isd/reference/reference.h"
 
-#ifdef ISD_REPORT_HAVE_LOADER
 #include "isd/codegen/loader.h"
-#endif
 
 #include <ceres/version.h>
 #include <Eigen/Core>
@@ -20,7 +18,6 @@ namespace isd::report::detail {
 
 LoadedModel load_model(const std::string& name) {
   std::string why;
-#ifdef ISD_REPORT_HAVE_LOADER
   // The real pipeline: networks/NAME.isd → synth → codegen → built-in table or compiled object.
   try {
     codegen::LoadedNetwork ln = codegen::load_network(name);
@@ -28,9 +25,6 @@ LoadedModel load_model(const std::string& name) {
   } catch (const std::exception& e) {
     why = e.what();
   }
-#else
-  why = "this build has no codegen loader";
-#endif
   // Fallback only: the hand-written model of the same network (reference/).
   const isd_model* m = isd_reference_model(name.c_str());
   if (m == nullptr) throw std::runtime_error("cannot load shipped network '" + name + "': " + why);

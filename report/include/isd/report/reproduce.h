@@ -57,6 +57,9 @@ struct ReproduceOptions {
   std::function<void(const std::string&)> progress;
   /// Alternative to `progress`: a stream that receives the same lines with '\n'. May be null.
   std::ostream* log = nullptr;
+  /// Asked between the steps of the run; returning true stops it with Interrupted (the temporary
+  /// directory is removed, out_dir is left as it was). Empty = never stop.
+  std::function<bool()> should_stop;
 };
 
 /// What a successful run produced (the same numbers are in summary.json).
@@ -73,6 +76,12 @@ struct ReproduceResult {
 class ReproduceError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
+};
+
+/// Thrown when options.should_stop asked the run to stop (e.g. on SIGINT); nothing is written.
+class Interrupted : public std::runtime_error {
+ public:
+  Interrupted() : std::runtime_error("interrupted") {}
 };
 
 /// Run the whole reproduction. Throws ReproduceError (or std::invalid_argument for bad options).
