@@ -2,7 +2,7 @@
 #include "commands.h"
 #include "common.h"
 
-#include "isd/codegen/emit.h"
+#include "isd/codegen/emit_network.h"
 #include "isd/synth/derive.h"
 
 #include <filesystem>
@@ -119,9 +119,7 @@ struct CodegenArgs {
 
 int run_codegen(const CodegenArgs& a) {
   const std::string path = resolve(a.network);
-  const synth::Network net = synth::parse_network_file(path);
-  const synth::DerivedModel m = synth::derive(net);
-  const codegen::EmittedCode code = codegen::emit_model(m);
+  const codegen::EmittedCode code = codegen::emit_network_file(path);
   std::filesystem::create_directories(a.out_dir);
   const auto h = (std::filesystem::path(a.out_dir) / code.header_file).string();
   const auto c = (std::filesystem::path(a.out_dir) / code.source_file).string();

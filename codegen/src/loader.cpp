@@ -1,5 +1,6 @@
 // The run-time loader: built-in table, or compile → cache → dlopen (see isd/codegen/loader.h).
 #include "isd/codegen/loader.h"
+#include "isd/codegen/emit_network.h"
 
 #include "isd/generated/registry.h"
 #include "process.h"
@@ -187,11 +188,8 @@ LoadedNetwork load_network(const std::string& name_or_path, const LoadOptions& o
     // steps of concurrent loads take turns; the compile, the slow part, runs in parallel.
     static std::mutex ginac;
     std::lock_guard<std::mutex> lock(ginac);
-    out.network = isd::synth::parse_network_file(resolve_network(name_or_path));
-    out.derived = isd::synth::derive(out.network);
-    EmitOptions eo;
-    eo.shared_object_entry = true;
-    code = emit_model(out.derived, eo);
+    code = emit_network_file(resolve_network(name_or_path), EmitOptions{/*shared_object_entry=*/true}, &out.network,
+                             &out.derived);
   }
   out.model = load_emitted(code, options, &out.origin);
   return out;

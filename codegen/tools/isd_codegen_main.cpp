@@ -1,8 +1,7 @@
 // isd-codegen NET.isd -o DIR: write DIR/NAME.h and DIR/NAME.cpp, the specialised C++ for a network.
 // Exit status: 0 success, 2 bad usage or a bad network file, 1 anything else. Files are written to a
 // temporary name and renamed, so a failure leaves nothing partial behind.
-#include "isd/codegen/emit.h"
-#include "isd/synth/derive.h"
+#include "isd/codegen/emit_network.h"
 #include "isd/synth/network.h"
 
 #include <cstdio>
@@ -51,8 +50,7 @@ int main(int argc, char** argv) {
   }
   if (input.empty() || outdir.empty()) return usage();
   try {
-    const isd::synth::Network net = isd::synth::parse_network_file(input);
-    const isd::codegen::EmittedCode code = isd::codegen::emit_model(isd::synth::derive(net), options);
+    const isd::codegen::EmittedCode code = isd::codegen::emit_network_file(input, options);
     std::filesystem::create_directories(outdir);
     write_atomically(std::filesystem::path(outdir) / code.header_file, code.header);
     write_atomically(std::filesystem::path(outdir) / code.source_file, code.source);

@@ -1,6 +1,10 @@
-// synth/src/derive.cpp — equations of motion, linearisation, transfer functions and admittances.
+// synth/src/derive.cpp — from a network to its equations of motion: node classes, states, the
+// solved balances and the outputs. The linearisation and transfer functions are linearise.cpp's,
+// the port admittance admittance.cpp's.
 // docs/derivation.md explains the method; the comments here say why each step is done as it is.
 #include "isd/synth/derive.h"
+
+#include "derive_internal.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,10 +29,7 @@ using GiNaC::symbol;
 
 enum class NodeClass { Ground, Road, Inertial, FirstOrder, SpringOnly };
 
-/// True when `e` contains none of the symbols in `syms`.
-bool free_of(const ex& e, const std::vector<symbol>& syms) {
-  return std::none_of(syms.begin(), syms.end(), [&](const symbol& s) { return e.has(s); });
-}
+using detail::free_of;
 
 // How the element forces stay factored (docs/derivation.md, "Force placeholders"):
 // every spring and damper between two nodes whose displacement (spring) or velocity (damper) is
@@ -68,8 +69,8 @@ class Deriver {
     state_equations();
     outputs();
     check_symbols();
-    linearise();
-    transfer_functions();
+    detail::linearise(m_);
+    detail::transfer_functions(m_);
     return std::move(m_);
   }
 
@@ -551,90 +552,6 @@ class Deriver {
     for (size_t k = 0; k < m_.outputs.size(); ++k) check(m_.outputs[k], "output " + m_.output_names[k]);
   }
 
-  // ---- linearisation and transfer functions -------------------------------------------------
-  int input_order_of(const ex& e) const {
-    if (e.has(qdd_)) return 2;
-    if (e.has(qd_)) return 1;
-    if (e.has(q_)) return 0;
-    return -1;
-  }
-
-  bool nonlinear_in_states(const ex& e) const {
-    for (const symbol& s : m_.states)
-      if (!free_of(e.diff(s), m_.states)) return true;
-    return false;
-  }
-
-  void linearise() {
-    const unsigned n = static_cast<unsigned>(m_.states.size());
-    const unsigned ny = static_cast<unsigned>(m_.outputs.size());
-    m_.input_order = 0;
-    for (const ex& f : m_.rhs) m_.input_order = std::max(m_.input_order, input_order_of(f));
-    for (const ex& h : m_.outputs) m_.output_input_order.push_back(input_order_of(h));
-    m_.nonlinear = std::any_of(m_.rhs.begin(), m_.rhs.end(), [&](const ex& e) { return nonlinear_in_states(e); }) ||
-                   std::any_of(m_.outputs.begin(), m_.outputs.end(), [&](const ex& e) { return nonlinear_in_states(e); });
-    exmap zero;
-    for (const symbol& s : m_.states) zero[s] = 0;
-    for (const symbol& u : m_.inputs) zero[u] = 0;
-    auto jac = [&](const std::vector<ex>& f, const std::vector<symbol>& by) {
-      matrix J(static_cast<unsigned>(f.size()), static_cast<unsigned>(by.size()));
-      for (unsigned r = 0; r < f.size(); ++r)
-        for (unsigned c = 0; c < by.size(); ++c) J(r, c) = f[r].diff(by[c]).subs(zero).normal();
-      return J;
-    };
-    const std::vector<symbol> inputs(m_.inputs.begin(), m_.inputs.end());
-    m_.A = n ? jac(m_.rhs, m_.states) : matrix(0, 0);
-    m_.B = jac(m_.rhs, inputs);
-    m_.C = jac(m_.outputs, m_.states);
-    m_.D = jac(m_.outputs, inputs);
-    (void)ny;
-  }
-
-  // H(s) = C (sI − A)⁻¹ (B0 + B1 s + B2 s²) + D0 + D1 s + D2 s², since Q̇ = sQ and Q̈ = s²Q.
-  void transfer_functions() {
-    const unsigned n = static_cast<unsigned>(m_.states.size());
-    const ex& s = m_.s;
-    // With M = sI − A (each row of [M | B(s)] first multiplied by the lcm of its denominators, so
-    // every determinant below is of a polynomial matrix) the bordered determinant gives
-    //   c M⁻¹ b = −det [[M, b], [c, 0]] / det M,
-    // one determinant per output instead of a rational solve: GiNaC's matrix::solve on the rational
-    // sI − A spends minutes in polynomial gcds already for the 4-state parallel ISD.
-    matrix M(n, n);
-    std::vector<ex> bs(n);
-    for (unsigned r = 0; r < n; ++r) {
-      for (unsigned c = 0; c < n; ++c) M(r, c) = ((r == c ? s : ex(0)) - m_.A(r, c)).normal();
-      bs[r] = (m_.B(r, 0) + m_.B(r, 1) * s + m_.B(r, 2) * s * s).normal();
-      ex l = bs[r].denom();
-      for (unsigned c = 0; c < n; ++c) l = GiNaC::lcm(l, M(r, c).denom());
-      for (unsigned c = 0; c < n; ++c) M(r, c) = (M(r, c) * l).normal();
-      bs[r] = (bs[r] * l).normal();
-    }
-    const ex den = n > 0 ? determinant(M) : ex(1);
-    for (unsigned k = 0; k < m_.outputs.size(); ++k) {
-      ex h = m_.D(k, 0) + m_.D(k, 1) * s + m_.D(k, 2) * s * s;
-      bool any = false;
-      for (unsigned c = 0; c < n; ++c) any = any || !m_.C(k, c).is_zero();
-      if (any) {
-        matrix bordered(n + 1, n + 1);
-        for (unsigned r = 0; r < n; ++r) {
-          for (unsigned c = 0; c < n; ++c) bordered(r, c) = M(r, c);
-          bordered(r, n) = bs[r];
-        }
-        // The output row is scaled like the others, so the bordered matrix is polynomial too.
-        ex lc = 1;
-        for (unsigned c = 0; c < n; ++c) lc = GiNaC::lcm(lc, m_.C(k, c).normal().denom());
-        for (unsigned c = 0; c < n; ++c) bordered(n, c) = (m_.C(k, c) * lc).normal();
-        h -= determinant(bordered) / (den * lc);
-      }
-      m_.transfer_functions.push_back(h.normal());
-    }
-  }
-
-  /// GiNaC's automatic choice (minor expansion with memoised minors for these sparse polynomial
-  /// matrices) measured faster here than fraction-free Bareiss elimination, whose exact
-  /// multivariate divisions dominate.
-  static ex determinant(const matrix& m) { return m.determinant(); }
-
   const Network& net_;
   DerivedModel m_;
   symbol q_, qd_, qdd_;
@@ -668,67 +585,6 @@ DerivedModel derive(const Network& net) {
     // GiNaC's own complaints (a pole at zero deflection, say, for F = k/x): the network cannot be
     // linearised or solved as written.
     throw Error(net.loc, std::string("cannot derive the model: ") + e.what());
-  }
-}
-
-GiNaC::ex admittance(const Network& net, const std::string& a, const std::string& b, const GiNaC::symbol& s) {
-  const SourceLoc where{net.file, 0, 0};
-  for (const std::string* n : {&a, &b})
-    if (!net.has_node(*n)) throw Error(where, "admittance: '" + *n + "' is not a node of network '" + net.name + "'");
-  if (a == b) throw Error(where, "admittance: the two port nodes must differ (both are '" + a + "')");
-  // The component of a, through elements other than masses (masses are removed).
-  std::map<std::string, size_t> idx;
-  std::vector<std::string> comp{a};
-  idx[a] = 0;
-  for (size_t k = 0; k < comp.size(); ++k)
-    for (const Element& e : net.elements) {
-      if (e.kind == ElementKind::Mass) continue;
-      for (auto [from, to] : {std::pair{&e.a, &e.b}, std::pair{&e.b, &e.a}})
-        if (*from == comp[k] && !idx.count(*to)) idx[*to] = comp.size(), comp.push_back(*to);
-    }
-  if (!idx.count(b))
-    throw Error(where, "admittance: no element path between '" + a + "' and '" + b + "' (the port is open)");
-  try {
-    // Nodal admittance matrix, ordered a, b, internal nodes.
-    std::vector<std::string> order{a, b};
-    for (const std::string& n : comp)
-      if (n != a && n != b) order.push_back(n);
-    std::map<std::string, unsigned> pos;
-    for (unsigned i = 0; i < order.size(); ++i) pos[order[i]] = i;
-    const unsigned N = static_cast<unsigned>(order.size());
-    matrix Y(N, N);
-    for (const Element& e : net.elements) {
-      if (e.kind == ElementKind::Mass || !idx.count(e.a)) continue;
-      ex y;
-      if (e.kind == ElementKind::Spring) y = e.law.diff(net.x).subs(net.x == 0) / s;
-      else if (e.kind == ElementKind::Damper) y = e.law.diff(net.v).subs(net.v == 0);
-      else y = e.law * s;
-      const unsigned i = pos.at(e.a), j = pos.at(e.b);
-      Y(i, i) += y;
-      Y(j, j) += y;
-      Y(i, j) -= y;
-      Y(j, i) -= y;
-    }
-    // Kron reduction onto {a, b}: Y_aa − Y_ai Y_ii⁻¹ Y_ia (the internal nodes carry no external force).
-    ex result = Y(0, 0);
-    const unsigned ni = N - 2;
-    if (ni > 0) {
-      matrix Yii(ni, ni), Yia(ni, 1), vars(ni, 1);
-      for (unsigned r = 0; r < ni; ++r) {
-        for (unsigned c = 0; c < ni; ++c) Yii(r, c) = Y(r + 2, c + 2);
-        Yia(r, 0) = Y(r + 2, 0);
-        vars(r, 0) = symbol();
-      }
-      if (Yii.determinant().normal().is_zero())
-        throw Error(where, "admittance: the internal nodes between '" + a + "' and '" + b + "' are not determined");
-      const matrix Z = Yii.solve(vars, Yia);
-      for (unsigned r = 0; r < ni; ++r) result -= Y(0, r + 2) * Z(r, 0);
-    }
-    return result.normal();
-  } catch (const Error&) {
-    throw;
-  } catch (const std::exception& e) {
-    throw Error(where, std::string("admittance: ") + e.what());
   }
 }
 

@@ -2,6 +2,7 @@
 // own evaluation of the DerivedModel, and against the hand-written references.
 #include "check.h"
 #include "isd/codegen/emit.h"
+#include "isd/codegen/emit_network.h"
 #include "isd/codegen/loader.h"
 #include "isd/generated/registry.h"
 #include "isd/reference/reference.h"
@@ -27,10 +28,11 @@ class Shipped : public ::testing::TestWithParam<const char*> {};
 TEST_P(Shipped, GeneratedAgreesWithGinacAndIsFresh) {
   const isd_model* gen = isd_generated_model(GetParam());
   ASSERT_NE(gen, nullptr) << "generated/ has no built-in " << GetParam() << " (run the regenerate target)";
-  const isd::synth::DerivedModel dm = derive_shipped(GetParam());
+  isd::synth::DerivedModel dm;
+  const EmittedCode code = emit_network_file(resolve_network(GetParam()), {}, nullptr, &dm);
   check_against_ginac(dm, *gen, 21);
   // The built-in table is what the current emitter writes (else the loader would not use it).
-  EXPECT_EQ(emit_model(dm).hash, gen->source_hash);
+  EXPECT_EQ(code.hash, gen->source_hash);
 }
 
 TEST_P(Shipped, GeneratedEqualsHandWrittenReference) {

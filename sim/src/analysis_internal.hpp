@@ -1,0 +1,41 @@
+// Private to isd_sim: the checks, scratch space and batch-means arithmetic that the covariance,
+// the equivalent linearisation and the simulation share (sim/src/*.cpp). Not installed.
+#pragma once
+
+#include "isd/sim/analysis.h"
+
+#include <complex>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace isd::sim::detail {
+
+/// Per-thread work arrays: resize() keeps capacity, so repeated evaluations do not allocate.
+struct Scratch {
+  std::vector<double> cache, A, B, C, D, jx, ju, ojx, oju;
+  std::vector<double> dA, dB, dC, dD;  // linear_p: the covariance gradient
+};
+Scratch& scratch();
+
+/// Throws std::invalid_argument when there is no model or p has the wrong length.
+void check_sizes(const Model& model, const std::vector<double>& p);
+
+RmsResult failure(RmsMethod method, Status status, std::string message);
+
+/// Unsupported when the dynamics need q̈: the road velocity already contains white noise, so its
+/// derivative is not a function (not even a generalised process with finite variance).
+bool road_order_supported(const Model& model, RmsMethod method, RmsResult& out);
+
+/// Runs prepare() into `cache`; on refusal fills `out` with Inadmissible and the model's reason.
+bool prepare_into(const Model& model, const double* p, double* cache, RmsMethod method, RmsResult& out);
+
+/// Outputs that use q̇ (or q̈) directly are white noise under this road: infinite RMS, with a note.
+void mark_white_outputs(const Model& model, const double* D, RmsResult& r);
+
+std::string format_complex(std::complex<double> z);
+
+/// RMS and batch-means 95 % half-width from per-batch sums of y² (batch_means.cpp).
+void finish_rms(const double* bsum, std::uint64_t N, int B, double tq, double& rms, double& ci);
+
+}  // namespace isd::sim::detail

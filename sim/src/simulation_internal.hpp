@@ -1,0 +1,41 @@
+// Private to isd_sim: what the generic RK4 driver (simulation.cpp) and the driver of the models'
+// fused road kernels (fused.cpp) share — the checked plan of a run, the divergence message and the
+// batch-means result of one trajectory.
+#pragma once
+
+#include "analysis_internal.hpp"
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace isd::sim::detail {
+
+/// Step counts and constants of one simulation run, checked once.
+struct SimPlan {
+  double a, g, h, wscale, q0;
+  std::uint64_t transient, samples;
+  int batches;
+};
+
+/// Checks the options (throws std::invalid_argument) and fills `plan`; false with `out` set when the
+/// run would exceed the step budget.
+bool plan_simulation(const Model& model, const RoadSpec& road, const SimOptions& o, SimPlan& plan, RmsResult& out);
+
+/// "simulation of 'NAME' diverged: state S = v at t = … s" (state index n is the road's q).
+std::string divergence_message(const Model& model, int j, double value, double t, double transient);
+
+/// The result of one trajectory from its per-batch sums bsum[o·B + b].
+RmsResult finish_scalar(const Model& model, const SimPlan& P, const std::vector<double>& bsum);
+
+/// One trajectory through isd_model::simulate_road (fused.cpp).
+RmsResult run_scalar_fused(const Model& model, const double* cache, const SimPlan& P, const SimOptions& o);
+
+/// `cnt` members on one road through isd_model::simulate_road_batch (fused.cpp); same contract as
+/// the generic batch loop: members that diverge get a message and alive_out[m] = 0.
+void run_batch_fused(const Model& model, const double* cache, std::size_t cnt, const SimPlan& P, double blowup,
+                     std::uint64_t seed, std::vector<double>& bsum, std::vector<std::string>& message,
+                     std::vector<char>& alive_out);
+
+}  // namespace isd::sim::detail

@@ -1,0 +1,101 @@
+// synth/src/linearise.cpp — the linearisation of a derived model at x = 0, u = 0 (A, B, C, D, the
+// road orders, whether it is nonlinear) and its transfer functions from the road displacement.
+#include "derive_internal.hpp"
+
+#include <algorithm>
+#include <vector>
+
+namespace isd::synth::detail {
+namespace {
+
+using GiNaC::ex;
+using GiNaC::exmap;
+using GiNaC::matrix;
+using GiNaC::symbol;
+
+int input_order_of(const DerivedModel& m, const ex& e) {
+  if (e.has(m.inputs[2])) return 2;
+  if (e.has(m.inputs[1])) return 1;
+  if (e.has(m.inputs[0])) return 0;
+  return -1;
+}
+
+bool nonlinear_in_states(const DerivedModel& m, const ex& e) {
+  for (const symbol& s : m.states)
+    if (!free_of(e.diff(s), m.states)) return true;
+  return false;
+}
+
+/// GiNaC's automatic choice (minor expansion with memoised minors for these sparse polynomial
+/// matrices) measured faster here than fraction-free Bareiss elimination, whose exact
+/// multivariate divisions dominate.
+ex polynomial_determinant(const matrix& M) { return M.determinant(); }
+
+}  // namespace
+
+void linearise(DerivedModel& m) {
+  const unsigned n = static_cast<unsigned>(m.states.size());
+  const unsigned ny = static_cast<unsigned>(m.outputs.size());
+  m.input_order = 0;
+  for (const ex& f : m.rhs) m.input_order = std::max(m.input_order, input_order_of(m, f));
+  for (const ex& h : m.outputs) m.output_input_order.push_back(input_order_of(m, h));
+  m.nonlinear = std::any_of(m.rhs.begin(), m.rhs.end(), [&](const ex& e) { return nonlinear_in_states(m, e); }) ||
+                 std::any_of(m.outputs.begin(), m.outputs.end(), [&](const ex& e) { return nonlinear_in_states(m, e); });
+  exmap zero;
+  for (const symbol& s : m.states) zero[s] = 0;
+  for (const symbol& u : m.inputs) zero[u] = 0;
+  auto jac = [&](const std::vector<ex>& f, const std::vector<symbol>& by) {
+    matrix J(static_cast<unsigned>(f.size()), static_cast<unsigned>(by.size()));
+    for (unsigned r = 0; r < f.size(); ++r)
+      for (unsigned c = 0; c < by.size(); ++c) J(r, c) = f[r].diff(by[c]).subs(zero).normal();
+    return J;
+  };
+  const std::vector<symbol> inputs(m.inputs.begin(), m.inputs.end());
+  m.A = n ? jac(m.rhs, m.states) : matrix(0, 0);
+  m.B = jac(m.rhs, inputs);
+  m.C = jac(m.outputs, m.states);
+  m.D = jac(m.outputs, inputs);
+  (void)ny;
+}
+
+// H(s) = C (sI − A)⁻¹ (B0 + B1 s + B2 s²) + D0 + D1 s + D2 s², since Q̇ = sQ and Q̈ = s²Q.
+void transfer_functions(DerivedModel& m) {
+  const unsigned n = static_cast<unsigned>(m.states.size());
+  const ex& s = m.s;
+  // With M = sI − A (each row of [M | B(s)] first multiplied by the lcm of its denominators, so
+  // every determinant below is of a polynomial matrix) the bordered determinant gives
+  //   c M⁻¹ b = −det [[M, b], [c, 0]] / det M,
+  // one determinant per output instead of a rational solve: GiNaC's matrix::solve on the rational
+  // sI − A spends minutes in polynomial gcds already for the 4-state parallel ISD.
+  matrix M(n, n);
+  std::vector<ex> bs(n);
+  for (unsigned r = 0; r < n; ++r) {
+    for (unsigned c = 0; c < n; ++c) M(r, c) = ((r == c ? s : ex(0)) - m.A(r, c)).normal();
+    bs[r] = (m.B(r, 0) + m.B(r, 1) * s + m.B(r, 2) * s * s).normal();
+    ex l = bs[r].denom();
+    for (unsigned c = 0; c < n; ++c) l = GiNaC::lcm(l, M(r, c).denom());
+    for (unsigned c = 0; c < n; ++c) M(r, c) = (M(r, c) * l).normal();
+    bs[r] = (bs[r] * l).normal();
+  }
+  const ex den = n > 0 ? polynomial_determinant(M) : ex(1);
+  for (unsigned k = 0; k < m.outputs.size(); ++k) {
+    ex h = m.D(k, 0) + m.D(k, 1) * s + m.D(k, 2) * s * s;
+    bool any = false;
+    for (unsigned c = 0; c < n; ++c) any = any || !m.C(k, c).is_zero();
+    if (any) {
+      matrix bordered(n + 1, n + 1);
+      for (unsigned r = 0; r < n; ++r) {
+        for (unsigned c = 0; c < n; ++c) bordered(r, c) = M(r, c);
+        bordered(r, n) = bs[r];
+      }
+      // The output row is scaled like the others, so the bordered matrix is polynomial too.
+      ex lc = 1;
+      for (unsigned c = 0; c < n; ++c) lc = GiNaC::lcm(lc, m.C(k, c).normal().denom());
+      for (unsigned c = 0; c < n; ++c) bordered(n, c) = (m.C(k, c) * lc).normal();
+      h -= polynomial_determinant(bordered) / (den * lc);
+    }
+    m.transfer_functions.push_back(h.normal());
+  }
+}
+
+}  // namespace isd::synth::detail
