@@ -2,7 +2,9 @@
 # (compile a user's network into a shared object, cache it, dlopen it). See docs/codegen.md.
 
 # The emitter turns synth's DerivedModel into C++ text; it is unit-tested on hand-made DerivedModels
-# independently of derive(). It reaches synth's headers through its link to isd_synth.
+# independently of derive(). It reaches synth through its link to isd_synth, which also gives it
+# emit_network_file() (isd/codegen/emit_network.h): parse → derive → emit in one call, for everything
+# that starts from a network file (the CLI, the isd-codegen tool, the loader, the tests).
 # model.h is embedded in the emitter so that a run-time compile or a standalone build (`isd codegen`)
 # needs no source tree.
 set(ISD_MODEL_H "${PROJECT_SOURCE_DIR}/core/include/isd/model.h")
@@ -10,7 +12,8 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${ISD_MODEL_H}")
 file(READ "${ISD_MODEL_H}" ISD_MODEL_H_TEXT)
 configure_file(src/model_h_text.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp" @ONLY)
 
-add_library(isd_codegen STATIC src/expr.cpp src/emit.cpp src/standalone.cpp "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp")
+add_library(isd_codegen STATIC src/expr.cpp src/emit.cpp src/hash.cpp src/hoist.cpp src/road_kernels.cpp src/linear_p.cpp
+  src/emit_network.cpp src/standalone.cpp "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp")
 add_library(isd::codegen ALIAS isd_codegen)
 set_target_properties(isd_codegen PROPERTIES EXPORT_NAME codegen)
 target_include_directories(isd_codegen PUBLIC
@@ -29,7 +32,7 @@ target_compile_definitions(isd_loader PRIVATE
   ISD_INSTALL_NETWORKS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/isd/networks")
 
 add_executable(isd-codegen tools/isd_codegen_main.cpp)
-target_link_libraries(isd-codegen PRIVATE isd_codegen isd_synth isd_warnings)
+target_link_libraries(isd-codegen PRIVATE isd_codegen isd_warnings)
 
 install(TARGETS isd_codegen isd_loader EXPORT isdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

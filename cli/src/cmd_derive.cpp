@@ -2,7 +2,7 @@
 #include "commands.h"
 #include "common.h"
 
-#include "isd/codegen/emit.h"
+#include "isd/codegen/emit_network.h"
 #include "isd/codegen/standalone.h"
 #include "isd/synth/derive.h"
 
@@ -120,9 +120,7 @@ struct CodegenArgs {
 
 int run_codegen(const CodegenArgs& a) {
   const std::string path = resolve(a.network);
-  const synth::Network net = synth::parse_network_file(path);
-  const synth::DerivedModel m = synth::derive(net);
-  const codegen::EmittedCode code = codegen::emit_model(m);
+  const codegen::EmittedCode code = codegen::emit_network_file(path);
   // Everything a user needs to build it elsewhere: the model, the ABI header, a CMakeLists.txt.
   std::string written;
   for (const auto& [rel, text] : codegen::standalone_files(code)) {
