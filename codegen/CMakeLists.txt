@@ -17,12 +17,14 @@ set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS "${ISD_MODEL_H}")
 file(READ "${ISD_MODEL_H}" ISD_MODEL_H_TEXT)
 configure_file(src/model_h_text.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp" @ONLY)
 
-add_library(isd_loader STATIC src/loader.cpp src/process.cpp "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp")
+# The cache records each object's SHA-256 (OpenSSL's EVP) and checks it before loading.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+add_library(isd_loader STATIC src/loader.cpp src/cache.cpp src/process.cpp "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp")
 add_library(isd::loader ALIAS isd_loader)
 target_include_directories(isd_loader PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(isd_loader PUBLIC isd_codegen isd_synth PRIVATE isd_generated isd_warnings ${CMAKE_DL_LIBS}
-  Threads::Threads)
+  Threads::Threads OpenSSL::Crypto)
 target_compile_definitions(isd_loader PRIVATE
   ISD_SOURCE_NETWORKS_DIR="${ISD_NETWORKS_DIR}"
   ISD_INSTALL_NETWORKS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/isd/networks")

@@ -6,7 +6,7 @@ set -euo pipefail
 
 packages=(cmake g++ make pkg-config
           libginac-dev libcln-dev libeigen3-dev libceres-dev libpagmo-dev
-          libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev
+          libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libssl-dev
           gnuplot-nox)
 if [[ "${1:-}" == "--browser" ]]; then packages+=(chromium); fi
 

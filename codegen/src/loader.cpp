@@ -2,6 +2,7 @@
 #include "isd/codegen/loader.h"
 
 #include "isd/generated/registry.h"
+#include "cache.h"
 #include "process.h"
 
 #include <chrono>
@@ -10,8 +11,11 @@
 #include <dlfcn.h>
 #include <filesystem>
 #include <fstream>
+#include <iostream>
+#include <map>
 #include <mutex>
 #include <optional>
+#include <set>
 #include <stdexcept>
 #include <system_error>
 
@@ -23,6 +27,9 @@ extern const char* const kModelHeaderText;
 namespace fs = std::filesystem;
 
 namespace {
+
+// Bumped whenever the cache's layout or rules change, so that no object of an older layout is reused.
+constexpr const char* kCacheFormat = "isd model cache 2 (sha256 sidecar, compiler identity)\n";
 
 std::string env(const char* name) {
   const char* v = std::getenv(name);
@@ -36,41 +43,39 @@ bool ends_with(const std::string& s, const std::string& tail) {
 void write_file(const fs::path& path, const std::string& text) {
   std::ofstream out(path, std::ios::binary);
   out << text;
-  if (!out.flush()) throw std::runtime_error("cannot write " + path.string());
+  if (!out.flush()) throw std::runtime_error("cannot write " + path.string() + ": " + std::strerror(errno));
 }
 
-// Load a shared object and accept it only when its table is the one `code` describes.
-std::optional<isd::Model> open_checked(const fs::path& so, const EmittedCode& code, std::string& why) {
-  void* handle = ::dlopen(so.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (handle == nullptr) {
-    const char* e = ::dlerror();
-    why = e ? e : "dlopen failed";
-    return std::nullopt;
-  }
+// The shared object of `code`: verified bytes (never a path anyone else could swap) loaded and
+// accepted only when its table is the one `code` describes.
+std::optional<isd::Model> open_checked(const std::string& bytes, const EmittedCode& code, std::string& why) {
+  void* handle = nullptr;
+  std::shared_ptr<void> keep = detail::dlopen_bytes(bytes, code.name, &handle, why);
+  if (!keep) return std::nullopt;
   auto entry = reinterpret_cast<isd_model_entry_fn>(::dlsym(handle, ISD_MODEL_ENTRY_SYMBOL));
   const isd_model* table = entry ? entry() : nullptr;
   if (table == nullptr) {
-    why = "no " ISD_MODEL_ENTRY_SYMBOL " in " + so.string();
+    why = "it exports no " ISD_MODEL_ENTRY_SYMBOL;
   } else if (table->abi_version != ISD_MODEL_ABI_VERSION) {
     why = "model ABI " + std::to_string(table->abi_version) + ", expected " + std::to_string(ISD_MODEL_ABI_VERSION);
   } else if (code.name != table->name || code.hash != table->source_hash) {
     why = "stale object: it holds '" + std::string(table->name) + "' hash " + table->source_hash + ", wanted '" +
           code.name + "' hash " + code.hash;
   } else {
-    std::shared_ptr<void> keep(handle, [](void* h) { ::dlclose(h); });
     return isd::Model(table, std::move(keep));
   }
-  ::dlclose(handle);
   return std::nullopt;
 }
 
-// Compile `code` into `target` through a private temporary directory and an atomic rename.
-void compile(const EmittedCode& code, const std::string& compiler, const fs::path& dir, const fs::path& target,
-             const LoadOptions& options) {
-  std::string templ = (dir / (".build-" + code.name + "-XXXXXX")).string();
+constexpr std::size_t kMaxObjectBytes = 256u << 20;  // far above any model; refuses absurd files early
+
+// Compile `code` in a private temporary directory created inside `parent` and return the object's
+// bytes. The directory is removed on return, and on SIGINT/SIGTERM while the compiler runs.
+std::string compile(const EmittedCode& code, const std::vector<std::string>& compiler, const fs::path& parent,
+                    const LoadOptions& options, const std::string& reported_as) {
+  std::string templ = (parent / (".build-" + code.name + "-XXXXXX")).string();
   if (::mkdtemp(templ.data()) == nullptr)
-    throw std::runtime_error("cannot create a build directory in the model cache " + dir.string() + ": " +
-                             std::strerror(errno));
+    throw std::runtime_error("cannot create a build directory in " + parent.string() + ": " + std::strerror(errno));
   const fs::path tmp = templ;
   struct Cleanup {
     fs::path p;
@@ -79,28 +84,95 @@ void compile(const EmittedCode& code, const std::string& compiler, const fs::pat
       fs::remove_all(p, ec);
     }
   } cleanup{tmp};
-  fs::create_directories(tmp / "isd");
+  const fs::path object = tmp / (code.name + ".so");
+  detail::BuildCleanupOnSignal on_signal(
+      {(tmp / "isd" / "model.h").string(), (tmp / code.header_file).string(), (tmp / code.source_file).string(),
+       object.string()},
+      {(tmp / "isd").string(), tmp.string()});
+  std::error_code ec;
+  fs::create_directories(tmp / "isd", ec);
   write_file(tmp / "isd" / "model.h", detail::kModelHeaderText);
   write_file(tmp / code.header_file, code.header);
   write_file(tmp / code.source_file, code.source);
-  std::vector<std::string> argv{compiler};
+  std::vector<std::string> argv = compiler;
   for (const auto& f : compile_flags()) argv.push_back(f);
-  const fs::path object = tmp / (code.name + ".so");
   for (const std::string& a : {std::string("-I"), tmp.string(), std::string("-o"), object.string(), (tmp / code.source_file).string()})
     argv.push_back(a);
   const auto t0 = std::chrono::steady_clock::now();
-  const detail::ProcessResult r = detail::run_process(argv, (tmp / "compiler.log").string());
+  const detail::ProcessResult r = detail::run_process(argv, [&](pid_t pid) { on_signal.set_child(pid); });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!r.started)
-    throw std::runtime_error("cannot run the C++ compiler '" + compiler + "' to build network '" + code.name +
+    throw std::runtime_error("cannot run the C++ compiler '" + reported_as + "' to build network '" + code.name +
                              "': " + std::strerror(r.exec_errno) + " (set ISD_CXX to a working compiler)");
   if (r.exit_code != 0)
-    throw std::runtime_error("the C++ compiler '" + compiler + "' failed (exit status " + std::to_string(r.exit_code) +
+    throw std::runtime_error("the C++ compiler '" + reported_as + "' failed (exit status " + std::to_string(r.exit_code) +
                              ") compiling network '" + code.name + "':\n" + r.output);
-  std::error_code ec;
-  fs::rename(object, target, ec);
-  if (ec) throw std::runtime_error("cannot move the compiled model into the cache (" + target.string() + "): " + ec.message());
-  if (options.on_compile) options.on_compile(CompileEvent{code.name, compiler, target.string(), seconds});
+  // The build directory is ours alone (mkdtemp, 0700); the compiler's own mode bits follow the umask.
+  std::string why;
+  std::optional<std::string> bytes = detail::read_trusted(object.string(), kMaxObjectBytes, false, why);
+  if (!bytes)
+    throw std::runtime_error("the C++ compiler '" + reported_as + "' wrote no usable object for network '" +
+                             code.name + "' (" + why + ")");
+  if (options.on_compile) options.on_compile(CompileEvent{code.name, reported_as, object.string(), seconds});
+  return *bytes;
+}
+
+void warn(const LoadOptions& options, const std::string& message) {
+  if (options.on_warning) {
+    options.on_warning(message);
+  } else {
+    std::cerr << "isd: warning: " << message << '\n';
+  }
+}
+
+// What the compiler will generate code for: its predefined macros under the run-time flags, which
+// name its version (__VERSION__), the target and every instruction-set extension -march=native
+// resolved to on this CPU (__AVX2__, __AVX512F__, ...). Asked once per compiler and process.
+std::string compiler_identity(const std::vector<std::string>& compiler) {
+  static std::mutex m;
+  static std::map<std::vector<std::string>, std::string> known;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    if (auto it = known.find(compiler); it != known.end()) return it->second;
+  }
+  std::vector<std::string> argv = compiler;
+  for (const auto& f : compile_flags())
+    if (f != "-shared") argv.push_back(f);
+  for (const char* a : {"-dM", "-E", "-x", "c++", "/dev/null"}) argv.emplace_back(a);
+  const detail::ProcessResult r = detail::run_process(argv);
+  // A compiler that cannot run gets no entry: the compile itself reports it.
+  if (!r.started) return "";
+  const std::string id = "exit " + std::to_string(r.exit_code) + "\n" + r.output;
+  std::lock_guard<std::mutex> lock(m);
+  return known.emplace(compiler, id).first->second;
+}
+
+// Leftovers of killed runs are swept once per process and cache directory.
+void sweep_once(const fs::path& dir) {
+  static std::mutex m;
+  static std::set<std::string> swept;
+  {
+    std::lock_guard<std::mutex> lock(m);
+    if (!swept.insert(dir.string()).second) return;
+  }
+  detail::remove_stale_leftovers(dir.string(), std::chrono::hours(1));
+}
+
+// The cached object `so` and its recorded digest, if every trust rule holds; else nullopt and why.
+std::optional<std::string> read_cached(const fs::path& so, const fs::path& sum, std::string& why) {
+  std::optional<std::string> bytes = detail::read_trusted(so.string(), kMaxObjectBytes, true, why);
+  if (!bytes) return std::nullopt;
+  std::string sum_why;
+  std::optional<std::string> recorded = detail::read_trusted(sum.string(), 4096, true, sum_why);
+  if (!recorded) {
+    why = "its digest file " + sum.filename().string() + " is not usable (" + sum_why + ")";
+    return std::nullopt;
+  }
+  if (recorded->size() < 64 || detail::sha256_hex(*bytes) != recorded->substr(0, 64)) {
+    why = "its SHA-256 does not match the digest recorded when it was built";
+    return std::nullopt;
+  }
+  return bytes;
 }
 
 }  // namespace
@@ -148,31 +220,56 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
   }
   if (code.source.find(ISD_MODEL_ENTRY_SYMBOL) == std::string::npos)
     throw std::invalid_argument("load_emitted: the code for '" + code.name + "' was emitted without shared_object_entry");
-  std::string compiler = options.compiler;
-  if (compiler.empty()) compiler = env("ISD_CXX");
-  if (compiler.empty()) compiler = "c++";
+  std::string reported_as = options.compiler;
+  if (reported_as.empty()) reported_as = env("ISD_CXX");
+  if (reported_as.empty()) reported_as = "c++";
+  const std::vector<std::string> compiler = detail::split_words(reported_as);
+  if (compiler.empty()) throw std::runtime_error("the C++ compiler command '" + reported_as + "' is blank");
 
-  const fs::path dir = cache_directory(options);
-  std::error_code ec;
-  fs::create_directories(dir, ec);
-  if (ec) throw std::runtime_error("cannot create the model cache directory " + dir.string() + ": " + ec.message());
-  std::uint64_t key = fnv1a64(code.source);
+  std::uint64_t key = fnv1a64(kCacheFormat);
+  key = fnv1a64(code.source, key);  // the generator's output: a new generator version is a new key
   key = fnv1a64(code.header, key);
   key = fnv1a64(detail::kModelHeaderText, key);
-  key = fnv1a64(compiler, key);
+  for (const auto& w : compiler) key = fnv1a64(w + "\n", key);
   for (const auto& f : compile_flags()) key = fnv1a64(f + "\n", key);
-  const fs::path so = dir / (code.name + "-" + hex64(key) + ".so");
+  key = fnv1a64(compiler_identity(compiler), key);
+  const std::string stem = code.name + "-" + hex64(key);
 
+  const fs::path dir = cache_directory(options);
+  detail::make_private_dir(dir.string());
   std::string why;
-  if (fs::exists(so)) {
-    if (auto m = open_checked(so, code, why)) {
-      if (origin) *origin = "cache";
+  if (const std::string bad = detail::untrusted_dir_reason(dir.string()); !bad.empty()) {
+    // Anyone else who can write here could plant an object: nothing in it is read, nothing written.
+    warn(options, "the model cache " + dir.string() + " is not private (" + bad + "); compiling network '" +
+                      code.name + "' privately without caching (chmod 700 it, or set ISD_CACHE_DIR)");
+    const std::string bytes = compile(code, compiler, fs::temp_directory_path(), options, reported_as);
+    if (auto m = open_checked(bytes, code, why)) {
+      if (origin) *origin = "compiled";
       return *m;
     }
-    fs::remove(so, ec);  // corrupt or stale: never trusted, rebuilt below
+    throw std::runtime_error("the freshly compiled model of '" + code.name + "' does not load: " + why);
   }
-  compile(code, compiler, dir, so, options);
-  if (auto m = open_checked(so, code, why)) {
+  sweep_once(dir);
+  // One compile per model at a time, across threads and processes; the others then find it cached.
+  const detail::FileLock lock((dir / (stem + ".lock")).string());
+  const fs::path so = dir / (stem + ".so");
+  const fs::path sum = dir / (stem + ".so.sha256");
+  std::error_code ec;
+  if (fs::exists(fs::symlink_status(so, ec)) || fs::exists(fs::symlink_status(sum, ec))) {
+    if (std::optional<std::string> bytes = read_cached(so, sum, why)) {
+      if (auto m = open_checked(*bytes, code, why)) {
+        if (origin) *origin = "cache";
+        return *m;
+      }
+    }
+    warn(options, "ignoring the cached model " + so.string() + ": " + why + "; rebuilding it");
+    fs::remove(so, ec);  // the directory is ours, so even a foreign file or a FIFO can be unlinked
+    fs::remove(sum, ec);
+  }
+  const std::string bytes = compile(code, compiler, dir, options, reported_as);
+  detail::write_private_atomic(so.string(), bytes);
+  detail::write_private_atomic(sum.string(), detail::sha256_hex(bytes) + "  " + so.filename().string() + "\n");
+  if (auto m = open_checked(bytes, code, why)) {
     if (origin) *origin = "compiled";
     return *m;
   }

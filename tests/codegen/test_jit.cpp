@@ -171,7 +171,10 @@ TEST_F(Jit, ConcurrentLoadsBothSucceed) {
   }
   EXPECT_EQ(objects().size(), 1u);
   // No temporary build directory is left behind.
-  for (const auto& e : fs::directory_iterator(options_.cache_dir)) EXPECT_EQ(e.path().extension(), ".so") << e.path();
+  for (const auto& e : fs::directory_iterator(options_.cache_dir)) {
+    const std::string n = e.path().filename().string();
+    EXPECT_TRUE(n.rfind(".build-", 0) != 0 && n.rfind(".tmp-", 0) != 0) << e.path();
+  }
 }
 
 TEST_F(Jit, MissingCompilerIsAClearError) {

@@ -6,11 +6,14 @@
 // source is compiled with the system compiler into a shared object, cached, and dlopen()ed (origin
 // "compiled" on a fresh compile, "cache" when a cached object was reused).
 //
-// The cache: $ISD_CACHE_DIR, else $XDG_CACHE_HOME/isd, else ~/.cache/isd. One file per model,
-// NAME-KEY.so, KEY = FNV-1a 64 of (source, header, model.h, compiler, flags). A compile writes into a
-// private temporary directory inside the cache and rename()s the object into place, so concurrent
-// loaders never see a half-written file. A cached object is trusted only after it loads and its
-// table reports this ABI version, name and source_hash; otherwise it is deleted and rebuilt.
+// The cache: $ISD_CACHE_DIR, else $XDG_CACHE_HOME/isd, else ~/.cache/isd, created 0700. One object per
+// model, NAME-KEY.so, with its SHA-256 in NAME-KEY.so.sha256; KEY = FNV-1a 64 of (cache format, source,
+// header, model.h, compiler command, flags, the compiler's predefined macros under those flags — its
+// version and the instruction set -march=native resolved to). An object is loaded only when the
+// directory and both files belong to the effective user and no one else can write them, and the
+// object's bytes match the recorded digest; the checked bytes themselves are loaded (from a memory
+// file), so nothing runs before the checks. Anything else is rebuilt, with a warning; a cache directory
+// that is not private is not used at all (a private compile in $TMPDIR). See docs/codegen.md.
 #pragma once
 
 #include "isd/codegen/emit.h"
@@ -27,8 +30,8 @@ namespace isd::codegen {
 /// Reported once per actual compiler run.
 struct CompileEvent {
   std::string model;       ///< network name
-  std::string compiler;    ///< as invoked, e.g. "c++"
-  std::string object;      ///< the cached shared object written
+  std::string compiler;    ///< as given, e.g. "c++" or "ccache g++"
+  std::string object;      ///< the object as the compiler wrote it (a build directory, removed afterwards)
   double seconds = 0;      ///< wall time of the compiler run
 };
 
@@ -37,10 +40,14 @@ struct LoadOptions {
   bool no_builtin = false;
   /// Overrides $ISD_CACHE_DIR / $XDG_CACHE_HOME / ~/.cache/isd when not empty.
   std::string cache_dir;
-  /// Overrides $ISD_CXX (default "c++") when not empty.
+  /// Overrides $ISD_CXX (default "c++") when not empty. Split on blanks (no shell, no quoting), so a
+  /// launcher works: "ccache g++".
   std::string compiler;
   /// Called after each compiler run (not on cache hits or built-ins); the CLI decides what to print.
   std::function<void(const CompileEvent&)> on_compile;
+  /// Receives each warning (an untrusted cache entry or directory that is being bypassed); when
+  /// empty, warnings go to stderr as "isd: warning: ...".
+  std::function<void(const std::string&)> on_warning;
 };
 
 struct LoadedNetwork {
@@ -66,7 +73,7 @@ std::string resolve_network(const std::string& name_or_path);
 /// `code` must have been emitted with shared_object_entry = true. `origin` receives the origin.
 isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options = {}, std::string* origin = nullptr);
 
-/// The directory compiled models are cached in (not created).
+/// The directory compiled models are cached in (not created; load_emitted() creates it 0700).
 std::string cache_directory(const LoadOptions& options = {});
 
 /// The compiler flags used for run-time compiles.
