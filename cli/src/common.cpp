@@ -128,8 +128,8 @@ Loaded load(const std::string& network, const std::vector<std::string>& sets) {
   Loaded out;
   codegen::LoadOptions lo;
   lo.on_compile = [](const codegen::CompileEvent& e) {
-    message("compiled network '" + e.model + "' with " + e.compiler + " in " + fmt(e.seconds, 3) + " s (cached as " +
-            e.object + ")");
+    message("compiled network '" + e.model + "' with " + e.compiler + " in " + fmt(e.seconds, 3) + " s (" +
+            (e.object.empty() ? std::string("not cached") : "cached as " + e.object) + ")");
   };
   out.net = codegen::load_network(resolve(network), lo);
   out.params.clear();

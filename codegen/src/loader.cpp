@@ -69,10 +69,15 @@ std::optional<isd::Model> open_checked(const std::string& bytes, const EmittedCo
 
 constexpr std::size_t kMaxObjectBytes = 256u << 20;  // far above any model; refuses absurd files early
 
+struct Compiled {
+  std::string bytes;  // the object
+  double seconds = 0;
+};
+
 // Compile `code` in a private temporary directory created inside `parent` and return the object's
 // bytes. The directory is removed on return, and on SIGINT/SIGTERM while the compiler runs.
-std::string compile(const EmittedCode& code, const std::vector<std::string>& compiler, const fs::path& parent,
-                    const LoadOptions& options, const std::string& reported_as) {
+Compiled compile(const EmittedCode& code, const std::vector<std::string>& compiler, const fs::path& parent,
+                 const std::string& reported_as) {
   std::string templ = (parent / (".build-" + code.name + "-XXXXXX")).string();
   if (::mkdtemp(templ.data()) == nullptr)
     throw std::runtime_error("cannot create a build directory in " + parent.string() + ": " + std::strerror(errno));
@@ -113,8 +118,7 @@ std::string compile(const EmittedCode& code, const std::vector<std::string>& com
   if (!bytes)
     throw std::runtime_error("the C++ compiler '" + reported_as + "' wrote no usable object for network '" +
                              code.name + "' (" + why + ")");
-  if (options.on_compile) options.on_compile(CompileEvent{code.name, reported_as, object.string(), seconds});
-  return *bytes;
+  return Compiled{std::move(*bytes), seconds};
 }
 
 void warn(const LoadOptions& options, const std::string& message) {
@@ -242,8 +246,9 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
     // Anyone else who can write here could plant an object: nothing in it is read, nothing written.
     warn(options, "the model cache " + dir.string() + " is not private (" + bad + "); compiling network '" +
                       code.name + "' privately without caching (chmod 700 it, or set ISD_CACHE_DIR)");
-    const std::string bytes = compile(code, compiler, fs::temp_directory_path(), options, reported_as);
-    if (auto m = open_checked(bytes, code, why)) {
+    const Compiled c = compile(code, compiler, fs::temp_directory_path(), reported_as);
+    if (options.on_compile) options.on_compile(CompileEvent{code.name, reported_as, "", c.seconds});
+    if (auto m = open_checked(c.bytes, code, why)) {
       if (origin) *origin = "compiled";
       return *m;
     }
@@ -266,10 +271,11 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
     fs::remove(so, ec);  // the directory is ours, so even a foreign file or a FIFO can be unlinked
     fs::remove(sum, ec);
   }
-  const std::string bytes = compile(code, compiler, dir, options, reported_as);
-  detail::write_private_atomic(so.string(), bytes);
-  detail::write_private_atomic(sum.string(), detail::sha256_hex(bytes) + "  " + so.filename().string() + "\n");
-  if (auto m = open_checked(bytes, code, why)) {
+  const Compiled c = compile(code, compiler, dir, reported_as);
+  detail::write_private_atomic(so.string(), c.bytes);
+  detail::write_private_atomic(sum.string(), detail::sha256_hex(c.bytes) + "  " + so.filename().string() + "\n");
+  if (options.on_compile) options.on_compile(CompileEvent{code.name, reported_as, so.string(), c.seconds});
+  if (auto m = open_checked(c.bytes, code, why)) {
     if (origin) *origin = "compiled";
     return *m;
   }

@@ -31,7 +31,7 @@ namespace isd::codegen {
 struct CompileEvent {
   std::string model;       ///< network name
   std::string compiler;    ///< as given, e.g. "c++" or "ccache g++"
-  std::string object;      ///< the object as the compiler wrote it (a build directory, removed afterwards)
+  std::string object;      ///< the cached shared object written; empty when the cache was bypassed
   double seconds = 0;      ///< wall time of the compiler run
 };
 
