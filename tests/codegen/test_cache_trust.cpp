@@ -14,6 +14,7 @@
 #include <fstream>
 #include <functional>
 #include <sstream>
+#include <stdexcept>
 #include <string_view>
 #include <sys/resource.h>
 #include <sys/stat.h>
@@ -111,7 +112,7 @@ struct Shared {
   EmittedCode code;
   std::string stem;     // NAME-KEY, as the loader names the default compiler's object
   std::string genuine;  // bytes of the genuine object
-  std::string forged;   // bytes of the object with the planted constructor
+  std::string forged;   // bytes of the object with the planted constructor (see forged())
   std::vector<double> f_ref;
 };
 Shared* S = nullptr;
@@ -138,15 +139,22 @@ class CacheTrust : public ::testing::Test {
         S->genuine = read_bytes(e.path());
       }
     ASSERT_FALSE(S->stem.empty());
-    const fs::path f = S->dir / "forged";
-    fs::create_directories(f / "isd");
-    std::ofstream(f / "isd" / "model.h") << detail::kModelHeaderText;
-    std::ofstream(f / S->code.header_file) << S->code.header;
-    std::ofstream(f / S->code.source_file) << S->code.source << kPlantedConstructor;
-    const std::string cmd = "c++ -std=c++17 -O0 -fPIC -shared -I" + f.string() + " -o " + (f / "forged.so").string() +
-                            " " + (f / S->code.source_file).string() + " 2>&1";
-    ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
-    S->forged = read_bytes(f / "forged.so");
+  }
+  // The forged object, compiled on first use (only the tests that plant it pay for it; ctest runs
+  // each test in its own process).
+  static const std::string& forged() {
+    if (S->forged.empty()) {
+      const fs::path f = S->dir / "forged";
+      fs::create_directories(f / "isd");
+      std::ofstream(f / "isd" / "model.h") << detail::kModelHeaderText;
+      std::ofstream(f / S->code.header_file) << S->code.header;
+      std::ofstream(f / S->code.source_file) << S->code.source << kPlantedConstructor;
+      const std::string cmd = "c++ -std=c++17 -O0 -fPIC -shared -I" + f.string() + " -o " + (f / "forged.so").string() +
+                              " " + (f / S->code.source_file).string() + " 2>&1";
+      if (std::system(cmd.c_str()) != 0) throw std::runtime_error("cannot build the forged object: " + cmd);
+      S->forged = read_bytes(f / "forged.so");
+    }
+    return S->forged;
   }
   static void TearDownTestSuite() {
     fs::remove_all(S->dir);
@@ -181,8 +189,8 @@ class CacheTrust : public ::testing::Test {
   }
   // The forged object in the slot; with its own correct digest beside it when `matching_digest`.
   void plant_forged(bool matching_digest) {
-    write_bytes(so(), S->forged);
-    if (matching_digest) write_bytes(sum(), detail::sha256_hex(S->forged) + "  " + so().filename().string() + "\n");
+    write_bytes(so(), forged());
+    if (matching_digest) write_bytes(sum(), detail::sha256_hex(forged()) + "  " + so().filename().string() + "\n");
   }
 
   // Loads and checks the outcome every rule demands: a rebuild, a warning naming `reason` on
@@ -317,7 +325,7 @@ TEST_F(CacheTrust, CacheDirectoryWritableByOthersIsNotUsed) {
   plant_forged(true);
   fs::permissions(cache_, fs::perms::others_write | fs::perms::others_exec, fs::perm_options::add);
   expect_rebuilt_with_warning("is not private (it is writable by group or others");
-  EXPECT_EQ(read_bytes(so()), S->forged);
+  EXPECT_EQ(read_bytes(so()), forged());
   if (::geteuid() == 0) {
     fs::permissions(cache_, fs::perms::owner_all, fs::perm_options::replace);
     ASSERT_EQ(::chown(cache_.c_str(), 65534, 65534), 0);
