@@ -244,7 +244,7 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
   std::string why;
   if (const std::string bad = detail::untrusted_dir_reason(dir.string()); !bad.empty()) {
     // Anyone else who can write here could plant an object: nothing in it is read, nothing written.
-    warn(options, "the model cache " + dir.string() + " is not private (" + bad + "); compiling network '" +
+    warn(options, "the model cache " + dir.string() + " is not private: " + bad + "; compiling network '" +
                       code.name + "' privately without caching (chmod 700 it, or set ISD_CACHE_DIR)");
     const Compiled c = compile(code, compiler, fs::temp_directory_path(), reported_as);
     if (options.on_compile) options.on_compile(CompileEvent{code.name, reported_as, "", c.seconds});

@@ -324,12 +324,12 @@ TEST_F(CacheTrust, CacheDirectoryWritableByOthersIsNotUsed) {
   seed_cache();
   plant_forged(true);
   fs::permissions(cache_, fs::perms::others_write | fs::perms::others_exec, fs::perm_options::add);
-  expect_rebuilt_with_warning("is not private (it is writable by group or others");
+  expect_rebuilt_with_warning("is not private: it is writable by group or others");
   EXPECT_EQ(read_bytes(so()), forged());
   if (::geteuid() == 0) {
     fs::permissions(cache_, fs::perms::owner_all, fs::perm_options::replace);
     ASSERT_EQ(::chown(cache_.c_str(), 65534, 65534), 0);
-    expect_rebuilt_with_warning("is not private (it is owned by uid 65534");
+    expect_rebuilt_with_warning("is not private: it is owned by uid 65534");
   }
   for (const auto& e : fs::directory_iterator(cache_))
     EXPECT_TRUE(e.path() == so() || e.path() == sum()) << "written into an untrusted cache: " << e.path();
