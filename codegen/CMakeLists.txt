@@ -20,13 +20,15 @@ target_include_directories(isd_codegen PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(isd_codegen PUBLIC isd_synth isd_core PkgConfig::GINAC PRIVATE isd_warnings)
 
-add_library(isd_loader STATIC src/loader.cpp src/process.cpp)
+# The cache records each object's SHA-256 (OpenSSL's EVP) and checks it before loading.
+find_package(OpenSSL REQUIRED COMPONENTS Crypto)
+add_library(isd_loader STATIC src/loader.cpp src/cache.cpp src/process.cpp)
 add_library(isd::loader ALIAS isd_loader)
 set_target_properties(isd_loader PROPERTIES EXPORT_NAME loader)
 target_include_directories(isd_loader PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(isd_loader PUBLIC isd_codegen isd_synth PRIVATE isd_generated isd_warnings ${CMAKE_DL_LIBS}
-  Threads::Threads)
+  Threads::Threads OpenSSL::Crypto)
 target_compile_definitions(isd_loader PRIVATE
   ISD_SOURCE_NETWORKS_DIR="${ISD_NETWORKS_DIR}"
   ISD_INSTALL_NETWORKS_DIR="${CMAKE_INSTALL_FULL_DATADIR}/isd/networks")
