@@ -10,7 +10,7 @@ add_library(isd::optim ALIAS isd_optim)
 if(ISD_OPTIM_SOURCES)
   target_include_directories(isd_optim PUBLIC
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-  target_link_libraries(isd_optim PUBLIC isd_sim PRIVATE Pagmo::pagmo Ceres::ceres isd_warnings Threads::Threads)
+  target_link_libraries(isd_optim PUBLIC isd_sim PRIVATE isd_support Pagmo::pagmo Ceres::ceres isd_warnings Threads::Threads)
 else()
   target_include_directories(isd_optim INTERFACE
     $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)

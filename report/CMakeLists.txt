@@ -5,7 +5,7 @@ add_library(isd_report STATIC ${ISD_REPORT_SOURCES})
 add_library(isd::report ALIAS isd_report)
 target_include_directories(isd_report PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-set(ISD_REPORT_DEPS isd_optim isd_reference)
+set(ISD_REPORT_DEPS isd_optim isd_reference isd_support)
 # codegen's loader turns networks/*.isd into compiled models; the reference models are the fallback.
 if(TARGET isd_loader)
   list(APPEND ISD_REPORT_DEPS isd_loader)

@@ -5,7 +5,7 @@ add_library(isd_synth STATIC ${ISD_SYNTH_SOURCES})
 add_library(isd::synth ALIAS isd_synth)
 target_include_directories(isd_synth PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(isd_synth PUBLIC PkgConfig::GINAC PRIVATE isd_warnings)
+target_link_libraries(isd_synth PUBLIC PkgConfig::GINAC PRIVATE isd_support isd_warnings)
 
 install(TARGETS isd_synth EXPORT isdTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR} LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})

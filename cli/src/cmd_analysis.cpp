@@ -4,6 +4,7 @@
 
 #include "isd/sim/analysis.h"
 #include "isd/sim/freq.h"
+#include "isd/support/files.h"
 
 #include <cmath>
 #include <iomanip>
@@ -15,6 +16,14 @@ namespace isd::cli {
 namespace {
 
 using nlohmann::ordered_json;
+
+/// Largest --points of freq and sweep (docs/cli.md): each point is a full analysis and a row of
+/// output; a typo like 1e9 must be a usage error, not a run that ends out of memory.
+constexpr int kMaxPoints = 100000;
+
+void check_points(int points) {
+  if (points > kMaxPoints) throw UsageError("--points must be at most " + std::to_string(kMaxPoints));
+}
 
 /// Simulation options shared by rms, simulate and sweep.
 struct SimArgs {
@@ -124,6 +133,7 @@ struct FreqArgs {
 int run_freq(const FreqArgs& a) {
   sim::FreqMethod method;
   std::vector<double> f;
+  check_points(a.points);
   try {
     method = sim::parse_freq_method(a.method);
     f = sim::log_space(a.from, a.to, a.points);
@@ -188,8 +198,8 @@ struct SimulateArgs {
   int decimate = 1;
 };
 
-std::string history_csv(const Model& model, const sim::TimeHistory& h) {
-  std::ostringstream s;
+// Row by row into `s` (a file or stdout): the text is never held whole in memory.
+void write_history_csv(std::ostream& s, const Model& model, const sim::TimeHistory& h) {
   s << "t,q";
   for (int i = 0; i < model.n_outputs(); ++i) s << ',' << model->output_names[i];
   s << '\n' << std::setprecision(12);
@@ -198,20 +208,26 @@ std::string history_csv(const Model& model, const sim::TimeHistory& h) {
     for (const auto& y : h.y) s << ',' << y[k];
     s << '\n';
   }
-  return s.str();
 }
 
 int run_simulate(const SimulateArgs& a) {
   const sim::RoadSpec road = road_from(a.common);
   const sim::SimOptions so = sim_options(a.sim);
   if (a.decimate < 1) throw UsageError("--decimate must be ≥ 1");
+  if (a.csv == "-" && a.common.json) throw UsageError("--csv - and --json would both write to stdout");
+  if (!a.csv.empty() && a.csv != "-") support::check_replaceable_file(a.csv);  // refuse before simulating
   Loaded l = load(a.common.network, a.common.sets);
   const Model& model = l.net.model;
   const sim::TimeHistory h = sim::simulate(model, l.params, road, so, a.decimate);
   if (!h.rms.ok()) return report_status(h.rms.status, "simulation of '" + model.name() + "'", h.rms.message);
-  if (!a.csv.empty()) {
-    write_file_atomic(a.csv, history_csv(model, h));
+  const bool to_file = !a.csv.empty() && a.csv != "-";
+  if (to_file) {
+    support::OutputFile out(a.csv);  // removed again if anything below throws or a signal comes
+    write_history_csv(out.stream(), model, h);
+    out.commit();
     message("wrote " + std::to_string(h.t.size()) + " rows to " + a.csv);
+  } else if (a.csv == "-") {
+    write_history_csv(std::cout, model, h);
   }
   if (a.common.json) {
     ordered_json j = rms_json(model, h.rms);
@@ -220,8 +236,8 @@ int run_simulate(const SimulateArgs& a) {
     if (!a.csv.empty()) j["csv"] = a.csv;
     print_json(j);
   } else if (a.csv.empty()) {
-    std::cout << history_csv(model, h);
-  } else {
+    write_history_csv(std::cout, model, h);
+  } else if (to_file) {
     print_rms_text(model, h.rms);
   }
   return kOk;
@@ -241,6 +257,7 @@ struct SweepArgs {
 int run_sweep(const SweepArgs& a) {
   const sim::RmsMethod method = rms_method(a.method);
   if (a.points < 2) throw UsageError("--points must be at least 2");
+  check_points(a.points);
   const sim::RoadSpec road = road_from(a.common);
   const sim::SimOptions so = sim_options(a.sim);
   Loaded l = load(a.common.network, a.common.sets);
@@ -315,7 +332,7 @@ Runner add_freq(CLI::App& app) {
   add_common_options(*sub, a->common);
   sub->add_option("--from", a->from, "lowest frequency, Hz")->required()->type_name("F1");
   sub->add_option("--to", a->to, "highest frequency, Hz")->required()->type_name("F2");
-  sub->add_option("--points", a->points, "number of log-spaced frequencies")->required()->type_name("N");
+  sub->add_option("--points", a->points, "number of log-spaced frequencies (at most 100000)")->required()->type_name("N");
   sub->add_option("--amplitude", a->amplitude, "road amplitude for the nonlinear methods, m (default 0.01)")->type_name("A");
   sub->add_option("--method", a->method, "linear | harmonic-balance | sine-dwell")->type_name("M");
   return [a] { return run_freq(*a); };
@@ -326,7 +343,7 @@ Runner add_simulate(CLI::App& app) {
   auto* sub = app.add_subcommand("simulate", "time histories of the road and every output");
   add_common_options(*sub, a->common);
   add_sim_options(*sub, a->sim, true);
-  sub->add_option("--csv", a->csv, "write t,q,OUTPUTS… to FILE (default: CSV on stdout unless --json)")->type_name("FILE");
+  sub->add_option("--csv", a->csv, "write t,q,OUTPUTS… to FILE, '-' for stdout (default: CSV on stdout unless --json)")->type_name("FILE");
   sub->add_option("--decimate", a->decimate, "keep every N-th step in the history (default 1)")->type_name("N");
   return [a] { return run_simulate(*a); };
 }
@@ -338,7 +355,7 @@ Runner add_sweep(CLI::App& app) {
   sub->add_option("--param", a->param, "parameter to vary (default eps)")->type_name("NAME");
   sub->add_option("--from", a->from, "first value (default 0)");
   sub->add_option("--to", a->to, "last value (default 1)");
-  sub->add_option("--points", a->points, "number of values (default 11)");
+  sub->add_option("--points", a->points, "number of values (default 11, at most 100000)");
   sub->add_option("--method", a->method, "equivalent-linearization (default) | simulation | covariance")->type_name("M");
   add_sim_options(*sub, a->sim, false);
   return [a] { return run_sweep(*a); };

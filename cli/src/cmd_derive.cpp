@@ -122,6 +122,7 @@ int run_codegen(const CodegenArgs& a) {
   const synth::Network net = synth::parse_network_file(path);
   const synth::DerivedModel m = synth::derive(net);
   const codegen::EmittedCode code = codegen::emit_model(m);
+  // Files are written into DIR one by one (support::write_file): DIR itself is never replaced.
   std::filesystem::create_directories(a.out_dir);
   const auto h = (std::filesystem::path(a.out_dir) / code.header_file).string();
   const auto c = (std::filesystem::path(a.out_dir) / code.source_file).string();

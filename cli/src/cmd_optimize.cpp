@@ -5,9 +5,10 @@
 #include "isd/optim/calibrate.h"
 #include "isd/optim/optimize.h"
 #include "isd/report/reproduce.h"
+#include "isd/support/files.h"
+#include "isd/support/interrupt.h"
 
 #include <chrono>
-#include <csignal>
 #include <iostream>
 #include <memory>
 #include <sstream>
@@ -17,8 +18,6 @@ namespace {
 
 using nlohmann::ordered_json;
 using Clock = std::chrono::steady_clock;
-
-extern "C" void on_sigint(int) { optim::request_stop(); }
 
 /// Throttled progress lines on stderr: silent for the first second, then at most two a second.
 class ProgressPrinter {
@@ -73,6 +72,9 @@ ordered_json result_json(const optim::OptimizeResult& r) {
   j["decrease_percent"] = by_output(r.decrease_percent);
   j["evaluations"] = r.evaluations;
   j["infeasible"] = r.infeasible;
+  ordered_json reasons = ordered_json::object();
+  for (const auto& [why, count] : r.infeasible_reasons) reasons[why] = count;
+  j["infeasible_reasons"] = reasons;
   j["generations"] = r.generations;
   j["history"] = r.history;
   j["interrupted"] = r.interrupted;
@@ -161,9 +163,12 @@ int run_optimize(const OptimizeArgs& a) {
   pb.constraints.min_body_frequency_hz = a.min_body_frequency;
   pb.constraints.max_working_space_m = a.max_working_space;
 
+  if (!a.output.empty()) support::check_replaceable_file(a.output);  // refuse before the work
+
   optim::OptimizeResult r;
-  optim::clear_stop();
-  std::signal(SIGINT, on_sigint);
+  // The GA stops between generations and Ceres between iterations; the best design so far is then
+  // written and the exit status is 130. A second Ctrl-C ends at once (interrupt.h).
+  support::StopScope stop_scope;
   // The two algorithms' option structs share these fields.
   auto configure = [&a](auto o) {
     if (a.population) o.population = *a.population;
@@ -178,14 +183,14 @@ int run_optimize(const OptimizeArgs& a) {
     r = optim::optimize_paper_ga(pb, configure(optim::GaOptions{}));
   else
     r = optim::optimize_nsga2(pb, configure(optim::Nsga2Options{}));
-  if (a.refine && !r.interrupted) {
+  if (a.refine && !r.interrupted && !support::stop_requested()) {
     message("refining with Ceres from J = " + fmt(r.J, 7));
     const optim::RefineReport& rep = optim::refine(pb, r);
     message("refined: J = " + fmt(rep.final_J, 7) + (rep.accepted ? "" : " (not accepted: kept the GA's design)") +
             ", " + std::to_string(rep.iterations) + " iterations, " + std::to_string(rep.rms_evaluations) +
             " RMS evaluations; derivatives: " + rep.derivatives);
   }
-  std::signal(SIGINT, SIG_DFL);
+  if (support::stop_requested()) r.interrupted = true;
 
   const ordered_json j = result_json(r);
   if (!a.output.empty()) {
@@ -278,9 +283,11 @@ int run_reproduce(ReproduceArgs& a) {
   o.f0_hz = c.f0;
   o.intensity_scale = c.intensity_scale;
   o.log = &std::cerr;
-  std::signal(SIGINT, on_sigint);
+  // The report stops between its steps (should_stop); a step still running a second after Ctrl-C is
+  // ended by the watcher, which removes the temporary directory. The previous output stays.
+  o.should_stop = [] { return support::stop_requested(); };
+  support::StopScope stop_scope(std::chrono::milliseconds(1000));
   const int status = report::reproduce(o);
-  std::signal(SIGINT, SIG_DFL);
   if (status == kOk && c.json) print_json({{"out_dir", o.out_dir}, {"report", o.out_dir + "/report.html"}});
   return status;
 }
@@ -327,7 +334,8 @@ Runner add_reproduce(CLI::App& app) {
   auto a = std::make_shared<ReproduceArgs>();
   auto* sub = app.add_subcommand("reproduce", "the whole paper: tables, figures and a report");
   add_common_options(*sub, a->common, false);
-  sub->add_option("--out", a->options.out_dir, "output directory (default ./reproduce-out)")->type_name("DIR");
+  sub->add_option("--out", a->options.out_dir,
+                  "output directory (default ./reproduce-out); an existing one is replaced only if isd made it")->type_name("DIR");
   sub->add_option("--seed", a->options.seed, "master seed (default 1)")->type_name("N");
   sub->add_flag("--quick", a->options.quick, "smoke run: tiny GA, short simulations (still writes every file)");
   sub->add_option("--threads", a->options.threads, "worker threads (default: all cores)")->type_name("N");

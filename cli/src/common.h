@@ -68,7 +68,8 @@ void warning(const std::string& text);
 /// Prints JSON on stdout (2-space indent, newline). Non-finite numbers become null.
 void print_json(const nlohmann::ordered_json& j);
 
-/// Writes `text` to `path` atomically (temporary file beside it, then rename). Throws on failure.
+/// Writes `text` to `path` through isd::support::write_file (mkstemp beside it, fsync, rename; an
+/// existing target must be a regular file). Throws on failure.
 void write_file_atomic(const std::string& path, const std::string& text);
 
 /// JSON value of a double: null when not finite.

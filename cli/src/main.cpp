@@ -3,9 +3,12 @@
 #include "commands.h"
 #include "common.h"
 
+#include "isd/optim/optimize.h"
+#include "isd/support/interrupt.h"
 #include "isd/synth/network.h"
 
 #include <iostream>
+#include <new>
 #include <map>
 
 #ifndef ISD_VERSION
@@ -41,6 +44,8 @@ int main(int argc, char** argv) {
     return kBadInput;
   }
 
+  // Ctrl-C / SIGTERM: removes the temporaries and ends with 130; long jobs stop cleanly (interrupt.h).
+  isd::support::install_interrupt_handlers();
   try {
     for (const auto* sub : app.get_subcommands())
       if (auto it = runners.find(sub); it != runners.end()) return it->second();
@@ -58,6 +63,12 @@ int main(int argc, char** argv) {
   } catch (const std::invalid_argument& e) {
     std::cerr << "isd: error: " << e.what() << '\n';
     return kBadInput;
+  } catch (const isd::support::Interrupted&) {
+    std::cerr << "isd: interrupted\n";
+    return isd::support::kInterruptedExit;
+  } catch (const std::bad_alloc&) {
+    std::cerr << "isd: error: out of memory (ask for fewer steps, points or a larger --decimate)\n";
+    return kFailure;
   } catch (const std::exception& e) {
     std::cerr << "isd: error: " << e.what() << '\n';
     return kFailure;

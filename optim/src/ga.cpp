@@ -30,6 +30,7 @@ struct Shared {
   unsigned threads = 1;
   std::atomic<std::uint64_t> evaluations{0};
   std::atomic<std::uint64_t> infeasible{0};
+  std::map<std::string, std::uint64_t> reasons;  // infeasible scorings by status (under mutex)
   // sga replay (see run_sga_generation): record offspring instead of scoring them, then answer
   // fitness calls from the pre-scored cache.
   bool recording = false;
@@ -50,7 +51,10 @@ struct Shared {
   void account(const std::vector<pagmo::vector_double>& xs, const std::vector<Score>& scores) {
     evaluations += xs.size();
     for (size_t i = 0; i < xs.size(); ++i) {
-      if (!scores[i].feasible()) ++infeasible;
+      if (!scores[i].feasible()) {
+        ++infeasible;
+        ++reasons[sim::to_string(scores[i].status)];
+      }
       if (!have_best || scores[i].J < best.J) {
         have_best = true;
         best_x = xs[i];
@@ -149,6 +153,13 @@ void fill_result(OptimizeResult& res, const Scorer& scorer, const std::vector<do
 
 }  // namespace
 
+NoAdmissibleDesign::NoAdmissibleDesign(std::uint64_t evaluations, const std::map<std::string, std::uint64_t>& reasons)
+    : std::runtime_error([&] {
+        std::string s = "no admissible design was found: " + std::to_string(evaluations) + " designs evaluated";
+        for (const auto& [why, count] : reasons) s += ", " + std::to_string(count) + " " + why;
+        return s;
+      }()) {}
+
 OptimizeResult optimize_paper_ga(const DesignProblem& problem, const GaOptions& o) {
   if (o.population < 2) throw std::invalid_argument("paper-ga: population must be at least 2");
   if (!(o.crossover_probability >= 0 && o.crossover_probability <= 1))
@@ -202,6 +213,9 @@ OptimizeResult optimize_paper_ga(const DesignProblem& problem, const GaOptions& 
   if (stop_requested()) res.interrupted = true;
   res.evaluations = shared->evaluations.load();
   res.infeasible = shared->infeasible.load();
+  res.infeasible_reasons = shared->reasons;
+  // The best of all-infeasible scorings has no RMS values: there is nothing to report.
+  if (!shared->have_best || !shared->best.feasible()) throw NoAdmissibleDesign(res.evaluations, res.infeasible_reasons);
   fill_result(res, scorer, shared->best_x, shared->best);
   return res;
 }
@@ -252,6 +266,7 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
   if (stop_requested()) res.interrupted = true;
   res.evaluations = shared->evaluations.load();
   res.infeasible = shared->infeasible.load();
+  res.infeasible_reasons = shared->reasons;
 
   // The non-dominated feasible members of the final population. Feasibility is decided by
   // rescoring (a feasible design with large constraint penalties can exceed kInfeasibleScore).
@@ -264,7 +279,7 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
       feasible_f.push_back(shared->fitness_of(all[i]));
       feasible_i.push_back(i);
     }
-  if (feasible_f.empty()) throw std::runtime_error("nsga2: no feasible design in the final population");
+  if (feasible_f.empty()) throw NoAdmissibleDesign(res.evaluations, res.infeasible_reasons);
   const auto fronts = std::get<0>(pagmo::fast_non_dominated_sorting(feasible_f));
   std::vector<pagmo::vector_double> front_x;
   std::vector<Score> scores;

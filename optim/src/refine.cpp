@@ -192,6 +192,14 @@ RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const 
   so.function_tolerance = 1e-12;
   so.parameter_tolerance = 1e-10;
   so.gradient_tolerance = 1e-12;
+  // Ctrl-C (the process-wide stop flag) ends the solve after the current iteration; Ceres then
+  // returns its best point so far, which is accepted below only if it is not worse.
+  struct StopOnRequest : ceres::IterationCallback {
+    ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {
+      return stop_requested() ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+    }
+  } stop_on_request;
+  so.callbacks.push_back(&stop_on_request);
   ceres::Solver::Summary summary;
   double elapsed = 0.0;
   auto solve = [&] {
@@ -226,7 +234,7 @@ RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const 
   // that sit on a bound with the gradient pointing out of the box, solve again, and repeat until
   // that set no longer changes (a variable whose gradient points back inside is released).
   std::vector<int> held;
-  for (int pass = 0; pass < 4 && summary.IsSolutionUsable(); ++pass) {
+  for (int pass = 0; pass < 4 && summary.IsSolutionUsable() && !stop_requested(); ++pass) {
     const std::vector<double> g = gradient();
     if (g.empty()) break;
     std::vector<int> active;
@@ -263,6 +271,7 @@ RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const 
       result.decrease_percent.push_back(100.0 * (1.0 - end.rms[k] / scorer.baseline_rms()[k]));
     result.bounds = bound_report(vars, x);
   }
+  if (stop_requested()) result.interrupted = true;
   result.refine = rep;
   return rep;
 }

@@ -1,6 +1,8 @@
 // Scoring a design: the paper's J, infeasibility, engineering constraints, parallel population scoring.
 #include "isd/optim/optimize.h"
 
+#include "isd/support/interrupt.h"
+
 #include <algorithm>
 #include <atomic>
 #include <cmath>
@@ -12,8 +14,6 @@ namespace isd::optim {
 
 namespace {
 
-std::atomic<bool> g_stop{false};
-static_assert(std::atomic<bool>::is_always_lock_free, "request_stop() must be async-signal-safe");
 
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
 
@@ -35,9 +35,10 @@ double capped(double v) { return std::isfinite(v) ? std::min(v, 2.0) : 2.0; }
 
 }  // namespace
 
-void request_stop() noexcept { g_stop.store(true, std::memory_order_relaxed); }
-void clear_stop() noexcept { g_stop.store(false, std::memory_order_relaxed); }
-bool stop_requested() noexcept { return g_stop.load(std::memory_order_relaxed); }
+// One stop flag for the whole process (isd_support), set by the CLI's signal handler.
+void request_stop() noexcept { support::request_stop(); }
+void clear_stop() noexcept { support::clear_stop(); }
+bool stop_requested() noexcept { return support::stop_requested(); }
 
 Objective paper_objective_from_ratios(double r_ba, double r_sws, double r_dtl, const Weights& w) {
   Objective o;

@@ -15,6 +15,7 @@
 #include "isd/sim/analysis.h"
 #include "isd/sim/freq.h"
 #include "isd/sim/road.h"
+#include "isd/support/files.h"
 
 #include <nlohmann/json.hpp>
 
@@ -1162,36 +1163,28 @@ ReproduceResult run_reproduce(const ReproduceOptions& options) {
     if (options.intensity_scale) r.intensity_scale = *options.intensity_scale;
     r.validate();
   }
+  // Before any work: never replace a directory isd did not make (`--out .`, `--out ~`, a file).
+  {
+    fs::path out = fs::absolute(options.out_dir).lexically_normal();
+    if (!out.has_filename()) out = out.parent_path();  // "dir/" and "." name the directory itself
+    support::check_replaceable_dir(out);
+  }
   Logger log{options};
   // Before anything is written: a run without gnuplot would end without figures.
   const std::string gp_version = check_gnuplot(options.gnuplot);
   log("using " + gp_version);
 
-  const fs::path out = fs::absolute(options.out_dir).lexically_normal();
-  const fs::path parent = out.has_filename() ? out.parent_path() : out.parent_path().parent_path();
-  const std::string stem = out.has_filename() ? out.filename().string() : out.parent_path().filename().string();
-  const fs::path final_dir = parent / stem;
-  fs::create_directories(parent);
-  const fs::path tmp = parent / ("." + stem + ".tmp-" + std::to_string(::getpid()));
-  fs::remove_all(tmp);
-  fs::create_directories(tmp);
-  try {
-    ReproduceResult r = run_into(options, tmp, gp_version, log);
-    // Swap into place: the old output survives until the new one is complete.
-    const fs::path old = parent / ("." + stem + ".old-" + std::to_string(::getpid()));
-    if (fs::exists(final_dir)) fs::rename(final_dir, old);
-    fs::rename(tmp, final_dir);
-    fs::remove_all(old);
-    r.out_dir = final_dir.string();
-    r.report_html = (final_dir / "report.html").string();
-    r.elapsed_s = log.elapsed();
-    log("done in " + fmt(r.elapsed_s, 3) + " s: " + r.report_html);
-    return r;
-  } catch (...) {
-    std::error_code ec;
-    fs::remove_all(tmp, ec);
-    throw;
-  }
+  // A fresh directory beside out_dir (mkdtemp, with the .isd-output marker), removed on failure and
+  // swapped into place at the end: the old output survives until the new one is complete.
+  support::OutputDir dir(options.out_dir);
+  ReproduceResult r = run_into(options, dir.path(), gp_version, log);
+  if (options.should_stop && options.should_stop()) throw Interrupted("interrupted");
+  dir.commit();
+  r.out_dir = dir.final_path().string();
+  r.report_html = (dir.final_path() / "report.html").string();
+  r.elapsed_s = log.elapsed();
+  log("done in " + fmt(r.elapsed_s, 3) + " s: " + r.report_html);
+  return r;
 }
 
 int reproduce(const ReproduceOptions& options) {
@@ -1203,6 +1196,9 @@ int reproduce(const ReproduceOptions& options) {
   try {
     run_reproduce(options);
     return 0;
+  } catch (const Interrupted&) {
+    say("isd reproduce: interrupted; the previous output (if any) is unchanged");
+    return 130;
   } catch (const std::invalid_argument& e) {
     say(std::string("isd reproduce: error: ") + e.what());
     return 2;

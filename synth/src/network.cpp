@@ -6,6 +6,8 @@
 // linear in the length of the text.
 #include "isd/synth/network.h"
 
+#include "isd/support/files.h"
+
 #include "expression.h"
 
 #include <algorithm>
@@ -527,11 +529,14 @@ class FileReader {
 Network parse_network(const std::string& text, const std::string& file) { return FileReader(text, file).run(); }
 
 Network parse_network_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw Error(SourceLoc{path, 0, 0}, "cannot open the network file");
-  std::ostringstream buf;
-  buf << in.rdbuf();
-  return parse_network(buf.str(), path);
+  std::string text;
+  try {
+    // A regular file of at most 16 MiB: `isd rms /dev/zero` must not read until memory runs out.
+    text = support::read_input_file(path);
+  } catch (const support::BadInputFile& e) {
+    throw Error(SourceLoc{path, 0, 0}, e.what());
+  }
+  return parse_network(text, path);
 }
 
 }  // namespace isd::synth

@@ -246,12 +246,21 @@ struct OptimizeResult {
   std::vector<double> decrease_percent;  ///< 100·(1 − rms/passive) per output
   std::uint64_t evaluations = 0;
   std::uint64_t infeasible = 0;          ///< scorings that were inadmissible/unstable/diverged
+  std::map<std::string, std::uint64_t> infeasible_reasons;  ///< the same by sim::to_string(status)
   unsigned generations = 0;              ///< generations actually run
   std::vector<double> history;           ///< best J after each generation (index 0 = initial population)
   bool interrupted = false;
   std::vector<ParetoPoint> pareto;       ///< nsga2: the non-dominated front of the final population
   RefineReport refine;
   std::vector<BoundReport> bounds;
+};
+
+/// Thrown by the optimisers when no scored design was admissible (every one inadmissible, unstable,
+/// diverged…): there is no design to report. what() is "no admissible design was found: " followed
+/// by the number of evaluations and the count of each reason.
+class NoAdmissibleDesign : public std::runtime_error {
+ public:
+  NoAdmissibleDesign(std::uint64_t evaluations, const std::map<std::string, std::uint64_t>& reasons);
 };
 
 /// The paper's GA. Throws std::invalid_argument for bad options; returns best-so-far with

@@ -19,7 +19,9 @@
 //   figures/*.png|svg  every figure, with its gnuplot script and data beside it (figures/src/)
 //   summary.json       every setting, seed and tool version needed to rerun
 // Everything is written into a temporary directory beside out_dir and renamed at the end, so a
-// failed run leaves nothing partial; an existing out_dir is replaced only after success.
+// failed run leaves nothing partial; an existing out_dir is replaced only after success, and only
+// if isd made it (it holds the marker file .isd-output) or it is empty — anything else (`.`, `~`, a
+// folder of the user's, a file) is refused before any work (std::invalid_argument: exit 2).
 #pragma once
 
 #include "isd/sim/road.h"
@@ -57,6 +59,9 @@ struct ReproduceOptions {
   std::function<void(const std::string&)> progress;
   /// Alternative to `progress`: a stream that receives the same lines with '\n'. May be null.
   std::ostream* log = nullptr;
+  /// Asked between steps; when it returns true the run throws Interrupted (nothing is written, the
+  /// previous output stays). May be empty.
+  std::function<bool()> should_stop;
 };
 
 /// What a successful run produced (the same numbers are in summary.json).
@@ -75,11 +80,17 @@ class ReproduceError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// Thrown between steps when options.should_stop() returned true; the temporary directory is removed.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Run the whole reproduction. Throws ReproduceError (or std::invalid_argument for bad options).
 ReproduceResult run_reproduce(const ReproduceOptions& options);
 
 /// CLI-style wrapper around run_reproduce: returns the contract's exit status (0 success, 2 bad
-/// options, 1 failure while running) and writes the error message to options.log / progress.
+/// options or an output directory isd did not make, 1 failure while running, 130 interrupted) and writes the error message to options.log / progress.
 int reproduce(const ReproduceOptions& options);
 
 /// Checks that gnuplot can be run and has the pngcairo and svg terminals; returns its version
