@@ -183,14 +183,14 @@ int run_optimize(const OptimizeArgs& a) {
     r = optim::optimize_paper_ga(pb, configure(optim::GaOptions{}));
   else
     r = optim::optimize_nsga2(pb, configure(optim::Nsga2Options{}));
-  if (a.refine && !r.interrupted && !support::stop_requested()) {
+  if (a.refine && !r.interrupted && !support::interrupt_received()) {
     message("refining with Ceres from J = " + fmt(r.J, 7));
     const optim::RefineReport& rep = optim::refine(pb, r);
     message("refined: J = " + fmt(rep.final_J, 7) + (rep.accepted ? "" : " (not accepted: kept the GA's design)") +
             ", " + std::to_string(rep.iterations) + " iterations, " + std::to_string(rep.rms_evaluations) +
             " RMS evaluations; derivatives: " + rep.derivatives);
   }
-  if (support::stop_requested()) r.interrupted = true;
+  if (support::interrupt_received()) r.interrupted = true;
 
   const ordered_json j = result_json(r);
   if (!a.output.empty()) {
@@ -283,10 +283,10 @@ int run_reproduce(ReproduceArgs& a) {
   o.f0_hz = c.f0;
   o.intensity_scale = c.intensity_scale;
   o.log = &std::cerr;
-  // The report stops between its steps (should_stop); a step still running a second after Ctrl-C is
+  // The report stops between its steps (should_stop); a step still running half a second after Ctrl-C is
   // ended by the watcher, which removes the temporary directory. The previous output stays.
-  o.should_stop = [] { return support::stop_requested(); };
-  support::StopScope stop_scope(std::chrono::milliseconds(1000));
+  o.should_stop = [] { return support::interrupt_received(); };
+  support::StopScope stop_scope(std::chrono::milliseconds(500));
   const int status = report::reproduce(o);
   if (status == kOk && c.json) print_json({{"out_dir", o.out_dir}, {"report", o.out_dir + "/report.html"}});
   return status;

@@ -71,6 +71,7 @@ void watch() {
 void request_stop() noexcept { g_stop.store(true, std::memory_order_relaxed); }
 void clear_stop() noexcept { g_stop.store(false, std::memory_order_relaxed); }
 bool stop_requested() noexcept { return g_stop.load(std::memory_order_relaxed); }
+bool interrupt_received() noexcept { return g_signals.load(std::memory_order_relaxed) > 0; }
 
 void throw_if_stopped() {
   if (stop_requested()) throw Interrupted();

@@ -4,3 +4,10 @@ target_link_libraries(cli_test_contract PRIVATE nlohmann_json::nlohmann_json Pkg
 target_compile_definitions(cli_test_contract PRIVATE ISD_BINARY="$<TARGET_FILE:isd>")
 add_dependencies(cli_test_contract isd)
 gtest_discover_tests(cli_test_contract PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)
+
+# What `isd` promises about the files it writes and about Ctrl-C (docs/files.md).
+add_executable(cli_test_files test_files.cpp)
+target_link_libraries(cli_test_files PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main isd_warnings)
+target_compile_definitions(cli_test_files PRIVATE ISD_BINARY="$<TARGET_FILE:isd>")
+add_dependencies(cli_test_files isd)
+gtest_discover_tests(cli_test_files PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)

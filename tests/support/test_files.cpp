@@ -4,6 +4,7 @@
 #include "isd/support/interrupt.h"
 
 #include <gtest/gtest.h>
+#include <signal.h>
 #include <sys/stat.h>
 #include <unistd.h>
 
@@ -178,6 +179,20 @@ TEST(Interrupt, StopFlagIsSharedAndThrows) {
   EXPECT_TRUE(stop_requested());
   EXPECT_THROW(throw_if_stopped(), Interrupted);
   clear_stop();
+}
+
+}  // namespace
+
+namespace {
+
+TEST(Interrupt, ASignalInsideAStopScopeOnlySetsTheFlags) {
+  install_interrupt_handlers();
+  clear_stop();
+  StopScope scope;  // unlimited grace: the work stops itself
+  ASSERT_EQ(::raise(SIGINT), 0);
+  EXPECT_TRUE(stop_requested());
+  clear_stop();  // what an optimiser does when it starts
+  EXPECT_TRUE(interrupt_received());
 }
 
 }  // namespace

@@ -20,6 +20,9 @@ inline constexpr int kInterruptedExit = 130;
 void request_stop() noexcept;
 void clear_stop() noexcept;
 bool stop_requested() noexcept;
+/// Whether SIGINT or SIGTERM came since install_interrupt_handlers(). Unlike the stop flag it is
+/// never cleared (an optimiser clears the flag when it starts; a later step must still stop).
+bool interrupt_received() noexcept;
 
 /// Thrown by code that noticed stop_requested() and unwound (temporaries are removed on the way).
 class Interrupted : public std::runtime_error {
