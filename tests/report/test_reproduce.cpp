@@ -61,7 +61,7 @@ void check_WritesEveryTopLevelFileAndNoTemporaryDirectory(const fs::path* out_, 
   EXPECT_TRUE(fs::is_directory(*out_ / "tables"));
   EXPECT_TRUE(fs::is_directory(*out_ / "figures"));
   for (const auto& e : fs::directory_iterator(out_->parent_path()))
-    EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+    EXPECT_EQ(e.path().filename().string().find("tmp"), std::string::npos) << e.path();
   EXPECT_GE(result_->n_figures, 18);
 }
 
