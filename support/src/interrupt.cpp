@@ -19,15 +19,19 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_signals{0};
-// Grace of the innermost StopScope in milliseconds; -1 outside every scope.
+// Grace of the innermost StopScope in milliseconds; -1 outside every scope. The handler copies it
+// at the signal, so that the watcher decides by the scope the signal came in, not a later one.
 std::atomic<long long> g_grace_ms{-1};
+std::atomic<long long> g_grace_at_signal{-1};
 int g_pipe[2] = {-1, -1};
-static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free,
+static_assert(std::atomic<bool>::is_always_lock_free && std::atomic<int>::is_always_lock_free &&
+                  std::atomic<long long>::is_always_lock_free,
               "the signal handler may only touch lock-free atomics");
 
 extern "C" void on_signal(int) {
   const int saved = errno;
   g_stop.store(true, std::memory_order_relaxed);
+  g_grace_at_signal.store(g_grace_ms.load());
   g_signals.fetch_add(1, std::memory_order_relaxed);
   const char byte = 1;
   (void)!::write(g_pipe[1], &byte, 1);  // wakes the watcher (async-signal-safe)
@@ -57,7 +61,7 @@ void watch() {
   for (;;) {
     if (!wait_signal(-1)) continue;
     if (g_signals.load() >= 2) end_now();
-    const long long grace = g_grace_ms.load();
+    const long long grace = g_grace_at_signal.load();
     if (grace < 0) end_now();  // nothing polls the flag: stop here
     if (grace == std::numeric_limits<long long>::max()) continue;  // the work stops itself
     // The work polls the flag; give it `grace` to stop, then end it. A second signal ends it now.

@@ -12,6 +12,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -529,6 +530,8 @@ class FileReader {
 Network parse_network(const std::string& text, const std::string& file) { return FileReader(text, file).run(); }
 
 Network parse_network_file(const std::string& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) throw Error(SourceLoc{path, 0, 0}, "cannot open the network file");
   std::string text;
   try {
     // A regular file of at most 16 MiB: `isd rms /dev/zero` must not read until memory runs out.
