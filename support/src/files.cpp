@@ -343,7 +343,7 @@ long temp_pid(const std::string& name) {
     if (k == std::string::npos || k == 0) continue;
     const auto start = k + std::strlen(kind);
     const auto dot = name.find('.', start);
-    if (dot == std::string::npos || name.size() - dot != 7) continue;  // ".XXXXXX"
+    if (dot == std::string::npos || name.size() - dot < 7) continue;  // ".XXXXXX" (and a suffix)
     return digits(name.substr(start, dot - start));
   }
   const auto k = name.rfind(".tmp-");
@@ -372,8 +372,15 @@ void remove_stale_temporaries(const fs::path& dir) {
 void remove_registered_temporaries() noexcept {
   std::lock_guard<std::mutex> lock(commit_mutex());
   for (const auto& p : registry()) {
+    // Other threads may still be writing into a directory: rename it first, so that files they
+    // create by path afterwards fail instead of landing in a half-removed directory.
+    std::string q = p;
+    struct stat st {};
+    if (::lstat(p.c_str(), &st) == 0 && S_ISDIR(st.st_mode) && ::rename(p.c_str(), (p + "-removing").c_str()) == 0)
+      q = p + "-removing";
     std::error_code ec;
-    fs::remove_all(p, ec);
+    for (int attempt = 0; attempt < 3 && fs::symlink_status(q, ec).type() != fs::file_type::not_found; ++attempt)
+      fs::remove_all(q, ec);
   }
   registry().clear();
 }
