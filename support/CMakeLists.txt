@@ -7,3 +7,5 @@ add_library(isd::support ALIAS isd_support)
 target_include_directories(isd_support PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(isd_support PUBLIC Threads::Threads PRIVATE isd_warnings)
+install(TARGETS isd_support EXPORT isdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
