@@ -40,6 +40,8 @@ extern "C" void on_signal(int) {
 
 [[noreturn]] void end_now() {
   remove_registered_temporaries();
+  static const char msg[] = "isd: interrupted\n";
+  (void)!::write(2, msg, sizeof msg - 1);
   ::_exit(kInterruptedExit);
 }
 
