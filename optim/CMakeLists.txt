@@ -6,7 +6,7 @@ add_library(isd::optim ALIAS isd_optim)
 set_target_properties(isd_optim PROPERTIES EXPORT_NAME optim)
 target_include_directories(isd_optim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(isd_optim PUBLIC isd_sim PRIVATE Pagmo::pagmo Ceres::ceres Eigen3::Eigen isd_warnings
+target_link_libraries(isd_optim PUBLIC isd_sim PRIVATE isd_support Pagmo::pagmo Ceres::ceres Eigen3::Eigen isd_warnings
   Threads::Threads)
 
 install(TARGETS isd_optim EXPORT isdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

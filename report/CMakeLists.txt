@@ -7,7 +7,7 @@ set_target_properties(isd_report PROPERTIES EXPORT_NAME report)
 target_include_directories(isd_report PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # codegen's loader turns networks/*.isd into compiled models; the reference models are the fallback.
-set(ISD_REPORT_DEPS isd_optim isd_reference isd_loader)
+set(ISD_REPORT_DEPS isd_optim isd_reference isd_loader isd_support)
 target_link_libraries(isd_report PUBLIC isd_sim PRIVATE ${ISD_REPORT_DEPS} nlohmann_json::nlohmann_json Ceres::ceres Eigen3::Eigen
   Threads::Threads isd_warnings)
 target_compile_definitions(isd_report PRIVATE ISD_VERSION_STRING="${PROJECT_VERSION}"

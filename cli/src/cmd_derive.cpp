@@ -121,6 +121,7 @@ struct CodegenArgs {
 int run_codegen(const CodegenArgs& a) {
   const std::string path = resolve(a.network);
   const codegen::EmittedCode code = codegen::emit_network_file(path);
+  // Files are written into DIR one by one (support::write_file): DIR itself is never replaced.
   // Everything a user needs to build it elsewhere: the model, the ABI header, a CMakeLists.txt.
   std::string written;
   for (const auto& [rel, text] : codegen::standalone_files(code)) {
