@@ -4,7 +4,7 @@
 # The emitter needs only the DerivedModel struct (a header) and GiNaC, not synth's parser: it is
 # built and unit-tested on hand-made DerivedModels independently of derive().
 add_library(isd_codegen STATIC src/expr.cpp src/emit.cpp src/hash.cpp src/hoist.cpp src/road_kernels.cpp
-  src/linear_p.cpp)
+  src/linear_p.cpp src/user_text.cpp)
 add_library(isd::codegen ALIAS isd_codegen)
 target_include_directories(isd_codegen PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

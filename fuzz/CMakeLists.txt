@@ -6,8 +6,15 @@ set(ISD_FUZZ_SANITIZERS address,undefined)
 # The library under test gets coverage instrumentation and the sanitizers too, or libFuzzer would be
 # blind inside the parser and the derivation, where the interesting branches are.
 target_compile_options(isd_synth PRIVATE -fsanitize=fuzzer-no-link,${ISD_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
+target_compile_options(isd_codegen PRIVATE -fsanitize=fuzzer-no-link,${ISD_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
 
 add_executable(fuzz_network fuzz_network.cpp)
 target_compile_options(fuzz_network PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
 target_link_options(fuzz_network PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS})
 target_link_libraries(fuzz_network PRIVATE isd_synth isd_warnings)
+
+# User text (file, network and element names, force laws) through the emitter: fuzz_codegen.cpp.
+add_executable(fuzz_codegen fuzz_codegen.cpp)
+target_compile_options(fuzz_codegen PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
+target_link_options(fuzz_codegen PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS})
+target_link_libraries(fuzz_codegen PRIVATE isd_codegen_network isd_warnings)

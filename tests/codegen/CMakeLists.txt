@@ -18,3 +18,4 @@ add_test(NAME codegen_freshness COMMAND ${CMAKE_COMMAND}
   "-DMODELS=passive;parallel_isd;series_isd" -P ${CMAKE_CURRENT_SOURCE_DIR}/freshness.cmake)
 set_tests_properties(codegen_freshness PROPERTIES LABELS "freshness" TIMEOUT 120)
 isd_codegen_test(test_linear_p unit isd_generated isd_sim)
+isd_codegen_test(test_user_text integration)
