@@ -56,9 +56,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   const std::string& law = field[7];
 
   // Hostile names and file name in a hand-built model.
-  const isd::synth::DerivedModel benign_dm = isd::codegen::test::tiny_model({"a", "b", "c", "d", "e"}, "benign.isd");
+  static const isd::synth::DerivedModel benign_dm =
+      isd::codegen::test::tiny_model({"a", "b", "c", "d", "e"}, "benign.isd");
+  static const EmittedCode benign = isd::codegen::emit_model(benign_dm);
   isd::synth::DerivedModel dm = isd::codegen::test::tiny_model(names, file);
-  const EmittedCode benign = isd::codegen::emit_model(benign_dm);
   require_same_but_text(isd::codegen::emit_model(dm), benign);
   dm.name = network_name;
   if (identifier(network_name)) {

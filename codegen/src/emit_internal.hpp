@@ -73,7 +73,6 @@ class CacheHoister {
   // order of the cache.
   std::vector<ex> ordered_ops(const ex& e) const;
 
-  const DerivedModel& dm_;
   std::vector<ex> vars_;
   Bindings pbind_, hot_, batch_;
   Bindings keyb_;  // parameters, states and inputs: for ordering expressions canonically

@@ -16,7 +16,7 @@ namespace {
 constexpr size_t kMaxDistributedTerms = 256;
 }  // namespace
 
-CacheHoister::CacheHoister(const DerivedModel& dm) : dm_(dm) {
+CacheHoister::CacheHoister(const DerivedModel& dm) {
   for (const auto& s : dm.states) vars_.push_back(s);
   for (const auto& s : dm.inputs) vars_.push_back(s);
   for (size_t i = 0; i < dm.params.size(); ++i) pbind_[dm.params[i]] = "p[" + std::to_string(i) + "]";

@@ -107,8 +107,103 @@ std::string scalar_kernel(const KernelInputs& in) {
   return s;
 }
 
-/// simulate_road_batch. The printed kernel is one piece of C++ text with the model's blocks
-/// spliced in at their places; cut into functions it would only scatter that text.
+/// simulate_road_batch_t and simulate_road_batch: the road's stages a chunk of steps at a time, then
+/// each block of kLanes members through block_steps (printed by batch_kernel), with the members that
+/// leave the bounds set aside at their step.
+std::string batch_driver(const KernelInputs& in) {
+  const size_t ny = in.dm->outputs.size(), nc = in.n_hot_cache;
+  const std::string NS = std::to_string(in.dm->states.size()), NY = std::to_string(ny), NC = std::to_string(nc);
+  std::string s;
+  s += "template <bool Record>\n"
+       "inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache, double* __restrict x,\n"
+       "                                    double* __restrict qp, const double* __restrict w, size_t steps, double dt,\n"
+       "                                    double a, double g, double blowup, unsigned char* __restrict alive,\n"
+       "                                    size_t* __restrict fail_step, double* __restrict sum_y,\n"
+       "                                    double* __restrict sum_y2) {\n"
+       "  const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;\n"
+       "  double road[8 * kChunk];\n"
+       "  double q = *qp;\n"
+       "  for (size_t done = 0; done < steps;) {\n"
+       "    size_t len = steps - done < kChunk ? steps - done : kChunk;\n"
+       "    bool road_out = false;\n"
+       "    for (size_t s = 0; s < len; ++s) {  // the road's stages, as in the scalar kernel\n" +
+       road_stages("      ", "w[done + s]") +
+       "      double* r = road + 8 * s;\n"
+       "      r[0] = q1, r[1] = qd1, r[2] = q2, r[3] = qd2, r[4] = q3, r[5] = qd3, r[6] = q4, r[7] = qd4;\n"
+       "      q = q_next;\n"
+       "      if (!(std::fabs(q) <= blowup)) {\n        len = s + 1;\n        road_out = true;\n        break;\n      }\n"
+       "    }\n"
+       "    for (size_t i0 = 0; i0 < count; i0 += kLanes) {\n"
+       "      const size_t n = count - i0 < kLanes ? count - i0 : kLanes;\n"
+       "      unsigned live = 0;\n"
+       "      for (size_t l = 0; l < n; ++l) live |= (alive[i0 + l] != 0 ? 1u : 0u) << l;\n"
+       "      if (live == 0) continue;\n"
+       "      const unsigned entered = live;\n"
+       "      LaneBlock b;  // dead and padding lanes are zero, so they stay finite\n"
+       "      for (size_t l = 0; l < static_cast<size_t>(kLanes); ++l) {\n"
+       "        const bool on = (live >> l) & 1u;\n";
+  if (nc > 0) s += "        for (int k = 0; k < " + NC + "; ++k) b.c[k][l] = on ? cache[k * count + i0 + l] : 0.0;\n";
+  s += "        for (int j = 0; j < " + NS + "; ++j) b.x[j][l] = on ? x[j * count + i0 + l] : 0.0;\n";
+  if (ny > 0)
+    s += "        for (int o = 0; o < " + NY + "; ++o) {\n"
+         "          b.sy[o][l] = Record && on ? sum_y[o * count + i0 + l] : 0.0;\n"
+         "          b.sy2[o][l] = Record && on ? sum_y2[o * count + i0 + l] : 0.0;\n"
+         "        }\n";
+  s += "      }\n"
+       "      // Fast: the chunk without a check per step. A member leaving the bounds is rare; then the\n"
+       "      // segment is run again, stopping at the failure, the failed lanes are set aside, and the\n"
+       "      // rest go on from there.\n"
+       "      Lanes failed_x[" + NS + "];\n"
+       "      size_t at = 0;\n"
+       "      while (at < len) {\n"
+       "        const LaneBlock start = b;\n"
+       "        size_t taken = 0;\n"
+       "        unsigned out = block_steps<Record, false>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;\n"
+       "        if (out == 0) break;\n"
+       "        b = start;\n"
+       "        out = block_steps<Record, true>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;\n"
+       "        for (size_t l = 0; l < n; ++l)\n"
+       "          if ((out >> l) & 1u) {\n"
+       "            for (int j = 0; j < " + NS + "; ++j) failed_x[j][l] = b.x[j][l];\n"
+       "            fail_step[i0 + l] = done + at + taken - 1;\n"
+       "          }\n"
+       "        live &= ~out;\n"
+       "        at += taken;\n"
+       "      }\n"
+       "      for (size_t l = 0; l < n; ++l) {\n"
+       "        if (!((entered >> l) & 1u)) continue;\n"
+       "        const bool ok = (live >> l) & 1u;\n"
+       "        for (int j = 0; j < " + NS + "; ++j) x[j * count + i0 + l] = ok ? b.x[j][l] : failed_x[j][l];\n"
+       "        if (!ok) {\n          alive[i0 + l] = 0;\n          continue;\n        }\n";
+  if (ny > 0)
+    s += "        if (Record)\n"
+         "          for (int o = 0; o < " + NY + "; ++o) {\n"
+         "            sum_y[o * count + i0 + l] = b.sy[o][l];\n"
+         "            sum_y2[o * count + i0 + l] = b.sy2[o][l];\n"
+         "          }\n";
+  s += "      }\n"
+       "    }\n"
+       "    done += len;\n"
+       "    if (road_out) {\n      *qp = q;\n      return done - 1;\n    }\n"
+       "  }\n"
+       "  *qp = q;\n"
+       "  return steps;\n}\n\n";
+  s += "size_t simulate_road_batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps,\n"
+       "                           double dt, double a, double g, double blowup, unsigned char* alive, size_t* fail_step,\n"
+       "                           double* sum_y, double* sum_y2) {\n"
+       "  if (sum_y != nullptr && sum_y2 != nullptr)\n"
+       "    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, sum_y,\n"
+       "                                       sum_y2);\n"
+       "  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, nullptr,\n"
+       "                                      nullptr);\n"
+       "}\n";
+  s += "\n";
+  return s;
+}
+
+/// simulate_road_batch: the lane types and helpers and block_steps, the RK4 loop of one block of
+/// members in vector registers (the driver around it is batch_driver's). One piece of C++ text with
+/// the model's blocks spliced in at their places; cut further it would only scatter that text.
 std::string batch_kernel(const KernelInputs& in) {
   const DerivedModel& dm = *in.dm;
   const size_t ns = dm.states.size(), ny = dm.outputs.size();
@@ -230,90 +325,7 @@ std::string batch_kernel(const KernelInputs& in) {
   if (ny > 0) s += "  if (Record)\n    for (int o = 0; o < " + NY + "; ++o) b.sy[o] = sy[o], b.sy2[o] = sy2[o];\n";
   s += "  *taken = step;\n  return lane_bits(bad);\n}\n\n";
 
-  s += "template <bool Record>\n"
-       "inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache, double* __restrict x,\n"
-       "                                    double* __restrict qp, const double* __restrict w, size_t steps, double dt,\n"
-       "                                    double a, double g, double blowup, unsigned char* __restrict alive,\n"
-       "                                    size_t* __restrict fail_step, double* __restrict sum_y,\n"
-       "                                    double* __restrict sum_y2) {\n"
-       "  const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;\n"
-       "  double road[8 * kChunk];\n"
-       "  double q = *qp;\n"
-       "  for (size_t done = 0; done < steps;) {\n"
-       "    size_t len = steps - done < kChunk ? steps - done : kChunk;\n"
-       "    bool road_out = false;\n"
-       "    for (size_t s = 0; s < len; ++s) {  // the road's stages, as in the scalar kernel\n" +
-       road_stages("      ", "w[done + s]") +
-       "      double* r = road + 8 * s;\n"
-       "      r[0] = q1, r[1] = qd1, r[2] = q2, r[3] = qd2, r[4] = q3, r[5] = qd3, r[6] = q4, r[7] = qd4;\n"
-       "      q = q_next;\n"
-       "      if (!(std::fabs(q) <= blowup)) {\n        len = s + 1;\n        road_out = true;\n        break;\n      }\n"
-       "    }\n"
-       "    for (size_t i0 = 0; i0 < count; i0 += kLanes) {\n"
-       "      const size_t n = count - i0 < kLanes ? count - i0 : kLanes;\n"
-       "      unsigned live = 0;\n"
-       "      for (size_t l = 0; l < n; ++l) live |= (alive[i0 + l] != 0 ? 1u : 0u) << l;\n"
-       "      if (live == 0) continue;\n"
-       "      const unsigned entered = live;\n"
-       "      LaneBlock b;  // dead and padding lanes are zero, so they stay finite\n"
-       "      for (size_t l = 0; l < static_cast<size_t>(kLanes); ++l) {\n"
-       "        const bool on = (live >> l) & 1u;\n";
-  if (nc > 0) s += "        for (int k = 0; k < " + NC + "; ++k) b.c[k][l] = on ? cache[k * count + i0 + l] : 0.0;\n";
-  s += "        for (int j = 0; j < " + NS + "; ++j) b.x[j][l] = on ? x[j * count + i0 + l] : 0.0;\n";
-  if (ny > 0)
-    s += "        for (int o = 0; o < " + NY + "; ++o) {\n"
-         "          b.sy[o][l] = Record && on ? sum_y[o * count + i0 + l] : 0.0;\n"
-         "          b.sy2[o][l] = Record && on ? sum_y2[o * count + i0 + l] : 0.0;\n"
-         "        }\n";
-  s += "      }\n"
-       "      // Fast: the chunk without a check per step. A member leaving the bounds is rare; then the\n"
-       "      // segment is run again, stopping at the failure, the failed lanes are set aside, and the\n"
-       "      // rest go on from there.\n"
-       "      Lanes failed_x[" + NS + "];\n"
-       "      size_t at = 0;\n"
-       "      while (at < len) {\n"
-       "        const LaneBlock start = b;\n"
-       "        size_t taken = 0;\n"
-       "        unsigned out = block_steps<Record, false>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;\n"
-       "        if (out == 0) break;\n"
-       "        b = start;\n"
-       "        out = block_steps<Record, true>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;\n"
-       "        for (size_t l = 0; l < n; ++l)\n"
-       "          if ((out >> l) & 1u) {\n"
-       "            for (int j = 0; j < " + NS + "; ++j) failed_x[j][l] = b.x[j][l];\n"
-       "            fail_step[i0 + l] = done + at + taken - 1;\n"
-       "          }\n"
-       "        live &= ~out;\n"
-       "        at += taken;\n"
-       "      }\n"
-       "      for (size_t l = 0; l < n; ++l) {\n"
-       "        if (!((entered >> l) & 1u)) continue;\n"
-       "        const bool ok = (live >> l) & 1u;\n"
-       "        for (int j = 0; j < " + NS + "; ++j) x[j * count + i0 + l] = ok ? b.x[j][l] : failed_x[j][l];\n"
-       "        if (!ok) {\n          alive[i0 + l] = 0;\n          continue;\n        }\n";
-  if (ny > 0)
-    s += "        if (Record)\n"
-         "          for (int o = 0; o < " + NY + "; ++o) {\n"
-         "            sum_y[o * count + i0 + l] = b.sy[o][l];\n"
-         "            sum_y2[o * count + i0 + l] = b.sy2[o][l];\n"
-         "          }\n";
-  s += "      }\n"
-       "    }\n"
-       "    done += len;\n"
-       "    if (road_out) {\n      *qp = q;\n      return done - 1;\n    }\n"
-       "  }\n"
-       "  *qp = q;\n"
-       "  return steps;\n}\n\n";
-  s += "size_t simulate_road_batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps,\n"
-       "                           double dt, double a, double g, double blowup, unsigned char* alive, size_t* fail_step,\n"
-       "                           double* sum_y, double* sum_y2) {\n"
-       "  if (sum_y != nullptr && sum_y2 != nullptr)\n"
-       "    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, sum_y,\n"
-       "                                       sum_y2);\n"
-       "  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, nullptr,\n"
-       "                                      nullptr);\n"
-       "}\n";
-  s += "\n";
+  s += batch_driver(in);
   return s;
 }
 
