@@ -13,7 +13,7 @@ file(READ "${ISD_MODEL_H}" ISD_MODEL_H_TEXT)
 configure_file(src/model_h_text.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp" @ONLY)
 
 add_library(isd_codegen STATIC src/expr.cpp src/emit.cpp src/hash.cpp src/hoist.cpp src/road_kernels.cpp src/linear_p.cpp
-  src/emit_network.cpp src/standalone.cpp "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp")
+  src/user_text.cpp src/emit_network.cpp src/standalone.cpp "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp")
 add_library(isd::codegen ALIAS isd_codegen)
 set_target_properties(isd_codegen PROPERTIES EXPORT_NAME codegen)
 target_include_directories(isd_codegen PUBLIC

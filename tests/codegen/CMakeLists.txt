@@ -19,3 +19,4 @@ add_test(NAME codegen_freshness COMMAND ${CMAKE_COMMAND}
 set_tests_properties(codegen_freshness PROPERTIES LABELS "freshness" TIMEOUT 120)
 isd_codegen_test(test_linear_p unit isd_generated isd_sim)
 isd_codegen_test(test_cache_trust integration)
+isd_codegen_test(test_user_text integration)
