@@ -599,13 +599,17 @@ class Deriver {
     //   c M⁻¹ b = −det [[M, b], [c, 0]] / det M,
     // one determinant per output instead of a rational solve: GiNaC's matrix::solve on the rational
     // sI − A spends minutes in polynomial gcds already for the 4-state parallel ISD.
+    // GiNaC::lcm takes polynomials only: functions of parameters (sqrt(c)) stand in as symbols.
+    GiNaC::exmap opaque;
+    auto denom = [&opaque](const ex& e) { return e.to_rational(opaque).denom(); };
     matrix M(n, n);
     std::vector<ex> bs(n);
     for (unsigned r = 0; r < n; ++r) {
       for (unsigned c = 0; c < n; ++c) M(r, c) = ((r == c ? s : ex(0)) - m_.A(r, c)).normal();
       bs[r] = (m_.B(r, 0) + m_.B(r, 1) * s + m_.B(r, 2) * s * s).normal();
-      ex l = bs[r].denom();
-      for (unsigned c = 0; c < n; ++c) l = GiNaC::lcm(l, M(r, c).denom());
+      ex l = denom(bs[r]);
+      for (unsigned c = 0; c < n; ++c) l = GiNaC::lcm(l, denom(M(r, c)));
+      l = l.subs(opaque);
       for (unsigned c = 0; c < n; ++c) M(r, c) = (M(r, c) * l).normal();
       bs[r] = (bs[r] * l).normal();
     }
@@ -622,7 +626,8 @@ class Deriver {
         }
         // The output row is scaled like the others, so the bordered matrix is polynomial too.
         ex lc = 1;
-        for (unsigned c = 0; c < n; ++c) lc = GiNaC::lcm(lc, m_.C(k, c).normal().denom());
+        for (unsigned c = 0; c < n; ++c) lc = GiNaC::lcm(lc, denom(m_.C(k, c).normal()));
+        lc = lc.subs(opaque);
         for (unsigned c = 0; c < n; ++c) bordered(n, c) = (m_.C(k, c) * lc).normal();
         h -= determinant(bordered) / (den * lc);
       }

@@ -318,7 +318,9 @@ class Reader {
       out += "0";
       return s;
     }
-    if (!std::isfinite(value) || value == 0 || errno == ERANGE) fail(t.pos, "number out of range '" + t.text + "'");
+    // strtod reports ERANGE for subnormal results too (1e-308): those fit in a double. Refused are
+    // overflow and a non-zero literal that underflows to 0.
+    if (!std::isfinite(value) || value == 0) fail(t.pos, "number out of range '" + t.text + "'");
     if (mantissa.size() > 100) fail(t.pos, "number has too many digits (more than 100)");
     if (i < t.text.size()) exponent += std::strtoll(t.text.c_str() + i + 1, nullptr, 10);  // range-checked above
     if (exponent >= 0) {

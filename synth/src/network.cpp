@@ -10,7 +10,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -401,6 +403,7 @@ class FileReader {
       e.b = b.text;
       note_node(a);
       note_node(b);
+      for (const Piece* end : {&a, &b}) node_uses_[end->text].push_back({net_.elements.size(), cur.loc(end->column)});
       const Piece which = cur.name();
       const char* coef = e.kind == ElementKind::Spring ? "k" : e.kind == ElementKind::Damper ? "c" : "b";
       const bool law_allowed = e.kind != ElementKind::Inerter;
@@ -448,6 +451,118 @@ class FileReader {
       if (node == net_.road_node)
         fail(loc.line, loc.column, "a mass cannot sit on the road node '" + node + "' (its motion is prescribed)");
     }
+    check_dangling_nodes();
+    check_zero_inertance();
+  }
+
+  // A node without mass that one element alone touches: its force balance makes that element's force
+  // zero, so the element does nothing and the node's motion is fixed by nothing (a damper's far end
+  // drifts, an inerter's keeps any velocity). Almost always a mistyped node name.
+  void check_dangling_nodes() const {
+    std::set<std::string> massive;
+    for (const auto& m : masses_at_) massive.insert(m.first);
+    for (const std::string& node : net_.nodes) {
+      if (node == "ground" || node == net_.road_node || massive.count(node)) continue;
+      const auto it = node_uses_.find(node);
+      if (it == node_uses_.end() || it->second.size() != 1) continue;
+      const auto& [index, loc] = it->second.front();
+      const Element& e = net_.elements[index];
+      std::string message = "node '" + node + "' carries no mass and only " + kind_name(e.kind) + " '" + e.name +
+                            "' touches it: that element can carry no force and nothing fixes the node's motion";
+      const std::string near = nearest_node(node);
+      message += near.empty() ? " (connect it to a second element or give it a mass)" : " (did you mean '" + near + "'?)";
+      fail(loc.line, loc.column, message);
+    }
+  }
+
+  static const char* kind_name(ElementKind k) {
+    switch (k) {
+      case ElementKind::Mass: return "mass";
+      case ElementKind::Spring: return "spring";
+      case ElementKind::Damper: return "damper";
+      case ElementKind::Inerter: return "inerter";
+    }
+    return "element";
+  }
+
+  /// Levenshtein distance, O(|a|·|b|) time and O(|b|) memory; names are short.
+  static size_t edit_distance(const std::string& a, const std::string& b) {
+    std::vector<size_t> row(b.size() + 1);
+    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+    for (size_t i = 1; i <= a.size(); ++i) {
+      size_t diag = row[0];
+      row[0] = i;
+      for (size_t j = 1; j <= b.size(); ++j) {
+        const size_t up = row[j];
+        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+        diag = up;
+      }
+    }
+    return row[b.size()];
+  }
+
+  /// The closest other node (ground included) within edit distance 2 and shorter than the name
+  /// itself, first in file order on ties.
+  std::string nearest_node(const std::string& node) const {
+    std::string best;
+    size_t best_d = 3;
+    std::vector<std::string> candidates = net_.nodes;
+    if (!node_set_.count("ground")) candidates.push_back("ground");
+    for (const std::string& c : candidates) {
+      if (c == node || std::max(c.size(), node.size()) - std::min(c.size(), node.size()) >= best_d) continue;
+      const size_t d = edit_distance(node, c);
+      if (d < best_d && d < node.size()) best_d = d, best = c;  // 'a' is not a typo of 'p'
+    }
+    return best;
+  }
+
+  // A coefficient (mass, k, c, b) at the parameters' defaults: masses must be positive, the others
+  // must not be negative; a negative stiffness, damping or inertance is not a passive element.
+  void check_coefficient(const Element& e, const PendingElement& pe) {
+    const int line = pe.expr.line, col = pe.expr.text.column;
+    GiNaC::ex value;
+    try {
+      value = e.coefficient->subs(defaults_).evalf();
+    } catch (const std::exception& ex) {
+      fail(line, col, "cannot evaluate the coefficient of '" + e.name + "' at the parameters' defaults: " + ex.what());
+    }
+    if (!GiNaC::is_a<GiNaC::numeric>(value) || !GiNaC::ex_to<GiNaC::numeric>(value).is_real())
+      fail(line, col, "the coefficient of '" + e.name + "' is not a real number at the parameters' defaults");
+    // Signs from the exact value: a double conversion would flush a tiny negative number to 0.
+    const GiNaC::numeric n = GiNaC::ex_to<GiNaC::numeric>(value);
+    if (e.kind == ElementKind::Mass) {
+      if (!n.is_positive())
+        fail(line, col, "mass '" + e.name + "' is " + show(n.to_double()) + " at the parameters' defaults; a mass must be positive");
+      return;
+    }
+    const char* what = e.kind == ElementKind::Spring ? "stiffness k" : e.kind == ElementKind::Damper ? "damping c" : "inertance b";
+    if (n.is_negative())
+      fail(line, col, std::string(kind_name(e.kind)) + " '" + e.name + "' has " + what + " = " + show(n.to_double()) +
+                          " at the parameters' defaults; it must not be negative");
+    default_coefficient_zero_[pe.index] = n.is_zero();
+  }
+
+  // A massless node whose inerters all have inertance 0 at the defaults has a zero row in the
+  // inertance matrix: its acceleration is not determined. Reported at the node's first inerter.
+  void check_zero_inertance() const {
+    std::set<std::string> massive;
+    for (const auto& m : masses_at_) massive.insert(m.first);
+    for (const auto& [node, uses] : node_uses_) {
+      if (node == "ground" || node == net_.road_node || massive.count(node)) continue;
+      bool all_zero = true;
+      const PendingElement* first = nullptr;
+      for (const auto& use : uses) {
+        const Element& e = net_.elements[use.first];
+        if (e.kind != ElementKind::Inerter) continue;
+        all_zero = all_zero && default_coefficient_zero_.at(use.first);  // an inerter always has its b
+        if (first == nullptr) first = &pending_elements_[use.first];
+      }
+      if (first == nullptr || !all_zero) continue;
+      const Element& e = net_.elements[first->index];
+      fail(first->expr.line, first->expr.text.column,
+           "inerter '" + e.name + "' has inertance b = 0 at the parameters' defaults, and it gives the massless node '" +
+               node + "' its only inertia: the node's acceleration is not determined (use a positive default)");
+    }
   }
 
   GiNaC::ex parse(const PendingExpr& pe) {
@@ -471,6 +586,13 @@ class FileReader {
       fail(pe.line, pe.text.column, "not a real number");
     const double d = GiNaC::ex_to<GiNaC::numeric>(e).to_double();
     if (!std::isfinite(d)) fail(pe.line, pe.text.column, "number out of range");
+    // A parameter's value becomes a double and, in Network::defaults(), a GiNaC number again. CLN
+    // flushes subnormal doubles to 0 one way and refuses them ("floating point underflow") the
+    // other, so values below the smallest normal double are refused here, by name.
+    if (!e.is_zero() && !(std::fabs(d) >= std::numeric_limits<double>::min()))
+      fail(pe.line, pe.text.column,
+           "number too small for a parameter value (non-zero values must be at least 2.2250738585072014e-308 in "
+           "magnitude)");
     return d;
   }
 
@@ -492,6 +614,7 @@ class FileReader {
         p.hi = hi;
       }
     }
+    for (const Param& p : net_.params) defaults_[p.symbol] = GiNaC::numeric(p.value);
     for (const PendingElement& pe : pending_elements_) {
       Element& e = net_.elements[pe.index];
       const GiNaC::ex value = parse(pe.expr);
@@ -500,6 +623,7 @@ class FileReader {
       } else {
         e.coefficient = value;
         e.law = e.kind == ElementKind::Spring ? value * net_.x : e.kind == ElementKind::Damper ? value * net_.v : value;
+        check_coefficient(e, pe);
       }
     }
     for (const PendingOutput& po : pending_outputs_) net_.outputs[po.index].expr = parse(po.expr);
@@ -520,6 +644,10 @@ class FileReader {
   std::map<std::string, GiNaC::symbol> param_table_;
   std::set<std::string> node_set_;
   std::map<std::string, int> param_line_, element_line_, output_line_;
+  /// Per node, the non-mass elements that touch it (index, where the node is named).
+  std::map<std::string, std::vector<std::pair<size_t, SourceLoc>>> node_uses_;
+  GiNaC::exmap defaults_;
+  std::map<size_t, bool> default_coefficient_zero_;  ///< per element with a coefficient: is it 0 at the defaults
 };
 
 }  // namespace
@@ -527,6 +655,9 @@ class FileReader {
 Network parse_network(const std::string& text, const std::string& file) { return FileReader(text, file).run(); }
 
 Network parse_network_file(const std::string& path) {
+  // An ifstream opens a directory on POSIX and reads nothing: it would look like an empty file.
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(SourceLoc{path, 0, 0}, "is a directory, not a network file");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error(SourceLoc{path, 0, 0}, "cannot open the network file");
   std::ostringstream buf;

@@ -122,6 +122,43 @@ const Case kCases[] = {
      "bad.isd:5:30: error: power too large: degree 1000 (the limit is 100)"},
     {"DivisionByZeroInConstant", kHead + "damper d p ground c = k/(1 - 1)\n",
      "bad.isd:5:23: error: cannot evaluate expression: power::eval(): division by zero"},
+    // Issue #12 item 10 / #13: unphysical coefficients at the parameters' defaults.
+    {"NegativeMassLiteralPassedTheParser", kHead + "mass body q -320\nspring t q p k = k\n",
+     "bad.isd:5:13: error: mass 'body' is -320 at the parameters' defaults; a mass must be positive"},
+    {"ZeroMassDefault", "network n\nparam m = 0\nmass body q m\nspring t q p k = 1\nroad p\n",
+     "bad.isd:3:13: error: mass 'body' is 0 at the parameters' defaults; a mass must be positive"},
+    {"NegativeStiffnessDefault", "network n\nparam k = -5\nspring s p ground k = k\nroad p\n",
+     "bad.isd:3:23: error: spring 's' has stiffness k = -5 at the parameters' defaults; it must not be negative"},
+    {"NegativeDampingLiteral", kHead + "damper d p ground c = -1\n",
+     "bad.isd:5:23: error: damper 'd' has damping c = -1 at the parameters' defaults; it must not be negative"},
+    {"NegativeInertanceExpression", kHead + "inerter i p ground b = k - 3\n",
+     "bad.isd:5:24: error: inerter 'i' has inertance b = -2 at the parameters' defaults; it must not be negative"},
+    {"ZeroInertanceDefaultPassedDerive",
+     "network n\nparam b = 0 [0, 300]\nparam m = 1\nmass body top m\ninerter i top mid b = b\n"
+     "damper d mid road c = 1\nspring s top road k = 1\nroad road\n",
+     "bad.isd:5:23: error: inerter 'i' has inertance b = 0 at the parameters' defaults, and it gives the massless node "
+     "'mid' its only inertia: the node's acceleration is not determined (use a positive default)"},
+    // Issue #13: a node that one element alone touches (and no mass) is fixed by nothing.
+    {"MistypedNodeUsedByOneElement",
+     "network n\nparam m = 1\nmass body wheel m\nspring tyre wheel road k = 1\nspring s wheel ground k = 1\n"
+     "damper d wheell ground c = 1\nroad road\n",
+     "bad.isd:6:10: error: node 'wheell' carries no mass and only damper 'd' touches it: that element can carry no "
+     "force and nothing fixes the node's motion (did you mean 'wheel'?)"},
+    {"MistypedGroundUsedByOneElement", kHead + "damper d p grund c = k\n",
+     "bad.isd:5:12: error: node 'grund' carries no mass and only damper 'd' touches it: that element can carry no "
+     "force and nothing fixes the node's motion (did you mean 'ground'?)"},
+    {"DanglingSpringFromTheRoadNode", kHead + "spring t p loose k = k\n",
+     "bad.isd:5:12: error: node 'loose' carries no mass and only spring 't' touches it: that element can carry no "
+     "force and nothing fixes the node's motion (connect it to a second element or give it a mass)"},
+    {"DanglingSpringBetweenTwoMasslessNodes", kHead + "spring t a b k = k\n",
+     "bad.isd:5:10: error: node 'a' carries no mass and only spring 't' touches it: that element can carry no force "
+     "and nothing fixes the node's motion (connect it to a second element or give it a mass)"},
+    {"DanglingInerter", kHead + "mass body q k\nspring t q p k = k\ninerter i q free b = k\n",
+     "bad.isd:7:13: error: node 'free' carries no mass and only inerter 'i' touches it: that element can carry no "
+     "force and nothing fixes the node's motion (connect it to a second element or give it a mass)"},
+    // strtod flags subnormal results with ERANGE; they are finite numbers.
+    {"NumberUnderflowingToZero", kHead + "damper d p ground c = 1e-400\n",
+     "bad.isd:5:23: error: number out of range '1e-400'"},
 };
 
 INSTANTIATE_TEST_SUITE_P(Golden, ParserErrors, ::testing::ValuesIn(kCases),
@@ -153,6 +190,30 @@ TEST(ParserErrorsDeep, FileThatCannotBeOpened) {
     EXPECT_STREQ(e.what(), "/nonexistent/dir/x.isd: error: cannot open the network file");
     EXPECT_EQ(e.loc().line, 0);
   }
+}
+
+// An ifstream opens a directory and reads nothing, so a directory was called an empty network file.
+TEST(ParserErrorsDeep, DirectoryWasCalledAnEmptyFile) {
+  const std::string dir = ::testing::TempDir();
+  try {
+    parse_network_file(dir);
+    FAIL();
+  } catch (const Error& e) {
+    EXPECT_EQ(e.message(), "is a directory, not a network file") << e.what();
+    EXPECT_EQ(e.loc().line, 0);
+  }
+}
+
+// 1e-308 is subnormal: strtod sets ERANGE, and the reader called the literal out of range. In an
+// expression it is an exact rational and fine; a parameter value that small is refused by name,
+// because GiNaC cannot turn a subnormal double back into a number.
+TEST(ParserErrorsDeep, SubnormalNumberWasCalledOutOfRange) {
+  const Network net = parse_network("network n\nparam k = 1\nspring s p ground k = k + 1e-308\nroad p\n");
+  EXPECT_EQ(evaluate(*net.elements[0].coefficient, net.defaults()), 1.0);
+  EXPECT_EQ(error_of("network n\nparam k = 1e-308\nspring s p ground k = k\nroad p\n"),
+            "bad.isd:2:11: error: number too small for a parameter value (non-zero values must be at least "
+            "2.2250738585072014e-308 in magnitude)");
+  EXPECT_EQ(parse_network("network n\nparam k = 3e-308\nspring s p ground k = k\nroad p\n").params[0].value, 3e-308);
 }
 
 }  // namespace

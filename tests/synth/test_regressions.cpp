@@ -84,5 +84,61 @@ TEST(Regression, ConditionReasonsDependedOnSymbolCreationOrder) {
   EXPECT_EQ(series.conditions[0].reason, "inertance matrix is singular (det = b*m1*m2 = 0)");
 }
 
+// Issue #12 item 10: GiNaC::lcm of the row denominators in the transfer functions takes polynomials
+// only, so a function of a parameter in a coefficient (`mass m a sqrt(c)`) failed with GiNaC's
+// "lcm: arguments must be polynomials" at 1:1. Such subexpressions now stand in as symbols.
+TEST(Regression, FunctionOfParameterInCoefficientFailedInLcm) {
+  const Network net = parse_network(
+      "network n\nparam c = 4\nmass m a sqrt(c)\nspring s a road k = 1\ndamper d a road c = 1/sqrt(c)\n"
+      "road road\noutput y = disp(a)\n");
+  const DerivedModel m = derive(net);
+  ASSERT_EQ(m.transfer_functions.size(), 1u);
+  const ex& s = m.s;
+  const ex c = param(net, "c");
+  const ex damping = 1 / sqrt(c);
+  const ex expected = (damping * s + 1) / (sqrt(c) * s * s + damping * s + 1);
+  for (double cv : {4.0, 9.0, 0.25}) {
+    for (std::complex<double> sv : {std::complex<double>(0, 1), std::complex<double>(-0.5, 2)}) {
+      const GiNaC::exmap at{{c, cv}, {s, GiNaC::numeric(sv.real()) + GiNaC::I * GiNaC::numeric(sv.imag())}};
+      const ex diff = (m.transfer_functions[0] - expected).subs(at).evalf();
+      EXPECT_LT(std::abs(GiNaC::ex_to<GiNaC::numeric>(GiNaC::abs(diff)).to_double()), 1e-12) << cv << " " << sv;
+    }
+  }
+}
+
+// Issue #13: the reader's new structural checks must not refuse networks with a stationary answer.
+TEST(Regression, StationaryNetworksStayAcceptedByTheNewChecks) {
+  for (const std::string name : {"series_isd", "parallel_isd", "passive"})
+    EXPECT_NO_THROW(derive(parse_network_file(network_path(name)))) << name;
+  const char* accepted[] = {
+      // a massless node between two springs (springs in series)
+      "network n\nparam m = 1\nmass a top m\nspring s top mid k = 1\nspring t mid road k = 2\n"
+      "damper d top road c = 1\nroad road\noutput y = disp(mid)\n",
+      // a massless node between a spring and a damper (a Maxwell element)
+      "network n\nparam m = 1\nmass a top m\nspring s top mid k = 1\ndamper d mid ground c = 1\n"
+      "spring t top road k = 1\nroad road\n",
+      // a zero inertance where the node has a mass: the inerter is merely absent
+      "network n\nparam b = 0 [0, 1]\nmass a top 1\ninerter i top road b = b\nspring s top road k = 1\n"
+      "damper d top road c = 1\nroad road\n",
+  };
+  for (const char* text : accepted) EXPECT_NO_THROW(derive(parse_network(text))) << text;
+}
+
+// A group of massless nodes joined to each other but to neither ground nor the road floats: its
+// position is undetermined. derive() refuses it at the first element that touches it.
+TEST(Regression, FloatingMasslessIslandIsRefusedAtItsElement) {
+  const Network net = parse_network(
+      "network n\nparam m = 1\nmass a top m\nspring s top road k = 1\ndamper d top road c = 1\n"
+      "spring t u w k = 1\nspring v u w k = 1\nroad road\n",
+      "f.isd");
+  try {
+    derive(net);
+    FAIL() << "expected an Error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.loc().line, 6) << e.what();
+    EXPECT_NE(e.message().find("floating"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace isd::synth::test
