@@ -27,7 +27,7 @@ void add_sim_options(CLI::App& sub, SimArgs& s, bool duration_required) {
   if (duration_required) d->required();
   sub.add_option("--dt", s.dt, "RK4 step, s (default 0.001); the road noise is held over each step")->type_name("DT");
   sub.add_option("--transient", s.transient, "discarded start, s (default 5)")->type_name("T");
-  sub.add_option("--seed", s.seed, "seed of the road realisation (default 1)")->type_name("N");
+  add_seed_option(sub, s.seed, "seed of the road realisation, 0 to 4294967295 (default 1)");
 }
 
 sim::SimOptions sim_options(const SimArgs& s) {
@@ -126,6 +126,11 @@ int run_freq(const FreqArgs& a) {
   std::vector<double> f;
   try {
     method = sim::parse_freq_method(a.method);
+    if (!(a.from > 0)) throw UsageError("--from must be positive (Hz), got " + fmt(a.from));
+    if (!(a.from < a.to)) throw UsageError("--from must be below --to (got --from " + fmt(a.from) + " --to " + fmt(a.to) + ")");
+    if (!(a.to <= sim::kMaxFrequencyHz))
+      throw UsageError("--to must be at most " + fmt(sim::kMaxFrequencyHz) + " Hz (higher frequencies overflow the solve)");
+    if (a.points < 2) throw UsageError("--points must be at least 2");
     f = sim::log_space(a.from, a.to, a.points);
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());

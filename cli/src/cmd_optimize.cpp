@@ -296,7 +296,7 @@ Runner add_optimize(CLI::App& app) {
   sub->add_flag("--refine", a->refine, "refine the best design with Ceres bounded least squares");
   sub->add_option("--baseline", a->baseline, "the passive network J is measured against (default: passive)")->type_name("NET");
   sub->add_option("--baseline-set", a->baseline_sets, "override a baseline parameter, NAME=VALUE (repeatable)")->type_name("NAME=VALUE");
-  sub->add_option("--seed", a->seed, "seed of the GA and of the road realisation (default 1)")->type_name("N");
+  add_seed_option(*sub, a->seed, "seed of the GA and of the road realisation, 0 to 4294967295 (default 1)");
   sub->add_option("--threads", a->threads, "worker threads (default: all cores); results do not depend on it")->type_name("N");
   sub->add_option("--population", a->population, "population size (default 60)")->type_name("N");
   sub->add_option("--generations", a->generations, "generations (default 20)")->type_name("N");
@@ -317,7 +317,7 @@ Runner add_calibrate(CLI::App& app) {
   auto* sub = app.add_subcommand("calibrate", "identify what the paper leaves unstated from its own RMS tables");
   sub->add_option("data", a->what, "the data set: paper")->required();
   add_common_options(*sub, a->common, false);
-  sub->add_option("--seed", a->seed, "seed of the global search (default 1)")->type_name("N");
+  add_seed_option(*sub, a->seed, "seed of the global search, 0 to 4294967295 (default 1)");
   sub->add_option("--threads", a->threads, "worker threads (default: all cores)")->type_name("N");
   sub->add_flag("--weight-by-precision", a->weight_by_precision, "divide each residual by the paper's printed precision");
   return [a] { return run_calibrate(*a); };
@@ -328,7 +328,7 @@ Runner add_reproduce(CLI::App& app) {
   auto* sub = app.add_subcommand("reproduce", "the whole paper: tables, figures and a report");
   add_common_options(*sub, a->common, false);
   sub->add_option("--out", a->options.out_dir, "output directory (default ./reproduce-out)")->type_name("DIR");
-  sub->add_option("--seed", a->options.seed, "master seed (default 1)")->type_name("N");
+  add_seed_option(*sub, a->options.seed, "master seed, 0 to 4294967295 (default 1)");
   sub->add_flag("--quick", a->options.quick, "smoke run: tiny GA, short simulations (still writes every file)");
   sub->add_option("--threads", a->options.threads, "worker threads (default: all cores)")->type_name("N");
   sub->add_flag("--skip-calibration", a->options.skip_calibration, "use the contract's road defaults and the shipped passive k1, c");

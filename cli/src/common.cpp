@@ -25,6 +25,17 @@ void add_common_options(CLI::App& sub, CommonOptions& o, bool with_network) {
   sub.add_flag("--json", o.json, "machine-readable result on stdout (messages go to stderr)");
 }
 
+CLI::Validator seed_validator() {
+  return CLI::Validator(
+      [](std::string& text) -> std::string {
+        const std::string why = "seed must be an integer from 0 to " + std::to_string(kMaxSeed) + ", got '" + text + "'";
+        if (text.empty() || text.size() > 10 || text.find_first_not_of("0123456789") != std::string::npos) return why;
+        if (std::stoull(text) > kMaxSeed) return why;
+        return {};
+      },
+      "0.." + std::to_string(kMaxSeed), "SEED");
+}
+
 sim::RoadSpec road_from(const CommonOptions& o) {
   sim::RoadSpec road;
   try {
@@ -50,8 +61,11 @@ double parse_number(const std::string& text, const std::string& what) {
   errno = 0;
   char* end = nullptr;
   const double v = std::strtod(text.c_str(), &end);
-  if (text.empty() || end != text.c_str() + text.size() || errno == ERANGE || !std::isfinite(v))
+  if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v))
     throw UsageError(what + ": '" + text + "' is not a finite number");
+  // ERANGE also flags subnormal results (1e-308), which are finite and exact enough; only a
+  // non-zero number that underflows all the way to 0 is out of range.
+  if (errno == ERANGE && v == 0) throw UsageError(what + ": '" + text + "' is too small for a double (it would be 0)");
   return v;
 }
 

@@ -38,6 +38,17 @@ struct CommonOptions {
 /// Registers the network argument and the common options on a subcommand.
 void add_common_options(CLI::App& sub, CommonOptions& o, bool with_network = true);
 
+/// Every seed option takes 0 … 2^32 − 1: the GA's seeds (pagmo) are 32-bit `unsigned`, and one range
+/// for all subcommands means a seed that works for one works for all. Anything else is a usage error.
+constexpr unsigned long long kMaxSeed = 4294967295ULL;
+/// Checks the text of a --seed before CLI11 converts it (a conversion alone would wrap "-1").
+CLI::Validator seed_validator();
+template <class T>
+CLI::Option* add_seed_option(CLI::App& sub, T& seed, const std::string& help) {
+  static_assert(sizeof(T) >= 4, "a seed variable must hold 32 bits");
+  return sub.add_option("--seed", seed, help)->type_name("N")->check(seed_validator());
+}
+
 /// The road of the common options (contract defaults where unset). Throws UsageError.
 sim::RoadSpec road_from(const CommonOptions& o);
 

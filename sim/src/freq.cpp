@@ -177,9 +177,9 @@ std::string eigen_text(cd l) {
 void validate_frequencies(const std::vector<double>& f_hz) {
   if (f_hz.empty()) throw std::invalid_argument("frequency response: no frequencies given");
   for (size_t i = 0; i < f_hz.size(); ++i)
-    if (!(std::isfinite(f_hz[i]) && f_hz[i] > 0.0))
+    if (!(std::isfinite(f_hz[i]) && f_hz[i] > 0.0 && f_hz[i] <= kMaxFrequencyHz))
       throw std::invalid_argument("frequency response: frequency " + std::to_string(i) + " is " + fmt(f_hz[i]) +
-                                  " Hz; frequencies must be finite and > 0");
+                                  " Hz; frequencies must be > 0 and at most " + fmt(kMaxFrequencyHz) + " Hz");
 }
 
 void validate_options(const FreqOptions& o) {
@@ -574,8 +574,9 @@ const char* to_string(FreqMethod m) {
 }
 
 std::vector<double> log_space(double f1, double f2, int n) {
-  if (!(std::isfinite(f1) && std::isfinite(f2) && f1 > 0.0 && f1 < f2))
-    throw std::invalid_argument("log_space: need 0 < f1 < f2, got f1 = " + fmt(f1) + ", f2 = " + fmt(f2));
+  if (!(std::isfinite(f1) && std::isfinite(f2) && f1 > 0.0 && f1 < f2 && f2 <= kMaxFrequencyHz))
+    throw std::invalid_argument("log_space: need 0 < f1 < f2 <= " + fmt(kMaxFrequencyHz) + ", got f1 = " + fmt(f1) +
+                                ", f2 = " + fmt(f2));
   if (n < 2) throw std::invalid_argument("log_space: need at least 2 points, got " + std::to_string(n));
   std::vector<double> f(n);
   const double l1 = std::log(f1), l2 = std::log(f2);
@@ -588,9 +589,9 @@ std::vector<double> log_space(double f1, double f2, int n) {
 std::vector<std::vector<std::complex<double>>> linear_response(const Model& model, const std::vector<double>& p,
                                                                const std::vector<double>& f_hz) {
   for (size_t i = 0; i < f_hz.size(); ++i)
-    if (!(std::isfinite(f_hz[i]) && f_hz[i] >= 0.0))
+    if (!(std::isfinite(f_hz[i]) && f_hz[i] >= 0.0 && f_hz[i] <= kMaxFrequencyHz))
       throw std::invalid_argument("linear_response: frequency " + std::to_string(i) + " is " + fmt(f_hz[i]) +
-                                  " Hz; frequencies must be finite and >= 0");
+                                  " Hz; frequencies must be >= 0 and at most " + fmt(kMaxFrequencyHz) + " Hz");
   const Prepared prep = prepare(model, p);
   const Linearisation lin = linearise(model, prep);
   HessenbergSolver solver(lin);
@@ -642,6 +643,15 @@ FreqResult freq_response(const Model& model, const std::vector<double>& p, const
       for (size_t i = 0; i < f_hz.size(); ++i) {
         solver.solve(kTwoPi * f_hz[i], nullptr, y.data());
         for (int o = 0; o < lin.ny; ++o) r.magnitude[o][i] = std::sqrt(std::norm(y[o]));
+        // Extreme coefficients can still overflow the solve: say so rather than print NaN rows.
+        for (int o = 0; o < lin.ny; ++o)
+          if (!std::isfinite(r.magnitude[o][i])) {
+            r.status = Status::Inadmissible;
+            r.message = "model '" + model.name() + "': the response at " + fmt(f_hz[i]) +
+                        " Hz overflows double precision for these parameters";
+            r.magnitude.clear();
+            return r;
+          }
       }
       return r;
     }

@@ -4,3 +4,9 @@ target_link_libraries(cli_test_contract PRIVATE nlohmann_json::nlohmann_json Pkg
 target_compile_definitions(cli_test_contract PRIVATE ISD_BINARY="$<TARGET_FILE:isd>")
 add_dependencies(cli_test_contract isd)
 gtest_discover_tests(cli_test_contract PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)
+
+add_executable(cli_test_input_validation test_input_validation.cpp)
+target_link_libraries(cli_test_input_validation PRIVATE GTest::gtest_main isd_warnings)
+target_compile_definitions(cli_test_input_validation PRIVATE ISD_BINARY="$<TARGET_FILE:isd>")
+add_dependencies(cli_test_input_validation isd)
+gtest_discover_tests(cli_test_input_validation PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)

@@ -272,4 +272,22 @@ TEST(FreqResponse, BadArgumentsThrow) {
   EXPECT_THROW(isd::sim::freq_response(oscillator(), {1.0}, {1.0}, FreqMethod::Linear), std::invalid_argument);
 }
 
+// Issue #12 item 10: at very high frequencies ω² B2 and the pivots' |a|² (a ~ ω²) overflow, and
+// `isd freq` printed NaN rows (from about 1e77 Hz on this model). Frequencies above kMaxFrequencyHz are refused; up to it every magnitude is finite and
+// at the high-frequency asymptote (X/Q → b/(m + b) for the oscillator with an inerter).
+TEST(FreqResponse, FrequenciesAbove1e150GaveNanRows) {
+  const auto p = osc_params(300, 20000, 0, 1500, 1.0, 25.0);
+  for (double f : {1e80, 1e150, 1e200, 2 * isd::sim::kMaxFrequencyHz}) {
+    EXPECT_THROW(isd::sim::freq_response(oscillator(), p, {1.0, f}, FreqMethod::Linear), std::invalid_argument) << f;
+    EXPECT_THROW(isd::sim::linear_response(oscillator(), p, {f}), std::invalid_argument) << f;
+    EXPECT_THROW(isd::sim::log_space(1.0, f, 10), std::invalid_argument) << f;
+  }
+  const auto f = isd::sim::log_space(1.0, isd::sim::kMaxFrequencyHz, 80);
+  const auto r = isd::sim::freq_response(oscillator(), p, f, FreqMethod::Linear);
+  ASSERT_TRUE(r.ok()) << r.message;
+  for (const auto& column : r.magnitude)
+    for (double v : column) EXPECT_TRUE(std::isfinite(v));
+  EXPECT_NEAR(r.magnitude[0].back(), 25.0 / 325.0, 1e-12);
+}
+
 }  // namespace

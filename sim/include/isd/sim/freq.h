@@ -44,7 +44,15 @@ struct FreqResult {
   bool ok() const { return status == Status::Ok; }
 };
 
-/// n log-spaced frequencies from f1 to f2 (inclusive); throws std::invalid_argument if not 0 < f1 < f2, n ≥ 2.
+/// The highest frequency accepted, Hz. The solve squares ω (ω² B2) and squares pivots that grow
+/// like ω² (|a|² in 1/a), so ω⁴ must stay far inside a double: the old limit-free code gave NaN rows
+/// from about 1e77 Hz. 1e30 Hz leaves that headroom for extreme coefficients and is far above any
+/// mechanical frequency (every model is at its high-frequency asymptote there). A response that
+/// still overflows below it is reported in the status, never printed as NaN.
+constexpr double kMaxFrequencyHz = 1e30;
+
+/// n log-spaced frequencies from f1 to f2 (inclusive); throws std::invalid_argument if not
+/// 0 < f1 < f2 ≤ kMaxFrequencyHz, n ≥ 2.
 std::vector<double> log_space(double f1, double f2, int n);
 
 /// Magnitude of every output per unit road amplitude at each f_hz (> 0, any order; the nonlinear methods
