@@ -59,6 +59,7 @@ class Deriver {
     qdd_ = m_.inputs[2];
     nodes();
     check_floating();
+    check_determinacy(net_);  // network.cpp: dangling massless nodes, zero inertance at the defaults
     classify();
     choose_states();
     force_placeholders();

@@ -201,6 +201,16 @@ const char* usage(const std::string& kw) {
   return "output NAME = EXPR";
 }
 
+const char* element_kind_name(ElementKind k) {
+  switch (k) {
+    case ElementKind::Mass: return "mass";
+    case ElementKind::Spring: return "spring";
+    case ElementKind::Damper: return "damper";
+    case ElementKind::Inerter: return "inerter";
+  }
+  return "element";
+}
+
 class FileReader {
  public:
   FileReader(const std::string& text, const std::string& file) : text_(text) { net_.file = file; }
@@ -391,6 +401,7 @@ class FileReader {
       e.kind = ElementKind::Mass;
       const Piece node = need_name(cur, kw.text, "NODE");
       e.a = node.text;
+      e.a_loc = SourceLoc{net_.file, line, node.column};
       masses_at_.push_back({node.text, SourceLoc{net_.file, line, node.column}});
       note_node(node);
       pe.expr = {need_expr(cur, kw.text, "EXPR"), line, detail::ExprContext::Coefficient};
@@ -403,7 +414,8 @@ class FileReader {
       e.b = b.text;
       note_node(a);
       note_node(b);
-      for (const Piece* end : {&a, &b}) node_uses_[end->text].push_back({net_.elements.size(), cur.loc(end->column)});
+      e.a_loc = cur.loc(a.column);
+      e.b_loc = cur.loc(b.column);
       const Piece which = cur.name();
       const char* coef = e.kind == ElementKind::Spring ? "k" : e.kind == ElementKind::Damper ? "c" : "b";
       const bool law_allowed = e.kind != ElementKind::Inerter;
@@ -451,69 +463,6 @@ class FileReader {
       if (node == net_.road_node)
         fail(loc.line, loc.column, "a mass cannot sit on the road node '" + node + "' (its motion is prescribed)");
     }
-    check_dangling_nodes();
-    check_zero_inertance();
-  }
-
-  // A node without mass that one element alone touches: its force balance makes that element's force
-  // zero, so the element does nothing and the node's motion is fixed by nothing (a damper's far end
-  // drifts, an inerter's keeps any velocity). Almost always a mistyped node name.
-  void check_dangling_nodes() const {
-    std::set<std::string> massive;
-    for (const auto& m : masses_at_) massive.insert(m.first);
-    for (const std::string& node : net_.nodes) {
-      if (node == "ground" || node == net_.road_node || massive.count(node)) continue;
-      const auto it = node_uses_.find(node);
-      if (it == node_uses_.end() || it->second.size() != 1) continue;
-      const auto& [index, loc] = it->second.front();
-      const Element& e = net_.elements[index];
-      std::string message = "node '" + node + "' carries no mass and only " + kind_name(e.kind) + " '" + e.name +
-                            "' touches it: that element can carry no force and nothing fixes the node's motion";
-      const std::string near = nearest_node(node);
-      message += near.empty() ? " (connect it to a second element or give it a mass)" : " (did you mean '" + near + "'?)";
-      fail(loc.line, loc.column, message);
-    }
-  }
-
-  static const char* kind_name(ElementKind k) {
-    switch (k) {
-      case ElementKind::Mass: return "mass";
-      case ElementKind::Spring: return "spring";
-      case ElementKind::Damper: return "damper";
-      case ElementKind::Inerter: return "inerter";
-    }
-    return "element";
-  }
-
-  /// Levenshtein distance, O(|a|·|b|) time and O(|b|) memory; names are short.
-  static size_t edit_distance(const std::string& a, const std::string& b) {
-    std::vector<size_t> row(b.size() + 1);
-    for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-    for (size_t i = 1; i <= a.size(); ++i) {
-      size_t diag = row[0];
-      row[0] = i;
-      for (size_t j = 1; j <= b.size(); ++j) {
-        const size_t up = row[j];
-        row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-        diag = up;
-      }
-    }
-    return row[b.size()];
-  }
-
-  /// The closest other node (ground included) within edit distance 2 and shorter than the name
-  /// itself, first in file order on ties.
-  std::string nearest_node(const std::string& node) const {
-    std::string best;
-    size_t best_d = 3;
-    std::vector<std::string> candidates = net_.nodes;
-    if (!node_set_.count("ground")) candidates.push_back("ground");
-    for (const std::string& c : candidates) {
-      if (c == node || std::max(c.size(), node.size()) - std::min(c.size(), node.size()) >= best_d) continue;
-      const size_t d = edit_distance(node, c);
-      if (d < best_d && d < node.size()) best_d = d, best = c;  // 'a' is not a typo of 'p'
-    }
-    return best;
   }
 
   // A coefficient (mass, k, c, b) at the parameters' defaults: masses must be positive, the others
@@ -537,32 +486,8 @@ class FileReader {
     }
     const char* what = e.kind == ElementKind::Spring ? "stiffness k" : e.kind == ElementKind::Damper ? "damping c" : "inertance b";
     if (n.is_negative())
-      fail(line, col, std::string(kind_name(e.kind)) + " '" + e.name + "' has " + what + " = " + show(n.to_double()) +
+      fail(line, col, std::string(element_kind_name(e.kind)) + " '" + e.name + "' has " + what + " = " + show(n.to_double()) +
                           " at the parameters' defaults; it must not be negative");
-    default_coefficient_zero_[pe.index] = n.is_zero();
-  }
-
-  // A massless node whose inerters all have inertance 0 at the defaults has a zero row in the
-  // inertance matrix: its acceleration is not determined. Reported at the node's first inerter.
-  void check_zero_inertance() const {
-    std::set<std::string> massive;
-    for (const auto& m : masses_at_) massive.insert(m.first);
-    for (const auto& [node, uses] : node_uses_) {
-      if (node == "ground" || node == net_.road_node || massive.count(node)) continue;
-      bool all_zero = true;
-      const PendingElement* first = nullptr;
-      for (const auto& use : uses) {
-        const Element& e = net_.elements[use.first];
-        if (e.kind != ElementKind::Inerter) continue;
-        all_zero = all_zero && default_coefficient_zero_.at(use.first);  // an inerter always has its b
-        if (first == nullptr) first = &pending_elements_[use.first];
-      }
-      if (first == nullptr || !all_zero) continue;
-      const Element& e = net_.elements[first->index];
-      fail(first->expr.line, first->expr.text.column,
-           "inerter '" + e.name + "' has inertance b = 0 at the parameters' defaults, and it gives the massless node '" +
-               node + "' its only inertia: the node's acceleration is not determined (use a positive default)");
-    }
   }
 
   GiNaC::ex parse(const PendingExpr& pe) {
@@ -622,6 +547,7 @@ class FileReader {
         e.law = value;
       } else {
         e.coefficient = value;
+        e.coefficient_loc = SourceLoc{net_.file, pe.expr.line, pe.expr.text.column};
         e.law = e.kind == ElementKind::Spring ? value * net_.x : e.kind == ElementKind::Damper ? value * net_.v : value;
         check_coefficient(e, pe);
       }
@@ -644,13 +570,95 @@ class FileReader {
   std::map<std::string, GiNaC::symbol> param_table_;
   std::set<std::string> node_set_;
   std::map<std::string, int> param_line_, element_line_, output_line_;
-  /// Per node, the non-mass elements that touch it (index, where the node is named).
-  std::map<std::string, std::vector<std::pair<size_t, SourceLoc>>> node_uses_;
   GiNaC::exmap defaults_;
-  std::map<size_t, bool> default_coefficient_zero_;  ///< per element with a coefficient: is it 0 at the defaults
+};
+
+/// Levenshtein distance, O(|a|·|b|) time and O(|b|) memory; names are short.
+size_t edit_distance(const std::string& a, const std::string& b) {
+  std::vector<size_t> row(b.size() + 1);
+  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (size_t i = 1; i <= a.size(); ++i) {
+    size_t diag = row[0];
+    row[0] = i;
+    for (size_t j = 1; j <= b.size(); ++j) {
+      const size_t up = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diag = up;
+    }
+  }
+  return row[b.size()];
+}
+
+/// The closest other node (ground included) within edit distance 2 and shorter than the name
+/// itself, first in file order on ties; empty when there is none.
+std::string nearest_node(const Network& net, const std::string& node) {
+  std::string best;
+  size_t best_d = 3;
+  std::vector<std::string> candidates = net.nodes;
+  if (!net.has_node("ground")) candidates.push_back("ground");
+  for (const std::string& c : candidates) {
+    if (c == node || std::max(c.size(), node.size()) - std::min(c.size(), node.size()) >= best_d) continue;
+    const size_t d = edit_distance(node, c);
+    if (d < best_d && d < node.size()) best_d = d, best = c;  // 'a' is not a typo of 'p'
+  }
+  return best;
+}
+
+struct NodeUse {
+  const Element* element;
+  const SourceLoc* loc;  ///< where the element names the node
 };
 
 }  // namespace
+
+void check_determinacy(const Network& net) {
+  std::set<std::string> massive;
+  std::map<std::string, std::vector<NodeUse>> uses;  // per node, the non-mass elements naming it
+  for (const Element& e : net.elements) {
+    if (e.kind == ElementKind::Mass) {
+      massive.insert(e.a);
+      continue;
+    }
+    uses[e.a].push_back({&e, &e.a_loc});
+    uses[e.b].push_back({&e, &e.b_loc});
+  }
+  auto free_massless = [&](const std::string& n) { return n != "ground" && n != net.road_node && !massive.count(n); };
+  // A massless node that one element alone touches: its force balance makes that element's force
+  // zero, so the element does nothing and nothing fixes the node (a spring's far end only follows,
+  // a damper's drifts, an inerter's keeps any velocity). Almost always a mistyped node name.
+  for (const std::string& node : net.nodes) {
+    const auto it = uses.find(node);
+    if (!free_massless(node) || it == uses.end() || it->second.size() != 1) continue;
+    const NodeUse& u = it->second.front();
+    std::string message = "node '" + node + "' carries no mass and only " + element_kind_name(u.element->kind) + " '" +
+                          u.element->name + "' touches it: that element can carry no force and nothing fixes the node's motion";
+    const std::string near = nearest_node(net, node);
+    message += near.empty() ? " (connect it to a second element or give it a mass)" : " (did you mean '" + near + "'?)";
+    throw Error(*u.loc, message);
+  }
+  // A massless node whose inerters all have inertance 0 at the defaults has a zero row in the
+  // inertance matrix: its acceleration is not determined. Reported at the node's first inerter.
+  const GiNaC::exmap defaults = net.defaults();
+  for (const std::string& node : net.nodes) {
+    const auto it = uses.find(node);
+    if (!free_massless(node) || it == uses.end()) continue;
+    const Element* first = nullptr;
+    bool all_zero = true;
+    for (const NodeUse& u : it->second) {
+      if (u.element->kind != ElementKind::Inerter || !u.element->coefficient) continue;
+      if (first == nullptr) first = u.element;
+      try {
+        all_zero = all_zero && u.element->coefficient->subs(defaults).evalf().is_zero();
+      } catch (const std::exception&) {
+        all_zero = false;  // not evaluable at the defaults: the reader has said so already
+      }
+    }
+    if (first == nullptr || !all_zero) continue;
+    throw Error(first->coefficient_loc,
+                "inerter '" + first->name + "' has inertance b = 0 at the parameters' defaults, and it gives the massless node '" +
+                    node + "' its only inertia: the node's acceleration is not determined (use a positive default)");
+  }
+}
 
 Network parse_network(const std::string& text, const std::string& file) { return FileReader(text, file).run(); }
 

@@ -344,9 +344,12 @@ TEST(Refusals, FloatingNode) {
 
 TEST(Refusals, SingularInertance) {
   // A massless node touched only by an inerter of inertance 0: nothing determines its acceleration.
+  // Reported at the inerter's coefficient since issue #12 item 10 (it was the network line, 1:1).
   const std::string err = derive_error("network n\nparam m = 1\nparam k = 1\nmass body a m\n"
                                        "spring s a road k = k\ninerter i a mid b = 0\ndamper d mid ground c = k\nroad road\n");
-  EXPECT_EQ(err, "net.isd:1:1: error: singular inertance matrix: the motion of node(s) 'a', 'mid' is not determined");
+  EXPECT_EQ(err, "net.isd:6:21: error: inerter 'i' has inertance b = 0 at the parameters' defaults, and it gives the "
+                 "massless node 'mid' its only inertia: the node's acceleration is not determined (use a positive default)");
+
 }
 
 TEST(Refusals, UndefinedOutputDisplacementOfCyclicNode) {

@@ -133,12 +133,36 @@ const Case kCases[] = {
      "bad.isd:5:23: error: damper 'd' has damping c = -1 at the parameters' defaults; it must not be negative"},
     {"NegativeInertanceExpression", kHead + "inerter i p ground b = k - 3\n",
      "bad.isd:5:24: error: inerter 'i' has inertance b = -2 at the parameters' defaults; it must not be negative"},
+    // strtod flags subnormal results with ERANGE; they are finite numbers.
+    {"NumberUnderflowingToZero", kHead + "damper d p ground c = 1e-400\n",
+     "bad.isd:5:23: error: number out of range '1e-400'"},
+};
+
+INSTANTIATE_TEST_SUITE_P(Golden, ParserErrors, ::testing::ValuesIn(kCases),
+                         [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
+
+// Issue #13: what check_determinacy() (called by derive(), not by the reader: admittance() takes
+// port networks whose terminals one element touches) refuses. These passed derive() and failed
+// only after a compile, with an eigenvalue message.
+std::string determinacy_error_of(const std::string& text) {
+  try {
+    check_determinacy(parse_network(text, "bad.isd"));
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+class DeterminacyErrors : public ::testing::TestWithParam<Case> {};
+
+TEST_P(DeterminacyErrors, ExactMessage) { EXPECT_EQ(determinacy_error_of(GetParam().text), GetParam().message); }
+
+const Case kDeterminacyCases[] = {
     {"ZeroInertanceDefaultPassedDerive",
      "network n\nparam b = 0 [0, 300]\nparam m = 1\nmass body top m\ninerter i top mid b = b\n"
      "damper d mid road c = 1\nspring s top road k = 1\nroad road\n",
      "bad.isd:5:23: error: inerter 'i' has inertance b = 0 at the parameters' defaults, and it gives the massless node "
      "'mid' its only inertia: the node's acceleration is not determined (use a positive default)"},
-    // Issue #13: a node that one element alone touches (and no mass) is fixed by nothing.
     {"MistypedNodeUsedByOneElement",
      "network n\nparam m = 1\nmass body wheel m\nspring tyre wheel road k = 1\nspring s wheel ground k = 1\n"
      "damper d wheell ground c = 1\nroad road\n",
@@ -156,13 +180,15 @@ const Case kCases[] = {
     {"DanglingInerter", kHead + "mass body q k\nspring t q p k = k\ninerter i q free b = k\n",
      "bad.isd:7:13: error: node 'free' carries no mass and only inerter 'i' touches it: that element can carry no "
      "force and nothing fixes the node's motion (connect it to a second element or give it a mass)"},
-    // strtod flags subnormal results with ERANGE; they are finite numbers.
-    {"NumberUnderflowingToZero", kHead + "damper d p ground c = 1e-400\n",
-     "bad.isd:5:23: error: number out of range '1e-400'"},
 };
 
-INSTANTIATE_TEST_SUITE_P(Golden, ParserErrors, ::testing::ValuesIn(kCases),
+INSTANTIATE_TEST_SUITE_P(Golden, DeterminacyErrors, ::testing::ValuesIn(kDeterminacyCases),
                          [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
+
+// The same texts are fine for the reader alone: a port network for admittance() is one.
+TEST(DeterminacyErrorsAreNotParseErrors, PortNetworksStillParse) {
+  for (const Case& c : kDeterminacyCases) EXPECT_EQ(error_of(c.text), "(no error)") << c.name;
+}
 
 TEST(ParserErrorsDeep, TenThousandDeepNestingFailsAtTheLimit) {
   const std::string deep = std::string(10000, '(') + "k" + std::string(10000, ')');

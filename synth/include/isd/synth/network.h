@@ -52,6 +52,8 @@ struct Element {
   GiNaC::ex law;                        ///< force law (spring, damper) or coefficient (mass, inerter)
   std::optional<GiNaC::ex> coefficient; ///< set when the file gave `k =` / `c =` / `b =` / a mass
   SourceLoc loc;
+  SourceLoc a_loc, b_loc;               ///< where the statement names A (or a mass's NODE) and B
+  SourceLoc coefficient_loc;            ///< where the coefficient's expression starts
 };
 
 /// A response. `expr` uses parameter symbols and the placeholders of Network::observable().
@@ -91,6 +93,12 @@ struct Network {
   /// GiNaC substitution list taking every parameter symbol to its default value.
   GiNaC::exmap defaults() const;
 };
+
+/// Checks that a network meant to be a vehicle model (not a port network for admittance()) can have
+/// a stationary answer: no massless node other than ground and the road that only one element
+/// touches (with "did you mean …" for a near node name), no massless node whose inerters all have
+/// inertance 0 at the defaults. Throws Error at the offending statement. derive() calls it.
+void check_determinacy(const Network& net);
 
 /// Parse a network file. Throws Error with FILE:LINE:COL for any problem in the text.
 Network parse_network_file(const std::string& path);
