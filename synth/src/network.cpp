@@ -43,6 +43,16 @@ const Element* Network::find_element(const std::string& n) const {
   return nullptr;
 }
 
+const char* element_kind_name(ElementKind k) {
+  switch (k) {
+    case ElementKind::Mass: return "mass";
+    case ElementKind::Spring: return "spring";
+    case ElementKind::Damper: return "damper";
+    case ElementKind::Inerter: return "inerter";
+  }
+  return "element";
+}
+
 bool Network::has_node(const std::string& n) const { return std::find(nodes.begin(), nodes.end(), n) != nodes.end(); }
 
 std::vector<std::string> Network::design_variables() const {
@@ -199,16 +209,6 @@ const char* usage(const std::string& kw) {
   if (kw == "inerter") return "inerter NAME A B b = EXPR";
   if (kw == "road") return "road NODE";
   return "output NAME = EXPR";
-}
-
-const char* element_kind_name(ElementKind k) {
-  switch (k) {
-    case ElementKind::Mass: return "mass";
-    case ElementKind::Spring: return "spring";
-    case ElementKind::Damper: return "damper";
-    case ElementKind::Inerter: return "inerter";
-  }
-  return "element";
 }
 
 class FileReader {
@@ -573,92 +573,7 @@ class FileReader {
   GiNaC::exmap defaults_;
 };
 
-/// Levenshtein distance, O(|a|·|b|) time and O(|b|) memory; names are short.
-size_t edit_distance(const std::string& a, const std::string& b) {
-  std::vector<size_t> row(b.size() + 1);
-  for (size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (size_t i = 1; i <= a.size(); ++i) {
-    size_t diag = row[0];
-    row[0] = i;
-    for (size_t j = 1; j <= b.size(); ++j) {
-      const size_t up = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diag + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diag = up;
-    }
-  }
-  return row[b.size()];
-}
-
-/// The closest other node (ground included) within edit distance 2 and shorter than the name
-/// itself, first in file order on ties; empty when there is none.
-std::string nearest_node(const Network& net, const std::string& node) {
-  std::string best;
-  size_t best_d = 3;
-  std::vector<std::string> candidates = net.nodes;
-  if (!net.has_node("ground")) candidates.push_back("ground");
-  for (const std::string& c : candidates) {
-    if (c == node || std::max(c.size(), node.size()) - std::min(c.size(), node.size()) >= best_d) continue;
-    const size_t d = edit_distance(node, c);
-    if (d < best_d && d < node.size()) best_d = d, best = c;  // 'a' is not a typo of 'p'
-  }
-  return best;
-}
-
-struct NodeUse {
-  const Element* element;
-  const SourceLoc* loc;  ///< where the element names the node
-};
-
 }  // namespace
-
-void check_determinacy(const Network& net) {
-  std::set<std::string> massive;
-  std::map<std::string, std::vector<NodeUse>> uses;  // per node, the non-mass elements naming it
-  for (const Element& e : net.elements) {
-    if (e.kind == ElementKind::Mass) {
-      massive.insert(e.a);
-      continue;
-    }
-    uses[e.a].push_back({&e, &e.a_loc});
-    uses[e.b].push_back({&e, &e.b_loc});
-  }
-  auto free_massless = [&](const std::string& n) { return n != "ground" && n != net.road_node && !massive.count(n); };
-  // A massless node that one element alone touches: its force balance makes that element's force
-  // zero, so the element does nothing and nothing fixes the node (a spring's far end only follows,
-  // a damper's drifts, an inerter's keeps any velocity). Almost always a mistyped node name.
-  for (const std::string& node : net.nodes) {
-    const auto it = uses.find(node);
-    if (!free_massless(node) || it == uses.end() || it->second.size() != 1) continue;
-    const NodeUse& u = it->second.front();
-    std::string message = "node '" + node + "' carries no mass and only " + element_kind_name(u.element->kind) + " '" +
-                          u.element->name + "' touches it: that element can carry no force and nothing fixes the node's motion";
-    const std::string near = nearest_node(net, node);
-    message += near.empty() ? " (connect it to a second element or give it a mass)" : " (did you mean '" + near + "'?)";
-    throw Error(*u.loc, message);
-  }
-  // A massless node whose inerters all have inertance 0 at the defaults has a zero row in the
-  // inertance matrix: its acceleration is not determined. Reported at the node's first inerter.
-  const GiNaC::exmap defaults = net.defaults();
-  for (const std::string& node : net.nodes) {
-    const auto it = uses.find(node);
-    if (!free_massless(node) || it == uses.end()) continue;
-    const Element* first = nullptr;
-    bool all_zero = true;
-    for (const NodeUse& u : it->second) {
-      if (u.element->kind != ElementKind::Inerter || !u.element->coefficient) continue;
-      if (first == nullptr) first = u.element;
-      try {
-        all_zero = all_zero && u.element->coefficient->subs(defaults).evalf().is_zero();
-      } catch (const std::exception&) {
-        all_zero = false;  // not evaluable at the defaults: the reader has said so already
-      }
-    }
-    if (first == nullptr || !all_zero) continue;
-    throw Error(first->coefficient_loc,
-                "inerter '" + first->name + "' has inertance b = 0 at the parameters' defaults, and it gives the massless node '" +
-                    node + "' its only inertia: the node's acceleration is not determined (use a positive default)");
-  }
-}
 
 Network parse_network(const std::string& text, const std::string& file) { return FileReader(text, file).run(); }
 

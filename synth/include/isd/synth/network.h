@@ -40,6 +40,8 @@ struct Param {
 };
 
 enum class ElementKind { Mass, Spring, Damper, Inerter };
+/// "mass", "spring", "damper" or "inerter", as in the file.
+const char* element_kind_name(ElementKind k);
 
 /// One element. For a mass `b` is empty and `a` is its node; the law is the mass.
 /// For springs the law is F(x) in the element's deflection symbol `x`, for dampers F(v) in `v`,
