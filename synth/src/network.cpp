@@ -14,6 +14,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <set>
 #include <sstream>
 
@@ -42,6 +43,16 @@ const Element* Network::find_element(const std::string& n) const {
   for (const Element& e : elements)
     if (e.name == n) return &e;
   return nullptr;
+}
+
+const char* element_kind_name(ElementKind k) {
+  switch (k) {
+    case ElementKind::Mass: return "mass";
+    case ElementKind::Spring: return "spring";
+    case ElementKind::Damper: return "damper";
+    case ElementKind::Inerter: return "inerter";
+  }
+  return "element";
 }
 
 bool Network::has_node(const std::string& n) const { return std::find(nodes.begin(), nodes.end(), n) != nodes.end(); }
@@ -392,6 +403,7 @@ class FileReader {
       e.kind = ElementKind::Mass;
       const Piece node = need_name(cur, kw.text, "NODE");
       e.a = node.text;
+      e.a_loc = SourceLoc{net_.file, line, node.column};
       masses_at_.push_back({node.text, SourceLoc{net_.file, line, node.column}});
       note_node(node);
       pe.expr = {need_expr(cur, kw.text, "EXPR"), line, detail::ExprContext::Coefficient};
@@ -404,6 +416,8 @@ class FileReader {
       e.b = b.text;
       note_node(a);
       note_node(b);
+      e.a_loc = cur.loc(a.column);
+      e.b_loc = cur.loc(b.column);
       const Piece which = cur.name();
       const char* coef = e.kind == ElementKind::Spring ? "k" : e.kind == ElementKind::Damper ? "c" : "b";
       const bool law_allowed = e.kind != ElementKind::Inerter;
@@ -453,6 +467,31 @@ class FileReader {
     }
   }
 
+  // A coefficient (mass, k, c, b) at the parameters' defaults: masses must be positive, the others
+  // must not be negative; a negative stiffness, damping or inertance is not a passive element.
+  void check_coefficient(const Element& e, const PendingElement& pe) {
+    const int line = pe.expr.line, col = pe.expr.text.column;
+    GiNaC::ex value;
+    try {
+      value = e.coefficient->subs(defaults_).evalf();
+    } catch (const std::exception& ex) {
+      fail(line, col, "cannot evaluate the coefficient of '" + e.name + "' at the parameters' defaults: " + ex.what());
+    }
+    if (!GiNaC::is_a<GiNaC::numeric>(value) || !GiNaC::ex_to<GiNaC::numeric>(value).is_real())
+      fail(line, col, "the coefficient of '" + e.name + "' is not a real number at the parameters' defaults");
+    // Signs from the exact value: a double conversion would flush a tiny negative number to 0.
+    const GiNaC::numeric n = GiNaC::ex_to<GiNaC::numeric>(value);
+    if (e.kind == ElementKind::Mass) {
+      if (!n.is_positive())
+        fail(line, col, "mass '" + e.name + "' is " + show(n.to_double()) + " at the parameters' defaults; a mass must be positive");
+      return;
+    }
+    const char* what = e.kind == ElementKind::Spring ? "stiffness k" : e.kind == ElementKind::Damper ? "damping c" : "inertance b";
+    if (n.is_negative())
+      fail(line, col, std::string(element_kind_name(e.kind)) + " '" + e.name + "' has " + what + " = " + show(n.to_double()) +
+                          " at the parameters' defaults; it must not be negative");
+  }
+
   GiNaC::ex parse(const PendingExpr& pe) {
     detail::ExprEnv env;
     env.context = pe.context;
@@ -474,6 +513,13 @@ class FileReader {
       fail(pe.line, pe.text.column, "not a real number");
     const double d = GiNaC::ex_to<GiNaC::numeric>(e).to_double();
     if (!std::isfinite(d)) fail(pe.line, pe.text.column, "number out of range");
+    // A parameter's value becomes a double and, in Network::defaults(), a GiNaC number again. CLN
+    // flushes subnormal doubles to 0 one way and refuses them ("floating point underflow") the
+    // other, so values below the smallest normal double are refused here, by name.
+    if (!e.is_zero() && !(std::fabs(d) >= std::numeric_limits<double>::min()))
+      fail(pe.line, pe.text.column,
+           "number too small for a parameter value (non-zero values must be at least 2.2250738585072014e-308 in "
+           "magnitude)");
     return d;
   }
 
@@ -495,6 +541,7 @@ class FileReader {
         p.hi = hi;
       }
     }
+    for (const Param& p : net_.params) defaults_[p.symbol] = GiNaC::numeric(p.value);
     for (const PendingElement& pe : pending_elements_) {
       Element& e = net_.elements[pe.index];
       const GiNaC::ex value = parse(pe.expr);
@@ -502,7 +549,9 @@ class FileReader {
         e.law = value;
       } else {
         e.coefficient = value;
+        e.coefficient_loc = SourceLoc{net_.file, pe.expr.line, pe.expr.text.column};
         e.law = e.kind == ElementKind::Spring ? value * net_.x : e.kind == ElementKind::Damper ? value * net_.v : value;
+        check_coefficient(e, pe);
       }
     }
     for (const PendingOutput& po : pending_outputs_) net_.outputs[po.index].expr = parse(po.expr);
@@ -523,6 +572,7 @@ class FileReader {
   std::map<std::string, GiNaC::symbol> param_table_;
   std::set<std::string> node_set_;
   std::map<std::string, int> param_line_, element_line_, output_line_;
+  GiNaC::exmap defaults_;
 };
 
 }  // namespace
@@ -530,7 +580,9 @@ class FileReader {
 Network parse_network(const std::string& text, const std::string& file) { return FileReader(text, file).run(); }
 
 Network parse_network_file(const std::string& path) {
+  // An ifstream opens a directory on POSIX and reads nothing: it would look like an empty file.
   std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) throw Error(SourceLoc{path, 0, 0}, "is a directory, not a network file");
   if (!std::filesystem::exists(path, ec)) throw Error(SourceLoc{path, 0, 0}, "cannot open the network file");
   std::string text;
   try {
