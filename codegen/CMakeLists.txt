@@ -22,7 +22,21 @@ target_link_libraries(isd_codegen PUBLIC isd_synth isd_core PkgConfig::GINAC PRI
 
 # The cache records each object's SHA-256 (OpenSSL's EVP) and checks it before loading.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-add_library(isd_loader STATIC src/loader.cpp src/cache.cpp src/process.cpp)
+# The emission cache (src/emission_cache.h) keys entries by the generator's fingerprint: a digest of
+# the sources of the parser, the derivation and the emitter, made at build time.
+file(GLOB ISD_GENERATOR_SOURCES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/synth/src/*.cpp ${PROJECT_SOURCE_DIR}/synth/src/*.h ${PROJECT_SOURCE_DIR}/synth/src/*.hpp
+  ${PROJECT_SOURCE_DIR}/synth/include/isd/synth/*.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/src/*.in
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/isd/codegen/*.h ${PROJECT_SOURCE_DIR}/core/include/isd/model.h)
+add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fingerprint/generator_fingerprint.h
+  COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fingerprint/generator_fingerprint.h
+          -DROOT=${PROJECT_SOURCE_DIR} "-DSOURCES=${ISD_GENERATOR_SOURCES}" -P ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.cmake
+  DEPENDS ${ISD_GENERATOR_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.cmake
+  COMMENT "Fingerprinting the generator's sources" VERBATIM)
+add_library(isd_loader STATIC src/loader.cpp src/cache.cpp src/process.cpp src/emission_cache.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/fingerprint/generator_fingerprint.h)
+target_include_directories(isd_loader PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/fingerprint)
 add_library(isd::loader ALIAS isd_loader)
 set_target_properties(isd_loader PROPERTIES EXPORT_NAME loader)
 target_include_directories(isd_loader PUBLIC

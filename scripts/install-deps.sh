@@ -4,7 +4,7 @@
 #   scripts/install-deps.sh --browser  also Chromium, for the report's browser test
 set -euo pipefail
 
-packages=(cmake g++ make pkg-config python3
+packages=(cmake g++ make pkg-config python3 clang-format
           libginac-dev libcln-dev libeigen3-dev libceres-dev libpagmo-dev
           libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libssl-dev
           gnuplot-nox)

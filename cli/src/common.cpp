@@ -144,6 +144,7 @@ std::string resolve(const std::string& network) {
 Loaded load(const std::string& network, const std::vector<std::string>& sets) {
   Loaded out;
   codegen::LoadOptions lo;
+  lo.want_derived = false;  // a network loaded before is not derived again (the emission cache)
   lo.on_compile = [](const codegen::CompileEvent& e) {
     message("compiled network '" + e.model + "' with " + e.compiler + " in " + fmt(e.seconds, 3) + " s (" +
             (e.object.empty() ? std::string("not cached") : "cached as " + e.object) + ")");

@@ -1,6 +1,7 @@
 // The run-time loader: built-in table, or compile → cache → dlopen (see isd/codegen/loader.h).
 #include "isd/codegen/loader.h"
 #include "isd/codegen/emit_network.h"
+#include "emission_cache.h"
 
 #include "isd/generated/registry.h"
 #include "cache.h"
@@ -283,17 +284,63 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
   throw std::runtime_error("the freshly compiled model " + so.string() + " does not load: " + why);
 }
 
+namespace {
+
+// The emitted code of `text` from the emission cache, if an entry exists and every trust rule holds.
+std::optional<EmittedCode> cached_emission(const fs::path& dir, const std::string& stem, const LoadOptions& options) {
+  const fs::path entry = dir / (stem + ".emit"), sum = dir / (stem + ".emit.sha256");
+  std::error_code ec;
+  if (!fs::exists(fs::symlink_status(entry, ec))) return std::nullopt;
+  std::string why;
+  if (std::optional<std::string> bytes = read_cached(entry, sum, why)) {
+    if (std::optional<EmittedCode> code = detail::parse_emission(*bytes)) return code;
+    why = "it is not a complete entry";
+  }
+  warn(options, "ignoring the cached emission " + entry.string() + ": " + why + "; deriving the network again");
+  fs::remove(entry, ec);
+  fs::remove(sum, ec);
+  return std::nullopt;
+}
+
+void store_emission(const fs::path& dir, const std::string& stem, const EmittedCode& code) {
+  const fs::path entry = dir / (stem + ".emit"), sum = dir / (stem + ".emit.sha256");
+  const std::string bytes = detail::serialise_emission(code);
+  detail::write_private_atomic(entry.string(), bytes);
+  detail::write_private_atomic(sum.string(), detail::sha256_hex(bytes) + "  " + entry.filename().string() + "\n");
+}
+
+}  // namespace
+
 LoadedNetwork load_network(const std::string& name_or_path, const LoadOptions& options) {
   LoadedNetwork out;
+  const std::string path = resolve_network(name_or_path);
+  // The file is read once: its bytes key the emission cache and are what gets parsed.
+  const std::string text = isd::synth::read_network_file(path);
+  const std::string stem = fs::path(path).filename().string() + "-" + detail::emission_key(text, path);
+  fs::path dir;
+  bool cache_usable = false;
+  if (!options.want_derived) {
+    dir = cache_directory(options);
+    detail::make_private_dir(dir.string());
+    cache_usable = detail::untrusted_dir_reason(dir.string()).empty();  // load_emitted warns otherwise
+  }
   EmittedCode code;
+  std::optional<EmittedCode> hit;
   {
     // GiNaC is not thread-safe (plain reference counts, shared flyweight numbers): the symbolic
     // steps of concurrent loads take turns; the compile, the slow part, runs in parallel.
     static std::mutex ginac;
     std::lock_guard<std::mutex> lock(ginac);
-    code = emit_network_file(resolve_network(name_or_path), EmitOptions{/*shared_object_entry=*/true}, &out.network,
-                             &out.derived);
+    if (cache_usable) hit = cached_emission(dir, stem, options);
+    if (hit) {
+      out.network = isd::synth::parse_network(text, path);  // cheap: no derivation
+      code = std::move(*hit);
+    } else {
+      code = emit_network_text(text, path, EmitOptions{/*shared_object_entry=*/true}, &out.network, &out.derived);
+      out.derived_now = true;
+    }
   }
+  if (cache_usable && !hit) store_emission(dir, stem, code);
   out.model = load_emitted(code, options, &out.origin);
   return out;
 }

@@ -579,19 +579,19 @@ class FileReader {
 
 Network parse_network(const std::string& text, const std::string& file) { return FileReader(text, file).run(); }
 
-Network parse_network_file(const std::string& path) {
+std::string read_network_file(const std::string& path) {
   // An ifstream opens a directory on POSIX and reads nothing: it would look like an empty file.
   std::error_code ec;
   if (std::filesystem::is_directory(path, ec)) throw Error(SourceLoc{path, 0, 0}, "is a directory, not a network file");
   if (!std::filesystem::exists(path, ec)) throw Error(SourceLoc{path, 0, 0}, "cannot open the network file");
-  std::string text;
   try {
     // A regular file of at most 16 MiB: `isd rms /dev/zero` must not read until memory runs out.
-    text = support::read_input_file(path);
+    return support::read_input_file(path);
   } catch (const support::BadInputFile& e) {
     throw Error(SourceLoc{path, 0, 0}, e.what());
   }
-  return parse_network(text, path);
 }
+
+Network parse_network_file(const std::string& path) { return parse_network(read_network_file(path), path); }
 
 }  // namespace isd::synth

@@ -20,3 +20,4 @@ set_tests_properties(codegen_freshness PROPERTIES LABELS "freshness" TIMEOUT 120
 isd_codegen_test(test_linear_p unit isd_generated isd_sim)
 isd_codegen_test(test_cache_trust integration)
 isd_codegen_test(test_user_text integration)
+isd_codegen_test(test_emission_cache integration)

@@ -48,13 +48,19 @@ struct LoadOptions {
   /// Receives each warning (an untrusted cache entry or directory that is being bypassed); when
   /// empty, warnings go to stderr as "isd: warning: ...".
   std::function<void(const std::string&)> on_warning;
+  /// Fill LoadedNetwork::derived. Without it, a network whose text was loaded before is not derived
+  /// again: its emitted code comes from the emission cache (keyed by the file's text, its name and
+  /// the generator's fingerprint), so a repeated load does no GiNaC work beyond parsing. The CLI
+  /// turns it off; it stays on by default for callers that use the derived model.
+  bool want_derived = true;
 };
 
 struct LoadedNetwork {
   isd::synth::Network network;
-  isd::synth::DerivedModel derived;
+  isd::synth::DerivedModel derived;  ///< empty when !want_derived and the emission came from the cache
   isd::Model model;    ///< keeps the shared object loaded
   std::string origin;  ///< "built-in", "compiled" or "cache"
+  bool derived_now = false;  ///< whether this load ran the derivation (false: emission cache hit)
 };
 
 /// Load a network file (a path, or a name containing no '/' and not ending in ".isd" that is looked

@@ -104,6 +104,9 @@ void check_determinacy(const Network& net);
 
 /// Parse a network file. Throws Error with FILE:LINE:COL for any problem in the text.
 Network parse_network_file(const std::string& path);
+/// The text of a network file: a regular file of at most 16 MiB (support::kMaxInputBytes). Throws
+/// Error (FILE: …) for a directory, a missing file, a FIFO or device, or an oversized file.
+std::string read_network_file(const std::string& path);
 /// Parse network text; `file` is the name used in messages.
 Network parse_network(const std::string& text, const std::string& file = "<string>");
 

@@ -1,0 +1,23 @@
+# cmake -DCLANG_FORMAT=… -DROOT=… -P check_format.cmake: fails listing every hand-written C++ file
+# that clang-format (ROOT/.clang-format) would change. generated/ is the generator's own layout.
+set(dirs bench cli codegen core fuzz optim reference report sim support synth tests)
+set(files "")
+foreach(d IN LISTS dirs)
+  file(GLOB_RECURSE found "${ROOT}/${d}/*.cpp" "${ROOT}/${d}/*.h" "${ROOT}/${d}/*.hpp")
+  list(APPEND files ${found})
+endforeach()
+list(SORT files)
+set(bad "")
+foreach(f IN LISTS files)
+  execute_process(COMMAND "${CLANG_FORMAT}" --style=file --dry-run --Werror "${f}"
+                  RESULT_VARIABLE rc OUTPUT_QUIET ERROR_QUIET WORKING_DIRECTORY "${ROOT}")
+  if(NOT rc EQUAL 0)
+    file(RELATIVE_PATH rel "${ROOT}" "${f}")
+    string(APPEND bad "  ${rel}\n")
+  endif()
+endforeach()
+list(LENGTH files n)
+if(bad)
+  message(FATAL_ERROR "not formatted with .clang-format (run clang-format -i on them):\n${bad}")
+endif()
+message(STATUS "format: ${n} hand-written files follow .clang-format")
