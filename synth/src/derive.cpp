@@ -151,7 +151,7 @@ class Deriver {
     return cls_[i] == NodeClass::Inertial && !has_mass_[i] && !spring_[i] && !damper_[i];
   }
 
-  // A displacement is a state only where a spring reads it; otherwise it is cyclic (PITFALLS.md).
+  // A displacement is a state only where a spring reads it; otherwise it is cyclic (docs/derivation.md).
   void choose_states() {
     x_state_.assign(names_.size(), -1);
     v_state_.assign(names_.size(), -1);
