@@ -88,9 +88,16 @@ ordered_json result_json(const optim::OptimizeResult& r) {
         rms[r.outputs[i]] = number(p.rms[i]);
         ratios[r.outputs[i]] = number(p.ratios[i]);
       }
-      front.push_back({{"params", params}, {"rms", rms}, {"ratios", ratios}, {"J", number(p.J)}});
+      ordered_json m{{"params", params}, {"rms", rms}, {"ratios", ratios}, {"J", number(p.J)}, {"feasible", p.feasible}};
+      if (!p.feasible) m["reason"] = p.reason;
+      front.push_back(m);
     }
     j["pareto"] = front;
+    // Infeasible members of the final population that the front leaves out, by reason.
+    ordered_json dropped = ordered_json::object();
+    for (const auto& [why, count] : r.pareto_dropped) dropped[why] = count;
+    j["pareto_dropped"] = dropped;
+    j["final_population"] = r.final_population;
   }
   if (r.refine.ran)
     j["refine"] = {{"accepted", r.refine.accepted}, {"initial_J", number(r.refine.initial_J)},
@@ -118,7 +125,21 @@ void print_result_text(const optim::OptimizeResult& r) {
     std::cout << r.outputs[i] << std::string(9 - std::min<size_t>(8, r.outputs[i].size()), ' ') << fmt(r.rms[i]) << "   "
               << fmt(r.passive_rms[i]) << "   " << fmt(r.decrease_percent[i], 4) << " %\n";
   for (const auto& b : r.bounds) std::cout << "bound: " << b.note << '\n';
-  if (!r.pareto.empty()) std::cout << "pareto front: " << r.pareto.size() << " designs (use --json for them)\n";
+  if (!r.pareto.empty()) {
+    size_t bad = 0;
+    for (const auto& p : r.pareto) bad += p.feasible ? 0 : 1;
+    std::cout << "pareto front: " << r.pareto.size() << " designs";
+    if (bad) std::cout << ", " << bad << " of them INFEASIBLE (the population has no feasible design)";
+    std::cout << " (use --json for them)\n";
+    std::uint64_t n_dropped = 0;
+    for (const auto& [why, count] : r.pareto_dropped) n_dropped += count;
+    if (n_dropped) {
+      std::cout << "left off the front: " << n_dropped << " infeasible of the final population of " << r.final_population << " (";
+      bool first = true;
+      for (const auto& [why, count] : r.pareto_dropped) std::cout << (first ? "" : ", ") << count << " " << why, first = false;
+      std::cout << ")\n";
+    }
+  }
 }
 
 int run_optimize(const OptimizeArgs& a) {

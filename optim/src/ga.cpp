@@ -42,11 +42,17 @@ struct Shared {
   std::vector<double> best_x;
   Score best;
 
+  // NSGA-II: the paper's penalty (some RMS worse than the baseline) and the constraint penalties
+  // are added to every objective, so that any feasible design (ratios ≤ 1) dominates any
+  // penalised one and the search never keeps a penalised design as a good compromise.
   pagmo::vector_double fitness_of(const Score& s) const {
     if (!multi) return {s.J};
     if (!s.feasible()) return {s.J, s.J, s.J};
-    return {s.ratios[0] + s.constraint_penalty, s.ratios[1] + s.constraint_penalty, s.ratios[2] + s.constraint_penalty};
+    const double pen = s.parts.penalty + s.constraint_penalty;
+    return {s.ratios[0] + pen, s.ratios[1] + pen, s.ratios[2] + pen};
   }
+  // NSGA-II: the paper J of every scored decision vector, for the progress report.
+  std::map<pagmo::vector_double, double> j_of;
 
   void account(const std::vector<pagmo::vector_double>& xs, const std::vector<Score>& scores) {
     evaluations += xs.size();
@@ -55,6 +61,7 @@ struct Shared {
         ++infeasible;
         ++reasons[sim::to_string(scores[i].status)];
       }
+      if (multi) j_of[xs[i]] = scores[i].J;
       if (!have_best || scores[i].J < best.J) {
         have_best = true;
         best_x = xs[i];
@@ -238,13 +245,13 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
 
   OptimizeResult res;
   res.algorithm = "nsga2";
-  // Best paper J in the current population (computed from the ratios: J needs nothing else).
+  // Best paper J in the current population (every member was scored through Shared::account).
   auto best_j = [&] {
     double best = INFINITY;
-    for (const auto& f : pop.get_f()) {
-      const double j = f[0] >= kInfeasibleScore ? f[0]
-                                                : paper_objective_from_ratios(f[0], f[1], f[2], problem.weights).J;
-      best = std::min(best, j);
+    std::lock_guard<std::mutex> lock(shared->mutex);
+    for (const auto& x : pop.get_x()) {
+      const auto it = shared->j_of.find(x);
+      if (it != shared->j_of.end()) best = std::min(best, it->second);
     }
     return best;
   };
@@ -268,42 +275,73 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
   res.infeasible = shared->infeasible.load();
   res.infeasible_reasons = shared->reasons;
 
-  // The non-dominated feasible members of the final population. Feasibility is decided by
-  // rescoring (a feasible design with large constraint penalties can exceed kInfeasibleScore).
+  // The front: the non-dominated members of the final population among those with RMS values,
+  // on the penalised objectives, so it holds feasible members only whenever the population has
+  // one. Feasibility is decided by rescoring (a feasible design with large constraint penalties
+  // can exceed kInfeasibleScore); every infeasible member left off the front is counted by reason.
   const auto& X = pop.get_x();
+  res.final_population = static_cast<unsigned>(X.size());
   const std::vector<Score> all = scorer.score_all(X, shared->threads);
-  std::vector<pagmo::vector_double> feasible_f;
-  std::vector<size_t> feasible_i;
+  std::vector<pagmo::vector_double> scored_f;
+  std::vector<size_t> scored_i;
   for (size_t i = 0; i < X.size(); ++i)
     if (all[i].feasible()) {
-      feasible_f.push_back(shared->fitness_of(all[i]));
-      feasible_i.push_back(i);
+      scored_f.push_back(shared->fitness_of(all[i]));
+      scored_i.push_back(i);
     }
-  if (feasible_f.empty()) throw NoAdmissibleDesign(res.evaluations, res.infeasible_reasons);
-  const auto fronts = std::get<0>(pagmo::fast_non_dominated_sorting(feasible_f));
-  std::vector<pagmo::vector_double> front_x;
-  std::vector<Score> scores;
-  for (auto k : fronts.front()) {
-    front_x.push_back(X[feasible_i[k]]);
-    scores.push_back(all[feasible_i[k]]);
-  }
+  if (scored_f.empty()) throw NoAdmissibleDesign(res.evaluations, res.infeasible_reasons);
+  const auto fronts = std::get<0>(pagmo::fast_non_dominated_sorting(scored_f));
+  std::vector<bool> on_front(X.size(), false);
+  for (auto k : fronts.front()) on_front[scored_i[k]] = true;
   double best = INFINITY;
-  size_t best_k = 0;
-  for (size_t k = 0; k < front_x.size(); ++k) {
+  size_t best_i = 0;
+  for (size_t i = 0; i < X.size(); ++i) {
+    std::string category;
+    const std::string why = pareto_reason(all[i], problem.outputs, &category);
+    if (!on_front[i]) {
+      if (!why.empty()) ++res.pareto_dropped[category];
+      continue;
+    }
     ParetoPoint pp;
-    pp.x = front_x[k];
-    for (size_t i = 0; i < problem.variables.size(); ++i) pp.params[problem.variables[i].name] = pp.x[i];
-    pp.rms = scores[k].rms;
-    pp.ratios = scores[k].ratios;
-    pp.J = scores[k].J;
+    pp.x = X[i];
+    for (size_t v = 0; v < problem.variables.size(); ++v) pp.params[problem.variables[v].name] = pp.x[v];
+    pp.rms = all[i].rms;
+    pp.ratios = all[i].ratios;
+    pp.J = all[i].J;
+    pp.feasible = why.empty();
+    pp.reason = why;
     if (pp.J < best) {
       best = pp.J;
-      best_k = k;
+      best_i = i;
     }
     res.pareto.push_back(std::move(pp));
   }
-  fill_result(res, scorer, front_x[best_k], scores[best_k]);
+  fill_result(res, scorer, X[best_i], all[best_i]);
   return res;
+}
+
+std::string pareto_reason(const Score& s, const std::vector<std::string>& outputs, std::string* category) {
+  auto set = [&](const char* c) {
+    if (category != nullptr) *category = c;
+  };
+  set("");
+  if (!s.feasible()) {
+    set(sim::to_string(s.status));
+    return std::string(sim::to_string(s.status)) + (s.message.empty() ? "" : ": " + s.message);
+  }
+  if (s.parts.worse_than_passive) {
+    set("worse than baseline");
+    std::string w = "worse than the baseline in";
+    for (size_t k = 0; k < s.ratios.size(); ++k)
+      if (s.ratios[k] > 1.0)
+        w += " " + (k < outputs.size() ? outputs[k] : std::to_string(k)) + " (ratio " + std::to_string(s.ratios[k]) + ")";
+    return w;
+  }
+  if (s.constraint_penalty > 0.0) {
+    set("engineering constraint");
+    return "engineering constraint violated (penalty " + std::to_string(s.constraint_penalty) + ")";
+  }
+  return "";
 }
 
 }  // namespace isd::optim

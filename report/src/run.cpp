@@ -97,6 +97,69 @@ Eval evaluate(const Model& m, const std::vector<double>& p, const sim::RoadSpec&
   return {pick3(r.rms, idx), pick3(r.ci95, idx), sim::to_string(method)};
 }
 
+std::vector<std::vector<double>> batch_sums_of_squares(const Model& m, const std::vector<double>& p,
+                                                       const sim::RoadSpec& road, const sim::SimOptions& so,
+                                                       const std::string& what, Eval* eval) {
+  const sim::TimeHistory th = sim::simulate(m, p, road, so);
+  if (!th.rms.ok())
+    throw ReproduceError("simulating " + what + ": " + sim::to_string(th.rms.status) + ": " + th.rms.message);
+  const auto idx = output_indices(m);
+  const size_t batches = static_cast<size_t>(std::max(2, so.batches));
+  std::vector<std::vector<double>> ss(3, std::vector<double>(batches, 0.0));
+  for (int k = 0; k < 3; ++k) {
+    const std::vector<double>& y = th.y[static_cast<size_t>(idx[k])];
+    if (y.size() < batches) throw ReproduceError("simulating " + what + ": fewer samples than batches");
+    const size_t len = y.size() / batches;
+    for (size_t i = 0; i < y.size(); ++i) ss[k][std::min(i / len, batches - 1)] += y[i] * y[i];
+  }
+  if (eval != nullptr) *eval = {pick3(th.rms.rms, idx), pick3(th.rms.ci95, idx), sim::to_string(sim::RmsMethod::Simulation)};
+  return ss;
+}
+
+SimJ simulated_J(const std::vector<std::vector<double>>& d, const std::vector<std::vector<double>>& p) {
+  if (d.size() != 3 || p.size() != 3 || d[0].size() != p[0].size() || d[0].size() < 2)
+    throw ReproduceError("internal: simulated_J needs 3 outputs with the same batches for design and passive");
+  const size_t B = d[0].size();
+  // J from the sums without batch `skip` (skip = B: all batches).
+  auto J_without = [&](size_t skip, std::vector<double>* ratios) {
+    std::vector<double> r(3);
+    for (int k = 0; k < 3; ++k) {
+      double sd = 0, sp = 0;
+      for (size_t b = 0; b < B; ++b)
+        if (b != skip) sd += d[k][b], sp += p[k][b];
+      r[k] = std::sqrt(sd / sp);
+    }
+    if (ratios != nullptr) *ratios = r;
+    return optim::paper_objective_from_ratios(r[0], r[1], r[2]).J;
+  };
+  SimJ out;
+  out.J = J_without(B, &out.ratios);
+  std::vector<double> jk(B);
+  double mean = 0;
+  for (size_t b = 0; b < B; ++b) mean += (jk[b] = J_without(b, nullptr)) / static_cast<double>(B);
+  double var = 0;
+  for (double v : jk) var += (v - mean) * (v - mean);
+  var *= static_cast<double>(B - 1) / static_cast<double>(B);
+  out.ci95 = sim::student_t_quantile(0.975, static_cast<int>(B) - 1) * std::sqrt(var);
+  return out;
+}
+
+void evaluate_simulated(const Run& r, const Model& m, DesignResult& d, const std::string& what) {
+  const auto ss = batch_sums_of_squares(m, d.p, r.road, r.eval_so, what, &d.eval);
+  const SimJ sj = simulated_J(ss, r.pass_batch_ss);
+  d.J = sj.J;
+  d.J_ci95 = sj.ci95;
+  d.ratios = sj.ratios;
+}
+
+void evaluate_exact(const Run& r, DesignResult& d) {
+  d.eval = d.cov;
+  d.J = r.paper_J(d.eval.rms);
+  d.J_ci95 = NAN;
+  d.ratios.clear();
+  for (size_t k = 0; k < 3; ++k) d.ratios.push_back(d.eval.rms[k] / r.rms_pass[k]);
+}
+
 std::string iso_time() {
   const std::time_t t = std::time(nullptr);
   char buf[64];
@@ -115,6 +178,7 @@ json design_json(const Model& m, const DesignResult& d) {
     j["rms_covariance"][paper::kOutputs[k]] = d.cov.rms[k];
   }
   j["J"] = d.J;
+  if (std::isfinite(d.J_ci95)) j["J_ci95"] = d.J_ci95;
   if (std::isfinite(d.J_ga)) j["J_ga"] = d.J_ga;
   if (std::isfinite(d.J_refined)) j["J_refined"] = d.J_refined;
   if (std::isfinite(d.J_refine_from_ga)) j["J_refined_from_ga_best"] = d.J_refine_from_ga;

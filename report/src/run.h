@@ -22,6 +22,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdint>
+#include <map>
 #include <string>
 #include <utility>
 #include <vector>
@@ -66,7 +67,9 @@ struct DesignResult {
   std::vector<double> p;             ///< full parameter vector
   Eval eval;                         ///< final evaluation (covariance or simulation)
   Eval cov;                          ///< covariance of the linearisation (for every design)
-  double J = 0;                      ///< paper J of `eval`
+  double J = 0;                      ///< paper J of `eval` (simulated designs: common random numbers, see SimJ)
+  double J_ci95 = NAN;               ///< simulated designs: 95 % half-width of J (jackknife over batches)
+  std::vector<double> ratios;        ///< rms / passive rms, as J uses them (simulated: same road for both)
   double J_ga = NAN;                 ///< ours: J after the GA alone (by the optimisation's method)
   double J_refined = NAN;            ///< ours: J after Ceres (by the optimisation's method), the better start
   double J_refine_from_ga = NAN, J_refine_from_paper = NAN;  ///< ours: J after Ceres from each start
@@ -81,7 +84,9 @@ struct Layout {
   std::string network;  ///< parallel_isd | series_isd
   LoadedModel lm;
   DesignResult paper_lin, paper_nl, ours_lin, ours_nl;
-  std::vector<optim::ParetoPoint> front;
+  std::vector<optim::ParetoPoint> front;  ///< every member the optimiser returned (flagged `feasible`)
+  std::map<std::string, std::uint64_t> front_dropped;  ///< infeasible members of the final population, by reason
+  unsigned nsga_population = 0;         ///< the final population the front came from
   std::vector<bool> dominated;  ///< paper_lin, paper_nl, ours_lin, ours_nl vs the front (covariance ratios)
   unsigned nsga_evaluations = 0;
 };
@@ -108,7 +113,10 @@ struct Run {
   sim::RoadSpec road;           ///< the run's road (after calibration)
   std::vector<double> p_passive;
   sim::SimOptions eval_so;      ///< final evaluations (and the base of the other simulations)
-  std::vector<double> rms_pass;  ///< passive covariance RMS: the baseline of every J
+  std::vector<double> rms_pass;  ///< passive covariance RMS: the baseline of every J of a covariance design
+  /// Passive simulation under eval_so: per output (BA SWS DTL) the sum of squares of each batch.
+  /// A simulated design's J divides by these, not by rms_pass (common random numbers, see SimJ).
+  std::vector<std::vector<double>> pass_batch_ss;
 
   double paper_J(const std::vector<double>& rms) const;
   const Table& table(const std::string& name) const;  ///< throws ReproduceError if absent
@@ -120,6 +128,24 @@ std::vector<double> with_params(const Model& m, const std::vector<std::pair<std:
 double param(const Model& m, const std::vector<double>& p, const std::string& name);
 Eval evaluate(const Model& m, const std::vector<double>& p, const sim::RoadSpec& road, sim::RmsMethod method,
               const sim::SimOptions& so, const std::string& what);
+/// Per output (BA SWS DTL) the sum of squares over each of `batches` consecutive batches of a
+/// simulation's samples (the last batch takes the remainder). Throws ReproduceError on failure.
+std::vector<std::vector<double>> batch_sums_of_squares(const Model& m, const std::vector<double>& p,
+                                                       const sim::RoadSpec& road, const sim::SimOptions& so,
+                                                       const std::string& what, Eval* eval = nullptr);
+/// J of a simulated design against the passive simulation on the same road realisation (the same
+/// seed, dt and duration): r_k = √(Σ_b SS_design[k][b] / Σ_b SS_passive[k][b]). The road draw's own
+/// fluctuation cancels in the ratio, so J is consistent; its 95 % half-width is the delete-one-batch
+/// jackknife, t(0.975, B − 1)·√((B−1)/B·Σ(J₋ᵦ − J̄)²).
+struct SimJ {
+  double J = NAN, ci95 = NAN;
+  std::vector<double> ratios;
+};
+SimJ simulated_J(const std::vector<std::vector<double>>& design_ss, const std::vector<std::vector<double>>& passive_ss);
+/// Evaluate a design by simulation with its J as SimJ (fills d.eval, d.J, d.J_ci95, d.ratios).
+void evaluate_simulated(const Run& r, const Model& m, DesignResult& d, const std::string& what);
+/// Evaluate by covariance: d.eval = d.cov, J and ratios against rms_pass.
+void evaluate_exact(const Run& r, DesignResult& d);
 inline double decrease(double v, double passive) { return 100.0 * (1.0 - v / passive); }
 inline double rel_diff_pct(double ours, double theirs) { return 100.0 * (ours / theirs - 1.0); }
 std::string iso_time();
@@ -145,6 +171,8 @@ void step_time_histories(Run& r);     ///< step_time.cpp: Figs. 3–8, the cubic
 void step_frequency(Run& r);          ///< step_frequency.cpp: Figs. 9–11 and resonance peaks
 void step_eps_sweeps(Run& r);         ///< step_eps.cpp: Figs. 12–17 and the ε sweep table
 void step_pareto(Run& r);             ///< step_pareto.cpp: Pareto table and figures
+/// step_pareto.cpp: "Dropped (LAYOUT): N infeasible of the final population of P (counts by reason)."
+std::string dropped_note(const Layout& L);
 void step_findings(Run& r);           ///< step_findings.cpp: per-layout findings, designs into summary
 void step_write_artifacts(Run& r);    ///< step_html.cpp: tables/*.csv, figures (gnuplot)
 void step_html(Run& r);               ///< step_html.cpp: report.html (needs the drawn PNGs)

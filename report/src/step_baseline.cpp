@@ -13,7 +13,10 @@ void step_baseline(Run& r) {
   r.eval_so.seed = r.o.seed;
   const Model& pm = r.passive.model;
   const Eval pass_cov = evaluate(pm, r.p_passive, r.road, sim::RmsMethod::Covariance, r.eval_so, "passive");
-  const Eval pass_sim = evaluate(pm, r.p_passive, r.road, sim::RmsMethod::Simulation, r.eval_so, "passive");
+  // The passive simulation is kept batch by batch: every simulated design's J divides by it on
+  // the same road realisation (common random numbers), so the draw's own fluctuation cancels.
+  Eval pass_sim;
+  r.pass_batch_ss = batch_sums_of_squares(pm, r.p_passive, r.road, r.eval_so, "passive", &pass_sim);
   r.rms_pass = pass_cov.rms;
   const std::vector<double>& rms_pass = r.rms_pass;
   Table t{"passive", "Passive baseline: RMS under the run's road",

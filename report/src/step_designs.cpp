@@ -19,8 +19,10 @@ void paper_designs(Run& r, Layout& L) {
     res.label = "paper, " + d.spring;
     res.p = with_params(m, {{"k1", d.k1}, {"b", d.b}, {"c", d.c}, {"eps", d.eps}, {"k3", d.k3}});
     res.cov = evaluate(m, res.p, r.road, sim::RmsMethod::Covariance, r.eval_so, res.label + " " + L.key);
-    res.eval = nl ? evaluate(m, res.p, r.road, sim::RmsMethod::Simulation, r.eval_so, res.label + " " + L.key) : res.cov;
-    res.J = r.paper_J(res.eval.rms);
+    if (nl)
+      evaluate_simulated(r, m, res, res.label + " " + L.key);
+    else
+      evaluate_exact(r, res);
   }
 }
 
@@ -84,8 +86,10 @@ void optimise_design(Run& r, Layout& L, bool nl, unsigned ga_seed) {
   d.bounds = res.bounds;
   d.p = res.best_params;
   d.cov = evaluate(m, d.p, r.road, sim::RmsMethod::Covariance, r.eval_so, d.label + " " + L.key);
-  d.eval = nl ? evaluate(m, d.p, r.road, sim::RmsMethod::Simulation, r.eval_so, d.label + " " + L.key) : d.cov;
-  d.J = r.paper_J(d.eval.rms);
+  if (nl)
+    evaluate_simulated(r, m, d, d.label + " " + L.key);
+  else
+    evaluate_exact(r, d);
   r.log("  J after GA " + fmt(d.J_ga, 6) + ", after Ceres " + fmt(d.J_refined, 6) + " (" + d.refine_note + ")");
 }
 
@@ -100,6 +104,8 @@ void pareto_front(Run& r, Layout& L, unsigned nsga_seed) {
   no.threads = r.threads;
   const optim::OptimizeResult res = optim::optimize_nsga2(prob, no);
   L.front = res.pareto;
+  L.front_dropped = res.pareto_dropped;
+  L.nsga_population = res.final_population;
   L.nsga_evaluations = static_cast<unsigned>(res.evaluations);
   std::vector<std::vector<double>> pts;
   // The front holds ratios to the passive RMS: compare like with like.
@@ -108,7 +114,11 @@ void pareto_front(Run& r, Layout& L, unsigned nsga_seed) {
     for (size_t k = 0; k < v.size() && k < r.rms_pass.size(); ++k) v[k] /= r.rms_pass[k];
     pts.push_back(v);
   }
-  L.dominated = optim::dominated_by_front(L.front, pts);
+  // Only feasible members can dominate: a design worse than passive somewhere is no alternative.
+  std::vector<optim::ParetoPoint> feasible;
+  for (const auto& p : L.front)
+    if (p.feasible) feasible.push_back(p);
+  L.dominated = optim::dominated_by_front(feasible, pts);
 }
 
 }  // namespace

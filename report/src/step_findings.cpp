@@ -33,8 +33,10 @@ std::string convergence(const Layout& L) {
     << " (nonlinear); Ceres from the GA's best reached " << fmt(L.ours_lin.J_refine_from_ga, 6) << " and "
     << fmt(L.ours_nl.J_refine_from_ga, 6) << ", Ceres from the paper's designs " << fmt(L.ours_lin.J_refine_from_paper, 6)
     << " and " << fmt(L.ours_nl.J_refine_from_paper, 6) << (L.ours_lin.refine_starts.size() > 2 ? ", the linear one from our nonlinear optimum's k1, b, c " + fmt(L.ours_lin.refine_starts[2].second, 6) : std::string())
-    << "; the lowest of each is our design. The paper's own designs score J = " << fmt(L.paper_lin.J, 6) << " (linear) and "
-    << fmt(L.paper_nl.J, 6) << " (nonlinear) under our models and our passive baseline.";
+    << "; the lowest of each is our design. The paper's own designs score J = " << fmt(L.paper_lin.J, 6) << " (linear, exact) and "
+    << fmt(L.paper_nl.J, 6) << " ± " << fmt(L.paper_nl.J_ci95, 2)
+    << " (nonlinear, simulated with the passive design on the same road, 95 %) under our models; our nonlinear design simulated so scores "
+    << fmt(L.ours_nl.J, 6) << " ± " << fmt(L.ours_nl.J_ci95, 2) << ".";
   if (L.ours_lin.J_ga >= optim::Weights{}.penalty || L.ours_nl.J_ga >= optim::Weights{}.penalty)
     g << " With the paper's budget the GA's best " << (L.ours_lin.J_ga >= 100 ? "linear " : "")
       << (L.ours_lin.J_ga >= 100 && L.ours_nl.J_ga >= 100 ? "and " : "") << (L.ours_nl.J_ga >= 100 ? "nonlinear " : "")
@@ -72,9 +74,12 @@ std::string paper_designs_vs_ours(const Layout& L) {
       }
     }
   }
+  size_t feasible = 0;
+  for (const auto& p : L.front) feasible += p.feasible ? 1 : 0;
   std::ostringstream d;
   d << "Paper's designs under our models (" << L.key << "): the largest difference from the paper's printed RMS is "
-    << pct(worst) << " % (" << worst_what << "). On the NSGA-II front (" << L.front.size() << " points), the paper's linear design is "
+    << pct(worst) << " % (" << worst_what << "). On the NSGA-II front (" << feasible << " feasible points; " << dropped_note(L)
+    << "), the paper's linear design is "
     << (L.dominated[0] ? "dominated" : "not dominated") << ", its nonlinear design "
     << (L.dominated[1] ? "dominated" : "not dominated") << "; our linear design is "
     << (L.dominated[2] ? "dominated" : "not dominated") << ", our nonlinear design "
@@ -112,7 +117,12 @@ void step_findings(Run& r) {
     json jl;
     for (const DesignResult* d : {&L.paper_lin, &L.paper_nl, &L.ours_lin, &L.ours_nl})
       jl["designs"].push_back(design_json(L.lm.model, *d));
-    jl["pareto_points"] = L.front.size();
+    size_t feasible = 0;
+    for (const auto& p : L.front) feasible += p.feasible ? 1 : 0;
+    jl["pareto_points"] = feasible;
+    jl["pareto_infeasible_members"] = L.front.size() - feasible;
+    jl["pareto_dropped"] = L.front_dropped;
+    jl["nsga2_final_population"] = L.nsga_population;
     jl["nsga2_evaluations"] = L.nsga_evaluations;
     jl["dominated_by_front"] = L.dominated;
     r.summary["layouts"][L.key] = jl;

@@ -1,8 +1,30 @@
-// Step 9: the NSGA-II fronts computed in step_designs, as a table (every member) and figures
+// Step 9: the NSGA-II fronts computed in step_designs, as a table (every feasible member) and figures
 // (the members within 25 % of passive, with the passive design, the paper's designs and ours).
 #include "run.h"
 
+#include <map>
+
 namespace isd::report::detail {
+
+std::string dropped_note(const Layout& L) {
+  size_t infeasible_front = 0;
+  std::map<std::string, std::uint64_t> why = L.front_dropped;
+  for (const auto& p : L.front)
+    if (!p.feasible) ++infeasible_front;
+  std::uint64_t n = 0;
+  for (const auto& [reason, count] : why) n += count;
+  std::string s = "Dropped (" + L.key + "): " + std::to_string(n + infeasible_front) + " infeasible of the final population of " +
+                  std::to_string(L.nsga_population);
+  if (n + infeasible_front == 0) return s + ".";
+  s += " (";
+  bool first = true;
+  for (const auto& [reason, count] : why) {
+    s += (first ? "" : ", ") + std::to_string(count) + " " + reason;
+    first = false;
+  }
+  if (infeasible_front) s += std::string(first ? "" : ", ") + std::to_string(infeasible_front) + " non-dominated but infeasible";
+  return s + ").";
+}
 
 namespace {
 
@@ -16,8 +38,12 @@ Figure pareto_figure(const Run& r, const Layout& L, int no, Table& pt) {
   f.width = 1200;
   f.height = 560;
   std::vector<std::vector<double>> front;
-  size_t shown = 0;
+  size_t shown = 0, feasible = 0;
   for (const auto& p : L.front) {
+    // An infeasible member (worse than passive, or one the analysis refused) is no design choice:
+    // neither the figure nor pareto.csv shows it; dropped_note says how many and why.
+    if (!p.feasible) continue;
+    ++feasible;
     // The front's extremes (no spring, no damper) are orders of magnitude worse than passive in
     // some output; the figure shows the designs within 25 % of passive in every output.
     if (p.rms[0] <= 1.25 * rms_pass[0] && p.rms[1] <= 1.25 * rms_pass[1] && p.rms[2] <= 1.25 * rms_pass[2]) {
@@ -27,8 +53,9 @@ Figure pareto_figure(const Run& r, const Layout& L, int no, Table& pt) {
     const auto get = [&](const char* n) { const auto it = p.params.find(n); return it == p.params.end() ? NAN : it->second; };
     pt.rows.push_back({L.key, fmt(get("k1")), fmt(get("b")), fmt(get("c")), fmt(p.rms[0]), fmt(p.rms[1]), fmt(p.rms[2]), fmt(p.J)});
   }
-  f.caption += " Shown: the " + std::to_string(shown) + " of " + std::to_string(L.front.size()) +
-               " front members within 25 % of passive in every output (all are in pareto.csv).";
+  f.caption += " Shown: the " + std::to_string(shown) + " of " + std::to_string(feasible) +
+               " feasible front members within 25 % of passive in every output (all are in pareto.csv). " +
+               dropped_note(L);
   f.blocks.push_back(front);
   const DesignResult* ds[] = {&L.paper_lin, &L.paper_nl, &L.ours_lin, &L.ours_nl};
   f.blocks.push_back({{rms_pass[0], rms_pass[1] * 1000, rms_pass[2]}});
@@ -59,7 +86,9 @@ void step_pareto(Run& r) {
   int no = 18;
   for (const auto& L : r.layouts) r.figs.push_back(pareto_figure(r, L, no++, pt));
   pt.note = "pagmo2 NSGA-II, population " + std::to_string(r.z.nsga_population) + ", " + std::to_string(r.z.nsga_generations) +
-            " generations, seeded; objectives the three RMS ratios to the passive design.";
+            " generations, seeded; objectives the three RMS ratios to the passive design, each + 100 for a design worse "
+            "than passive in any output (so any feasible design dominates it). Feasible members only.";
+  for (const auto& L : r.layouts) pt.note += " " + dropped_note(L);
   r.tables.push_back(pt);
 }
 

@@ -1,5 +1,5 @@
 // Step 5: the paper's Tables 3, 4 and 5 — its numbers beside ours and beside its own designs
-// evaluated with our models.
+// evaluated with our models — and our designs' J before and after refinement.
 #include "run.h"
 
 #include "paper.h"
@@ -55,7 +55,7 @@ Table table45(const Run& r, const Layout& L) {
                       pct(pl.decrease_pct[k]), pct(decrease(L.ours_lin.eval.rms[k], rms_pass[k])), fmt(pn.rms[k]),
                       fmt(L.ours_nl.eval.rms[k]), fmt(L.ours_nl.eval.ci95[k], 2),
                       pct(rel_diff_pct(L.ours_nl.eval.rms[k], pn.rms[k])), pct(pn.decrease_pct[k]),
-                      pct(decrease(L.ours_nl.eval.rms[k], rms_pass[k])), fmt(L.paper_lin.eval.rms[k]),
+                      pct(100.0 * (1.0 - L.ours_nl.ratios[k])), fmt(L.paper_lin.eval.rms[k]),
                       fmt(L.paper_nl.eval.rms[k]), fmt(L.paper_nl.eval.ci95[k], 2)});
   }
   const std::vector<double> paper_passive(paper::kPassiveRms.begin(), paper::kPassiveRms.end());
@@ -63,12 +63,38 @@ Table table45(const Run& r, const Layout& L) {
                     fmt(optim::paper_objective(std::vector<double>(pl.rms.begin(), pl.rms.end()), paper_passive).J),
                     fmt(L.ours_lin.J), "", "", "",
                     fmt(optim::paper_objective(std::vector<double>(pn.rms.begin(), pn.rms.end()), paper_passive).J),
-                    fmt(L.ours_nl.J), "", "", "", "", fmt(L.paper_lin.J), fmt(L.paper_nl.J), ""});
+                    fmt(L.ours_nl.J), fmt(L.ours_nl.J_ci95, 2), "", "", "", fmt(L.paper_lin.J), fmt(L.paper_nl.J),
+                    fmt(L.paper_nl.J_ci95, 2)});
   t.note = "diff_pct = ours/paper − 1. Decreases are relative to each source's own passive RMS. Linear designs: exact "
            "covariance; nonlinear designs: simulation (RK4, dt " + fmt(r.eval_so.dt_s, 2) + " s, " +
            fmt(r.eval_so.duration_s, 3) + " s, seed " + std::to_string(r.o.seed) +
-           ") with 95 % half-widths. J: the paper's objective against the passive RMS of the same source (for simulated "
-           "designs it carries the simulation's noise; the optimisation's own J is in the findings).";
+           ") with 95 % half-widths. J: the paper's objective against the passive RMS of the same source. For a simulated "
+           "design, J and the decreases use the passive design simulated on the same road realisation (same seed, dt "
+           "and duration: common random numbers), r = √(Σ SS_design / Σ SS_passive), so the draw's own fluctuation "
+           "cancels; J's 95 % half-width (in the ci95 columns) is the delete-one-batch jackknife over " +
+           std::to_string(r.eval_so.batches) + " batches. The optimisation's own J is in table3_refinement.";
+  return t;
+}
+
+/// J of each of our designs before and after the Ceres refinement (by the optimisation's method),
+/// and the report's final J of the same design.
+Table refinement_table(const Run& r) {
+  Table t{"table3_refinement", "Our designs: J before and after refinement",
+          {"layout", "spring", "optimisation_method", "J_ga", "J_refined", "J_change", "J_refined_from_ga_best",
+           "J_refined_from_paper_design", "kept", "J_final", "J_final_ci95", "final_method"},
+          {}, ""};
+  for (const auto& L : r.layouts)
+    for (const DesignResult* d : {&L.ours_lin, &L.ours_nl}) {
+      const bool nl = d == &L.ours_nl;
+      t.rows.push_back({L.key, nl ? "nonlinear" : "linear", nl ? "equivalent-linearization" : "covariance", fmt(d->J_ga, 7),
+                        fmt(d->J_refined, 7), fmt(d->J_refined - d->J_ga, 3), fmt(d->J_refine_from_ga, 7),
+                        fmt(d->J_refine_from_paper, 7), d->refine_note, fmt(d->J, 7),
+                        std::isfinite(d->J_ci95) ? fmt(d->J_ci95, 2) : "", d->eval.method});
+    }
+  t.note = "J_ga: the paper's GA alone; J_refined: the lowest J after Ceres from every start (the GA's best, the "
+           "paper's design, and for linear designs our nonlinear optimum), by the optimisation's method. J_final: the "
+           "same design by the report's final evaluation (linear: exact covariance; nonlinear: simulation on common "
+           "random numbers with its 95 % half-width).";
   return t;
 }
 
@@ -76,6 +102,7 @@ Table table45(const Run& r, const Layout& L) {
 
 void step_tables(Run& r) {
   r.tables.push_back(table3(r));
+  r.tables.push_back(refinement_table(r));
   for (const auto& L : r.layouts) r.tables.push_back(table45(r, L));
 }
 

@@ -10,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <complex>
+#include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
@@ -228,6 +229,41 @@ TEST_F(Cli, Nsga2ReturnsAParetoFront) {
     EXPECT_EQ(p["params"].size(), 3u);
     EXPECT_EQ(p["rms"].size(), 3u);
   }
+}
+
+// Regression (#13 item 2): front members were printed with nothing saying whether they are
+// admissible. Every member carries `feasible` (and `reason` when not), and the RMS of every
+// feasible member is what a fresh `isd rms` of that design says.
+TEST_F(Cli, Nsga2FeasibleMembersAgreeWithAFreshRms) {
+  const Result r = isd("optimize parallel_isd --algorithm nsga2 --variables k1,b,c --population 24 --generations 6 "
+                       "--seed 4 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = parse(r);
+  ASSERT_TRUE(j.contains("pareto_dropped"));
+  EXPECT_EQ(j["final_population"], 24);
+  size_t checked = 0;
+  for (const auto& p : j["pareto"]) {
+    ASSERT_TRUE(p.contains("feasible"));
+    if (!p["feasible"].get<bool>()) {
+      EXPECT_FALSE(p.value("reason", std::string()).empty());
+      continue;
+    }
+    EXPECT_FALSE(p.contains("reason"));
+    std::string sets;
+    for (const auto& [name, v] : p["params"].items()) {
+      char buf[64];
+      std::snprintf(buf, sizeof buf, "%.17g", v.get<double>());
+      sets += " --set " + name + "=" + buf;
+    }
+    const Result f = isd("rms parallel_isd" + sets + " --json");
+    ASSERT_EQ(f.status, 0) << f.err;
+    const json fr = parse(f);
+    for (const char* out : {"BA", "SWS", "DTL"})
+      EXPECT_NEAR(p["rms"][out].get<double>(), fr["rms"][out].get<double>(), 1e-9 * fr["rms"][out].get<double>())
+          << out << sets;
+    ++checked;
+  }
+  EXPECT_GT(checked, 1u);
 }
 
 TEST_F(Cli, InterruptedOptimizationLeavesTheBestDesignSoFar) {

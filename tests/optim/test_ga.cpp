@@ -146,6 +146,78 @@ TEST(Nsga2, FrontIsMutuallyNonDominatedAndDeterministic) {
   EXPECT_FALSE(d[1]);
 }
 
+// Regression (#13 item 2): NSGA-II on the ratios kept designs worse than passive in one output on
+// its front (53 of 60 members of `isd optimize parallel_isd --algorithm nsga2` carried J ≈ 100)
+// with nothing marking them. The penalty now enters every objective, so a feasible design
+// dominates every penalised one; every member says whether it is feasible; and the final
+// population is accounted for: front + dominated feasible + dropped infeasible.
+TEST(Nsga2, FrontHoldsNoPenalisedMemberAndCountsTheDropped) {
+  const DesignProblem P = test::paper_problem("parallel_isd");
+  Nsga2Options o;  // the CLI's defaults: population 60, 20 generations
+  o.seed = 1;
+  o.threads = 2;
+  const OptimizeResult r = optimize_nsga2(P, o);
+  ASSERT_FALSE(r.pareto.empty());
+  const Scorer s(P);
+  for (const auto& p : r.pareto) {
+    EXPECT_TRUE(p.feasible) << p.reason;
+    EXPECT_TRUE(p.reason.empty());
+    EXPECT_LT(p.J, P.weights.penalty);
+    for (double q : p.ratios) EXPECT_LE(q, 1.0);
+    const Score sc = s.score(p.x);
+    EXPECT_EQ(pareto_reason(sc, P.outputs), "");
+    EXPECT_EQ(sc.rms, p.rms);
+  }
+  EXPECT_EQ(r.final_population, 60u);
+  std::uint64_t dropped = 0;
+  for (const auto& [why, n] : r.pareto_dropped) dropped += n;
+  EXPECT_LE(r.pareto.size() + dropped, r.final_population);
+}
+
+TEST(Nsga2, WithNoFeasibleDesignEveryFrontMemberSaysWhy) {
+  DesignProblem P = test::paper_problem("series_isd");
+  P.baseline_rms = std::vector<double>{1e-6, 1e-6, 1e-6};  // nothing can beat this baseline
+  Nsga2Options o;
+  o.population = 16;
+  o.generations = 3;
+  o.seed = 2;
+  o.threads = 1;
+  const OptimizeResult r = optimize_nsga2(P, o);
+  ASSERT_FALSE(r.pareto.empty());
+  for (const auto& p : r.pareto) {
+    EXPECT_FALSE(p.feasible);
+    EXPECT_EQ(p.reason.rfind("worse than the baseline in BA (ratio ", 0), 0u) << p.reason;
+  }
+  // Everything off the front is counted under its reason.
+  std::uint64_t dropped = 0;
+  for (const auto& [why, n] : r.pareto_dropped) dropped += n;
+  EXPECT_EQ(r.pareto.size() + dropped, r.final_population);
+  for (const auto& [why, n] : r.pareto_dropped) EXPECT_EQ(why, "worse than baseline");
+}
+
+TEST(Nsga2, ParetoReasonNamesStatusPenaltyAndConstraint) {
+  Score bad;
+  bad.status = sim::Status::Unstable;
+  bad.message = "eigenvalue 0.3";
+  std::string cat;
+  EXPECT_EQ(pareto_reason(bad, {"BA", "SWS", "DTL"}, &cat), std::string(sim::to_string(sim::Status::Unstable)) + ": eigenvalue 0.3");
+  EXPECT_EQ(cat, sim::to_string(sim::Status::Unstable));
+  Score worse;
+  worse.ratios = {0.9, 1.5, 0.8};
+  worse.parts = paper_objective_from_ratios(0.9, 1.5, 0.8);
+  EXPECT_EQ(pareto_reason(worse, {"BA", "SWS", "DTL"}, &cat).rfind("worse than the baseline in SWS (ratio 1.5", 0), 0u);
+  EXPECT_EQ(cat, "worse than baseline");
+  Score constrained;
+  constrained.ratios = {0.9, 0.9, 0.9};
+  constrained.parts = paper_objective_from_ratios(0.9, 0.9, 0.9);
+  constrained.constraint_penalty = 120;
+  EXPECT_NE(pareto_reason(constrained, {"BA", "SWS", "DTL"}, &cat), "");
+  EXPECT_EQ(cat, "engineering constraint");
+  constrained.constraint_penalty = 0;
+  EXPECT_EQ(pareto_reason(constrained, {"BA", "SWS", "DTL"}, &cat), "");
+  EXPECT_EQ(cat, "");
+}
+
 TEST(SimulationMethod, BatchedCommonRandomNumbersAreThreadIndependent) {
   DesignProblem P = test::paper_problem("parallel_isd");
   P.method = sim::RmsMethod::Simulation;

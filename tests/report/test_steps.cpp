@@ -114,7 +114,20 @@ TEST_F(Steps, TablesStepProducesTables345AndTheirCsvs) {
   RunState r = fresh("tables");
   const size_t before = r.tables.size();
   step_tables(r);
-  EXPECT_EQ(table_names(r, before), (std::set<std::string>{"table3_designs", "table4_parallel", "table5_series"}));
+  EXPECT_EQ(table_names(r, before),
+            (std::set<std::string>{"table3_designs", "table3_refinement", "table4_parallel", "table5_series"}));
+  // J before and after refinement for each of our four designs.
+  const Table& rt = r.table("table3_refinement");
+  ASSERT_EQ(rt.rows.size(), 4u);
+  for (const auto& row : rt.rows) {
+    EXPECT_FALSE(row[3].empty());
+    EXPECT_FALSE(row[4].empty());
+    EXPECT_LE(std::stod(row[4]), std::stod(row[3]) * (1 + 1e-6)) << row[0] << " " << row[1];  // refinement never worsens J
+  }
+  // The J row of Tables 4/5 states the simulated J's half-width.
+  const auto& jrow = r.table("table4_parallel").rows.back();
+  ASSERT_EQ(jrow[0], "J");
+  EXPECT_FALSE(jrow[11].empty());
   EXPECT_TRUE(r.figs.empty());
   // Table 3: k1, b, c for the linear and k1, b, c, eps, k3 for the nonlinear design of each layout.
   EXPECT_EQ(r.table("table3_designs").rows.size(), 16u);
@@ -159,11 +172,82 @@ TEST_F(Steps, EpsStepProducesFigs12To17AndTheSweepTable) {
   EXPECT_TRUE(r.summary.contains("eps_sweep_max_change_ppm_eql"));
 }
 
-TEST_F(Steps, ParetoStepListsEveryFrontMember) {
+TEST_F(Steps, ParetoStepListsEveryFeasibleFrontMemberAndCountsTheDropped) {
   RunState r = fresh("pareto");
+  // Mark one feasible member infeasible (the quick run's tiny NSGA-II may have none): the table and
+  // the figure must leave it out and say so.
+  for (auto& L : r.layouts)
+    for (auto& p : L.front)
+      if (p.feasible && L.key == "series") {
+        p.feasible = false;
+        p.reason = "worse than the baseline in SWS (ratio 1.2)";
+        break;
+      }
+  size_t feasible = 0;
+  for (const auto& L : r.layouts)
+    for (const auto& p : L.front) {
+      feasible += p.feasible ? 1 : 0;
+      EXPECT_EQ(p.feasible, p.reason.empty());
+    }
   step_pareto(r);
   EXPECT_EQ(figure_names(r), (std::set<std::string>{"fig18_pareto_parallel", "fig19_pareto_series"}));
-  EXPECT_EQ(r.table("pareto").rows.size(), r.layouts[0].front.size() + r.layouts[1].front.size());
+  const Table& pt = r.table("pareto");
+  EXPECT_EQ(pt.rows.size(), feasible);
+  for (const auto& row : pt.rows) EXPECT_LT(std::stod(row.back()), 100.0) << row[0];  // no penalised J
+  EXPECT_NE(pt.note.find("Dropped (parallel)"), std::string::npos) << pt.note;
+  EXPECT_NE(pt.note.find("Dropped (series)"), std::string::npos) << pt.note;
+  EXPECT_NE(r.figs[1].caption.find("non-dominated but infeasible"), std::string::npos) << r.figs[1].caption;
+  // What the optimiser gave the report: a member is feasible exactly when it carries no penalty.
+  for (const auto& L : base_->layouts)
+    for (const auto& p : L.front) EXPECT_EQ(p.feasible, p.J < 100.0) << L.key << ": " << p.reason;
+}
+
+// Regression (#13 item 4): the report divided a single simulation of a design by the passive
+// design's covariance RMS, so the road draw's own fluctuation (0.8–1.6 % low at seed 1) went
+// straight into J. With the passive design simulated on the same road, the simulated J of a linear
+// design must agree with its exact covariance J within the stated half-width, and that half-width
+// must be small enough to mean something.
+TEST_F(Steps, SimulatedJOfALinearDesignAgreesWithItsExactJWithinItsCi) {
+  // The quick run's 20 s are too short for batch means; the normal run's final evaluations are 600 s.
+  RunState r = *base_;
+  r.eval_so.duration_s = 200.0;
+  r.pass_batch_ss = batch_sums_of_squares(r.passive.model, r.p_passive, r.road, r.eval_so, "passive");
+  double err_crn = 0, err_old = 0;
+  for (const auto& L : r.layouts) {
+    for (const DesignResult* src : {&L.paper_lin, &L.ours_lin}) {
+      DesignResult sim_d = *src, exact = *src;
+      evaluate_simulated(r, L.lm.model, sim_d, src->label);
+      evaluate_exact(r, exact);
+      ASSERT_TRUE(std::isfinite(sim_d.J_ci95));
+      EXPECT_GT(sim_d.J_ci95, 0.0);
+      EXPECT_LT(sim_d.J_ci95, 0.025 * exact.J) << L.key << " " << src->label;
+      EXPECT_NEAR(sim_d.J, exact.J, sim_d.J_ci95) << L.key << " " << src->label;
+      // The estimator the report used before: this simulation over the passive covariance RMS.
+      Eval e;
+      (void)batch_sums_of_squares(L.lm.model, src->p, r.road, r.eval_so, "design", &e);
+      err_crn += std::fabs(sim_d.J - exact.J);
+      err_old += std::fabs(r.paper_J(e.rms) - exact.J);
+    }
+  }
+  // The road draw's own fluctuation cancels in the ratio (seed 7, 200 s: 0.013 against 0.042 summed
+  // over the four designs).
+  EXPECT_LT(err_crn, 0.5 * err_old) << err_crn << " vs " << err_old;
+}
+
+TEST(SimulatedJ, JackknifeOfEqualBatchesIsZeroAndRatiosAreRootsOfSums) {
+  // Design = 4 × passive in every batch: every ratio is 2, J = 0.36·2 + 0.24·2 + 0.4·2 + 100, no spread.
+  const std::vector<std::vector<double>> pass(3, std::vector<double>(5, 1.5));
+  std::vector<std::vector<double>> des(3, std::vector<double>(5, 6.0));
+  SimJ j = simulated_J(des, pass);
+  EXPECT_NEAR(j.ratios[0], 2.0, 1e-15);
+  EXPECT_NEAR(j.J, 102.0, 1e-12);
+  EXPECT_NEAR(j.ci95, 0.0, 1e-12);
+  // Spread in one output's batches gives a positive half-width; the ratio uses the sums.
+  des[0] = {0.5, 0.6, 0.7, 0.4, 0.55};
+  j = simulated_J(des, pass);
+  EXPECT_NEAR(j.ratios[0], std::sqrt(2.75 / 7.5), 1e-15);
+  EXPECT_GT(j.ci95, 0.0);
+  EXPECT_THROW(simulated_J(des, {pass[0]}), ReproduceError);
 }
 
 TEST_F(Steps, FindingsStepNeedsThePeaksAndFillsTheLayouts) {

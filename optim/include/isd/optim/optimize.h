@@ -229,7 +229,16 @@ struct ParetoPoint {
   std::vector<double> rms;               ///< BA, SWS, DTL
   std::vector<double> ratios;            ///< rms / passive
   double J = 0.0;                        ///< the paper's J of this design
+  /// Status ok, no RMS worse than the baseline (no paper penalty) and no engineering constraint
+  /// violated. A front holds infeasible members only when the final population has no feasible one.
+  bool feasible = true;
+  std::string reason;                    ///< why not, when !feasible (see pareto_reason)
 };
+
+/// "" for a feasible design, else why not: the status and its message, which outputs are worse than
+/// the baseline, or the engineering-constraint penalty. `category` (if given) gets the short key the
+/// counts use: sim::to_string(status), "worse than baseline" or "engineering constraint".
+std::string pareto_reason(const Score& s, const std::vector<std::string>& outputs, std::string* category = nullptr);
 
 struct OptimizeResult {
   std::string algorithm;                 ///< "paper-ga" or "nsga2"
@@ -251,6 +260,10 @@ struct OptimizeResult {
   std::vector<double> history;           ///< best J after each generation (index 0 = initial population)
   bool interrupted = false;
   std::vector<ParetoPoint> pareto;       ///< nsga2: the non-dominated front of the final population
+  /// nsga2: members of the final population left off the front because they are infeasible, by
+  /// pareto_reason category (the front itself is built from feasible members whenever one exists).
+  std::map<std::string, std::uint64_t> pareto_dropped;
+  unsigned final_population = 0;         ///< nsga2: size of the population the front was taken from
   RefineReport refine;
   std::vector<BoundReport> bounds;
 };
