@@ -12,7 +12,7 @@
 namespace isd::report::detail {
 
 RunSizes sizes_for(bool quick) {
-  if (quick) return {12, 2, 12, 2, 8, 2, 2.0, 0.5, 20.0, 10.0, 3, 40, 5.0, 10.0, 1e-3};
+  if (quick) return {12, 2, 24, 6, 8, 2, 2.0, 0.5, 20.0, 10.0, 3, 40, 5.0, 10.0, 1e-3};
   // Normal run: the paper's GA exactly; NSGA-II and the calibration large enough to converge; the
   // simulation lengths make the 95 % half-widths ≈ 1 % (final) and keep the run under 2 minutes.
   return {paper::kGaPopulation, paper::kGaGenerations, 100, 100, 40, 60, 20.0, 5.0, 600.0, 200.0, 21, 400, 5.0, 10.0,
@@ -130,10 +130,13 @@ SimJ simulated_J(const std::vector<std::vector<double>>& d, const std::vector<st
       r[k] = std::sqrt(sd / sp);
     }
     if (ratios != nullptr) *ratios = r;
-    return optim::paper_objective_from_ratios(r[0], r[1], r[2]).J;
+    // The half-width is that of the smooth part: the penalty is a step, and a replicate that
+    // crosses it would say nothing about the noise of J (out.J carries the penalty if it applies).
+    return optim::paper_objective_from_ratios(r[0], r[1], r[2]).J - (std::max({r[0], r[1], r[2]}) > 1.0 ? optim::Weights{}.penalty : 0.0);
   };
   SimJ out;
-  out.J = J_without(B, &out.ratios);
+  (void)J_without(B, &out.ratios);
+  out.J = optim::paper_objective_from_ratios(out.ratios[0], out.ratios[1], out.ratios[2]).J;
   std::vector<double> jk(B);
   double mean = 0;
   for (size_t b = 0; b < B; ++b) mean += (jk[b] = J_without(b, nullptr)) / static_cast<double>(B);

@@ -136,7 +136,8 @@ std::vector<std::vector<double>> batch_sums_of_squares(const Model& m, const std
 /// J of a simulated design against the passive simulation on the same road realisation (the same
 /// seed, dt and duration): r_k = √(Σ_b SS_design[k][b] / Σ_b SS_passive[k][b]). The road draw's own
 /// fluctuation cancels in the ratio, so J is consistent; its 95 % half-width is the delete-one-batch
-/// jackknife, t(0.975, B − 1)·√((B−1)/B·Σ(J₋ᵦ − J̄)²).
+/// jackknife, t(0.975, B − 1)·√((B−1)/B·Σ(J₋ᵦ − J̄)²), of J without the penalty (a step, whose
+/// crossing by one replicate says nothing about the noise).
 struct SimJ {
   double J = NAN, ci95 = NAN;
   std::vector<double> ratios;

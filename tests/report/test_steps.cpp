@@ -241,12 +241,20 @@ TEST(SimulatedJ, JackknifeOfEqualBatchesIsZeroAndRatiosAreRootsOfSums) {
   SimJ j = simulated_J(des, pass);
   EXPECT_NEAR(j.ratios[0], 2.0, 1e-15);
   EXPECT_NEAR(j.J, 102.0, 1e-12);
-  EXPECT_NEAR(j.ci95, 0.0, 1e-12);
+  EXPECT_NEAR(j.ci95, 0.0, 1e-12);  // the penalty applies to J, not to its half-width
   // Spread in one output's batches gives a positive half-width; the ratio uses the sums.
   des[0] = {0.5, 0.6, 0.7, 0.4, 0.55};
   j = simulated_J(des, pass);
   EXPECT_NEAR(j.ratios[0], std::sqrt(2.75 / 7.5), 1e-15);
   EXPECT_GT(j.ci95, 0.0);
+  // A replicate that crosses the penalty's step (dropping the last batch makes the DTL ratio > 1)
+  // must not turn the half-width into ~100: the step is not noise.
+  std::vector<std::vector<double>> near(3, std::vector<double>(5, 1.0));
+  near[2] = {1.6, 1.6, 1.6, 1.6, 0.9};
+  j = simulated_J(near, pass);
+  EXPECT_LT(j.J, 100.0);
+  EXPECT_GT(j.ci95, 0.0);
+  EXPECT_LT(j.ci95, 1.0);
   EXPECT_THROW(simulated_J(des, {pass[0]}), ReproduceError);
 }
 
