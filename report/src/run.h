@@ -87,6 +87,7 @@ struct Layout {
   std::vector<optim::ParetoPoint> front;  ///< every member the optimiser returned (flagged `feasible`)
   std::map<std::string, std::uint64_t> front_dropped;  ///< infeasible members of the final population, by reason
   unsigned nsga_population = 0;         ///< the final population the front came from
+  std::map<std::string, std::uint64_t> nsga_refused;  ///< scorings of the whole search the analysis refused, by status
   std::vector<bool> dominated;  ///< paper_lin, paper_nl, ours_lin, ours_nl vs the front (covariance ratios)
   unsigned nsga_evaluations = 0;
 };

@@ -106,6 +106,7 @@ void pareto_front(Run& r, Layout& L, unsigned nsga_seed) {
   L.front = res.pareto;
   L.front_dropped = res.pareto_dropped;
   L.nsga_population = res.final_population;
+  L.nsga_refused = res.infeasible_reasons;
   L.nsga_evaluations = static_cast<unsigned>(res.evaluations);
   std::vector<std::vector<double>> pts;
   // The front holds ratios to the passive RMS: compare like with like.

@@ -15,7 +15,11 @@ std::string dropped_note(const Layout& L) {
   for (const auto& [reason, count] : why) n += count;
   std::string s = "Dropped (" + L.key + "): " + std::to_string(n + infeasible_front) + " infeasible of the final population of " +
                   std::to_string(L.nsga_population);
-  if (n + infeasible_front == 0) return s + ".";
+  // The whole search's refusals (unstable, untrustworthy…), which never reach the final population.
+  std::string refused;
+  for (const auto& [reason, count] : L.nsga_refused) refused += (refused.empty() ? "" : ", ") + std::to_string(count) + " " + reason;
+  if (!refused.empty()) refused = "; of the search's " + std::to_string(L.nsga_evaluations) + " scorings the analysis refused " + refused;
+  if (n + infeasible_front == 0) return s + refused + ".";
   s += " (";
   bool first = true;
   for (const auto& [reason, count] : why) {
@@ -23,7 +27,7 @@ std::string dropped_note(const Layout& L) {
     first = false;
   }
   if (infeasible_front) s += std::string(first ? "" : ", ") + std::to_string(infeasible_front) + " non-dominated but infeasible";
-  return s + ").";
+  return s + ")" + refused + ".";
 }
 
 namespace {

@@ -183,6 +183,7 @@ TEST_F(Steps, ParetoStepListsEveryFeasibleFrontMemberAndCountsTheDropped) {
         p.reason = "worse than the baseline in SWS (ratio 1.2)";
         break;
       }
+  r.layouts[0].nsga_refused = {{"unstable", 3}};  // the search's refusals are counted too
   size_t feasible = 0;
   for (const auto& L : r.layouts)
     for (const auto& p : L.front) {
@@ -196,6 +197,7 @@ TEST_F(Steps, ParetoStepListsEveryFeasibleFrontMemberAndCountsTheDropped) {
   for (const auto& row : pt.rows) EXPECT_LT(std::stod(row.back()), 100.0) << row[0];  // no penalised J
   EXPECT_NE(pt.note.find("Dropped (parallel)"), std::string::npos) << pt.note;
   EXPECT_NE(pt.note.find("Dropped (series)"), std::string::npos) << pt.note;
+  EXPECT_NE(pt.note.find("the analysis refused 3 unstable"), std::string::npos) << pt.note;
   EXPECT_NE(r.figs[1].caption.find("non-dominated but infeasible"), std::string::npos) << r.figs[1].caption;
   // What the optimiser gave the report: a member is feasible exactly when it carries no penalty.
   for (const auto& L : base_->layouts)
