@@ -87,8 +87,11 @@ void print_rms_text(const Model& model, const sim::RmsResult& r) {
 }
 
 ordered_json road_json(const sim::RoadSpec& road) {
-  return {{"class", std::string(1, road.road_class)}, {"speed_m_per_s", road.speed_m_per_s}, {"g0_m3", road.g0()},
-          {"n0_per_m", road.n0_per_m}, {"f0_hz", road.f0_hz}, {"intensity_scale", road.intensity_scale}};
+  ordered_json j = {{"class", std::string(1, road.road_class)}, {"speed_m_per_s", road.speed_m_per_s},
+                    {"g0_m3", road.g0()}, {"n0_per_m", road.n0_per_m}, {"f0_hz", road.f0_hz},
+                    {"intensity_scale", road.intensity_scale}};
+  if (road.white_velocity()) j["kappa_m3_per_cycle"] = road.kappa();  // the H2 literature's κ
+  return j;
 }
 
 // ---- rms ----

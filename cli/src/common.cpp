@@ -23,8 +23,12 @@ void add_common_options(CLI::App& sub, CommonOptions& o, bool with_network) {
   sub.add_option("--road", o.road_class, "road class A..H (default C)")->type_name("CLASS");
   sub.add_option("--speed", o.speed, "vehicle speed in m/s (default 20)")->type_name("V");
   sub.add_option("--g0", o.g0, "road roughness Gq(n0) in m^3, overrides the class value")->type_name("G");
-  sub.add_option("--f0", o.f0, "road filter lower cut-off in Hz (default 0.01)")->type_name("HZ");
+  sub.add_option("--f0", o.f0, "road filter lower cut-off in Hz (default 0.01; 0: white road velocity)")->type_name("HZ");
   sub.add_option("--intensity-scale", o.intensity_scale, "road intensity scale s (default 1)")->type_name("S");
+  sub.add_option("--kappa", o.kappa,
+                 "white-velocity road of the H2 literature: f0 = 0 and s*G0*n0^2 = K in m^3/cycle "
+                 "(not with --road, --g0, --intensity-scale or a non-zero --f0)")
+      ->type_name("K");
   sub.add_flag("--json", o.json, "machine-readable result on stdout (messages go to stderr)");
 }
 
@@ -40,6 +44,18 @@ sim::RoadSpec road_from(const CommonOptions& o) {
     if (o.g0) road.g0_m3 = *o.g0;
     if (o.f0) road.f0_hz = *o.f0;
     if (o.intensity_scale) road.intensity_scale = *o.intensity_scale;
+    if (o.kappa) {
+      // κ fixes the road's whole intensity; another intensity option beside it would be ambiguous.
+      if (o.road_class || o.g0 || o.intensity_scale || (o.f0 && *o.f0 != 0.0))
+        throw std::invalid_argument(
+            "--kappa sets the whole white-velocity road (f0 = 0, s*G0*n0^2 = K): do not combine it with "
+            "--road, --g0, --intensity-scale or a non-zero --f0");
+      if (!(std::isfinite(*o.kappa) && *o.kappa > 0))
+        throw std::invalid_argument("--kappa must be positive and finite (m^3/cycle), got " + std::to_string(*o.kappa));
+      road.f0_hz = 0.0;
+      road.intensity_scale = 1.0;
+      road.g0_m3 = *o.kappa / (road.n0_per_m * road.n0_per_m);  // so that s*G0*n0^2 = K exactly
+    }
     road.validate();
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());

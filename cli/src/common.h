@@ -32,6 +32,7 @@ struct CommonOptions {
   std::vector<std::string> sets;
   std::optional<std::string> road_class;
   std::optional<double> speed, g0, f0, intensity_scale;
+  std::optional<double> kappa;  ///< --kappa: the white-velocity road of the H2 literature
   bool json = false;
 };
 

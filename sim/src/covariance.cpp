@@ -5,6 +5,7 @@
 
 #include "analysis_internal.hpp"
 #include "lyapunov.hpp"
+#include "white_velocity.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -145,6 +146,7 @@ RmsResult rms_covariance(const Model& model, const std::vector<double>& p, const
   s.cache.resize(static_cast<size_t>(std::max(model->n_cache, 1)));
   if (!prepare_into(model, p.data(), s.cache.data(), RmsMethod::Covariance, out)) return out;
   const double* cache = s.cache.data();
+  if (road.white_velocity()) return white_velocity_covariance(model, p.data(), cache, road);  // f0 = 0
   return with_linear_algebra(
       model, [&](auto la) { return Covariance<decltype(la)::kMaxN>::covariance(model, p.data(), cache, road); });
 }
@@ -176,6 +178,7 @@ RmsGradient rms_covariance_gradient(const Model& model, const std::vector<double
   s.cache.resize(static_cast<size_t>(std::max(model->n_cache, 1)));
   if (!prepare_into(model, p.data(), s.cache.data(), RmsMethod::Covariance, out.value)) return out;
   const double* cache = s.cache.data();
+  if (road.white_velocity()) return white_velocity_covariance_gradient(model, p.data(), cache, road, ks);  // f0 = 0
   return with_linear_algebra(
       model, [&](auto la) {
         return Covariance<decltype(la)::kMaxN>::covariance_gradient(model, p.data(), cache, road, ks);

@@ -4,6 +4,7 @@
 
 #include "analysis_internal.hpp"
 #include "lyapunov.hpp"
+#include "white_velocity.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -37,7 +38,7 @@ struct EquivalentLinearization : LA<MaxN> {
                               const EqlOptions& opt) {
     const RmsMethod method = RmsMethod::EquivalentLinearization;
     const int n = model.n_states(), ny = model.n_outputs(), m = n + 1;
-    const double a = road.pole(), g = road.gain();
+    const double a = road.pole();
     Scratch& s = scratch();
     s.A.resize(static_cast<size_t>(n * n));
     s.B.resize(static_cast<size_t>(n * 3));
@@ -49,8 +50,8 @@ struct EquivalentLinearization : LA<MaxN> {
     s.oju.resize(static_cast<size_t>(ny * 3));
     model->linear(p, cache, s.A.data(), s.B.data(), s.C.data(), s.D.data());
     Aug aug;
-    augment(n, ny, s.A.data(), s.B.data(), s.C.data(), s.D.data(), a, g, model->input_order, aug);
     RmsResult r;
+    if (!augment_road<MaxN>(model, s.A.data(), s.B.data(), s.C.data(), s.D.data(), road, method, aug, r)) return r;
     r.method = method;
     Mat P;
     if (!solve_stationary(model, aug, method, "the linearisation about zero", P, r)) return r;
@@ -71,7 +72,8 @@ struct EquivalentLinearization : LA<MaxN> {
         for (double sign : {1.0, -1.0}) {
           for (int j = 0; j < n; ++j) x[static_cast<size_t>(j)] = sign * spread * S(j, col);
           const double q = sign * spread * S(n, col);
-          const double u[ISD_N_INPUTS] = {q, -a * q, 0.0};  // q̇ at its conditional mean given q
+          // q̇ at its conditional mean given q (f0 = 0: q is the dummy state, 0; see white_velocity.hpp)
+          const double u[ISD_N_INPUTS] = {q, -a * q, 0.0};
           model->jac_x(p, cache, x.data(), u, s.jx.data());
           model->jac_u(p, cache, x.data(), u, s.ju.data());
           model->out_jac_x(p, cache, x.data(), u, s.ojx.data());
@@ -81,7 +83,10 @@ struct EquivalentLinearization : LA<MaxN> {
           for (size_t k = 0; k < s.C.size(); ++k) s.C[k] += w * s.ojx[k];
           for (size_t k = 0; k < s.D.size(); ++k) s.D[k] += w * s.oju[k];
         }
-      augment(n, ny, s.A.data(), s.B.data(), s.C.data(), s.D.data(), a, g, model->input_order, aug);
+      if (!augment_road<MaxN>(model, s.A.data(), s.B.data(), s.C.data(), s.D.data(), road, method, aug, r)) {
+        r.message += " (equivalent linearisation, iteration " + std::to_string(it) + ")";
+        return r;
+      }
       Mat Pn;
       if (!solve_stationary(model, aug, method, "the equivalent linearisation", Pn, r)) {
         r.message += " (iteration " + std::to_string(it) + ")";

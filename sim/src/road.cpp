@@ -6,6 +6,7 @@
 
 #include <cctype>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -27,9 +28,11 @@ double RoadSpec::g0() const { return g0_m3 ? *g0_m3 : road_class_g0(road_class);
 double RoadSpec::pole() const { return 2.0 * kPi * f0_hz; }
 double RoadSpec::gain() const { return 2.0 * kPi * n0_per_m * std::sqrt(intensity_scale * g0() * speed_m_per_s); }
 double RoadSpec::stationary_variance() const {
+  if (white_velocity()) return std::numeric_limits<double>::infinity();  // a random walk
   const double g = gain();
   return g * g / (2.0 * pole());
 }
+double RoadSpec::kappa() const { return intensity_scale * g0() * n0_per_m * n0_per_m; }
 double RoadSpec::displacement_psd_one_sided(double f_hz) const {
   const double a = pole(), g = gain(), w = 2.0 * kPi * f_hz;
   return 2.0 * g * g / (a * a + w * w);
@@ -46,7 +49,9 @@ void RoadSpec::validate() const {
   else
     (void)road_class_g0(road_class);  // throws on a bad class
   positive(speed_m_per_s, "speed (m/s)");
-  positive(f0_hz, "f0 (lower cut-off, Hz)");
+  if (!(std::isfinite(f0_hz) && f0_hz >= 0))  // 0 is the white-velocity road of the H2 literature
+    throw std::invalid_argument("road: f0 (lower cut-off, Hz) must be non-negative and finite, got " +
+                                std::to_string(f0_hz));
   positive(n0_per_m, "n0 (reference spatial frequency, 1/m)");
   positive(intensity_scale, "intensity scale s");
 }
@@ -94,7 +99,8 @@ std::vector<double> road_profile(const RoadSpec& road, std::size_t n, double dt,
   NormalSource init(seed + detail::kInitialStateStream);
   NormalSource noise(seed);
   const double a = road.pole(), g = road.gain(), wscale = 1.0 / std::sqrt(dt);
-  double qk = std::sqrt(road.stationary_variance()) * init();
+  // f0 = 0: q is a random walk with no stationary law; it starts at 0 (only increments matter).
+  double qk = road.white_velocity() ? 0.0 : std::sqrt(road.stationary_variance()) * init();
   detail::RoadStages st;
   for (std::size_t k = 0; k < n; ++k) {
     q[k] = qk;

@@ -6,6 +6,7 @@
 #include "analysis_internal.hpp"
 #include "road_step.hpp"
 #include "simulation_internal.hpp"
+#include "white_velocity.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -44,7 +45,9 @@ bool plan_simulation(const Model& model, const RoadSpec& road, const SimOptions&
     throw std::invalid_argument("simulation: duration/dt gives fewer samples than batches");
   plan.batches = o.batches;
   NormalSource init(o.seed + detail::kInitialStateStream);
-  plan.q0 = std::sqrt(road.stationary_variance()) * init();
+  // f0 = 0: q is a random walk (white velocity) with no stationary law; it starts at 0 with the
+  // states at rest, the static response to q = 0 (only stationary outputs are admitted).
+  plan.q0 = road.white_velocity() ? 0.0 : std::sqrt(road.stationary_variance()) * init();
   return true;
 }
 
@@ -296,6 +299,9 @@ RmsResult rms_simulation(const Model& model, const std::vector<double>& p, const
   if (!plan_simulation(model, road, options, plan, out)) return out;
   std::vector<double> cache(static_cast<size_t>(std::max(model->n_cache, 1)));
   if (!prepare_into(model, p.data(), cache.data(), RmsMethod::Simulation, out)) return out;
+  if (road.white_velocity() &&
+      !white_velocity_outputs_stationary(model, p.data(), cache.data(), RmsMethod::Simulation, out))
+    return out;
   if (model->simulate_road != nullptr) return run_scalar_fused(model, cache.data(), plan, options);
   return run_scalar_dispatch(model, cache.data(), plan, options, nullptr);
 }
@@ -320,7 +326,10 @@ std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vecto
   std::vector<size_t> members;
   std::vector<double> one(static_cast<size_t>(nk));
   for (size_t i = 0; i < ps.size(); ++i)
-    if (prepare_into(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i])) members.push_back(i);
+    if (prepare_into(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i]) &&
+        (!road.white_velocity() ||
+         white_velocity_outputs_stationary(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i])))
+      members.push_back(i);
   const double tq = student_t_quantile(0.975, plan.batches - 1);
   for (size_t c0 = 0; c0 < members.size(); c0 += kChunk) {
     const size_t cnt = std::min(kChunk, members.size() - c0);
@@ -371,6 +380,9 @@ TimeHistory simulate(const Model& model, const std::vector<double>& p, const Roa
   if (!plan_simulation(model, road, options, plan, th.rms)) return th;
   std::vector<double> cache(static_cast<size_t>(std::max(model->n_cache, 1)));
   if (!prepare_into(model, p.data(), cache.data(), RmsMethod::Simulation, th.rms)) return th;
+  if (road.white_velocity() &&
+      !white_velocity_outputs_stationary(model, p.data(), cache.data(), RmsMethod::Simulation, th.rms))
+    return th;
   const size_t keep = static_cast<size_t>((plan.samples + static_cast<std::uint64_t>(decimate) - 1) /
                                           static_cast<std::uint64_t>(decimate));
   th.t.reserve(keep);

@@ -5,6 +5,10 @@
 // n0 = 0.1 m⁻¹; G0 = Gq(n0) of the road class: A 16e-6 m³, ×4 per class up to H; v speed, f0 the
 // lower cut-off, s an intensity scale. In a time simulation with step dt the noise is held over
 // each step with variance 1/dt.
+//
+// f0 = 0 is the road of the inerter literature (Smith & Wang 2004): the road VELOCITY is white,
+// q̇ = 2π n0 √(s·G0·v) w, with κ = s·G0·n0² in m³/cycle, so that RMS = 2π √(v κ) ‖G‖₂ for G the
+// transfer function from q̇ to an output. q itself is then a random walk (no stationary law).
 #pragma once
 
 #include <cstdint>
@@ -27,13 +31,15 @@ struct RoadSpec {
   double intensity_scale = 1.0;
 
   double g0() const;                                ///< the G0 in force
-  double pole() const;                              ///< a = 2π f0, 1/s
+  double pole() const;                              ///< a = 2π f0, 1/s (0: white road velocity)
   double gain() const;                              ///< g = 2π n0 √(s G0 v)
-  double stationary_variance() const;               ///< var q = g² / (2a), m²
+  double stationary_variance() const;               ///< var q = g² / (2a), m² (+∞ when f0 = 0)
+  bool white_velocity() const { return f0_hz == 0.0; }  ///< f0 = 0: q̇ white, q a random walk
+  double kappa() const;                             ///< κ = s·G0·n0², m³/cycle (the H2 literature's)
   /// One-sided PSD of q in m²/Hz at temporal frequency f: G(f) = 2 g² / (a² + (2πf)²).
   /// (Two-sided S(ω) = g²/(2π(a² + ω²)) per rad/s; G(f) = 4π S(2πf).)
   double displacement_psd_one_sided(double f_hz) const;
-  /// Throws std::invalid_argument naming the bad field (speed ≤ 0, f0 ≤ 0, …).
+  /// Throws std::invalid_argument naming the bad field (speed ≤ 0, f0 < 0, …). f0 = 0 is valid.
   void validate() const;
 };
 
