@@ -17,3 +17,10 @@ target_link_libraries(cli_test_files PRIVATE nlohmann_json::nlohmann_json GTest:
 target_compile_definitions(cli_test_files PRIVATE ISD_BINARY="$<TARGET_FILE:isd>")
 add_dependencies(cli_test_files isd)
 gtest_discover_tests(cli_test_files PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)
+
+# The white-velocity road (--f0 0, --kappa) and the literature's quarter car (docs/road.md, docs/literature.md).
+add_executable(cli_test_h2_road test_h2_road_cli.cpp)
+target_link_libraries(cli_test_h2_road PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main isd_warnings)
+target_compile_definitions(cli_test_h2_road PRIVATE ISD_BINARY="$<TARGET_FILE:isd>")
+add_dependencies(cli_test_h2_road isd)
+gtest_discover_tests(cli_test_h2_road PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)

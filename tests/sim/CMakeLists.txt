@@ -6,3 +6,7 @@ foreach(src IN LISTS ISD_SIM_TESTS)
   target_link_libraries(sim_${name} PRIVATE isd_sim isd_reference isd_generated isd_warnings GTest::gtest_main Eigen3::Eigen)
   gtest_discover_tests(sim_${name} PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 endforeach()
+
+# The literature's quarter car is not built in: this test compiles the shipped files at run time.
+target_link_libraries(sim_test_h2_road PRIVATE isd_loader)
+target_compile_definitions(sim_test_h2_road PRIVATE ISD_NETWORKS_DIR="${ISD_NETWORKS_DIR}")
