@@ -101,8 +101,8 @@ struct WhiteCovariance : WhiteVelocity<MaxN> {
   ///   dv = A⁻¹ (dB₀ − dA v),  db = g (dB₁ + dv),
   ///   A dP + dP Aᵀ + (dA P + P dAᵀ + db bᵀ + b dbᵀ) = 0  (the dummy state's rows stay 0),
   ///   d var_o = 2 dC_o P C_oᵀ + C_o dP C_oᵀ,  d rms_o = d var_o / (2 rms_o).
-  /// The static gains s_o are 0 for every admitted output and stay 0 to first order (a rigid
-  /// translation is a static solution for every p), so their derivatives do not enter.
+  /// The static gains s_o (the dummy state's column of C) do not enter: they multiply the dummy
+  /// state's row of P and of dP, both 0 (no noise reaches it and dA, db have no entries there).
   static RmsGradient gradient(const Model& model, const double* p, const double* cache, const RoadSpec& road,
                               const std::vector<int>& wrt) {
     const int n = model.n_states(), ny = model.n_outputs(), np = model.n_params(), m = n + 1;
