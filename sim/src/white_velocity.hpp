@@ -29,8 +29,10 @@
 
 namespace isd::sim::detail {
 
-/// Relative tolerance on an output's static gain from q below which it counts as stationary.
-constexpr double kStaticGainTolerance = 1e-8;
+/// Relative tolerance on an output's static gain from q below which it counts as stationary: loose
+/// enough for the roundoff of A⁻¹B₀ when A is ill-conditioned (cond(A)·eps up to ~1e-6), while a
+/// genuinely non-stationary output (an absolute displacement) has a relative gain of order 1.
+constexpr double kStaticGainTolerance = 1e-6;
 
 /// The first output of the linearisation (A, B, C, D) whose static gain from q is not zero (−1 when
 /// none), and v = A⁻¹B₀. False when A is singular (no static response: not asymptotically stable).
