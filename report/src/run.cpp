@@ -12,10 +12,13 @@
 namespace isd::report::detail {
 
 RunSizes sizes_for(bool quick) {
-  if (quick) return {12, 2, 24, 6, 8, 2, 2.0, 0.5, 20.0, 10.0, 3, 40, 5.0, 10.0, 1e-3};
+  // The Ceres time limits (calibration, refinement) are safety nets far above what convergence takes
+  // (milliseconds here): a limit that binds would make the result depend on the machine's load and
+  // break "same seed, same tables", e.g. under the sanitizers.
+  if (quick) return {12, 2, 24, 6, 8, 2, 30.0, 30.0, 20.0, 10.0, 3, 40, 5.0, 10.0, 1e-3};
   // Normal run: the paper's GA exactly; NSGA-II and the calibration large enough to converge; the
   // simulation lengths make the 95 % half-widths ≈ 1 % (final) and keep the run under 2 minutes.
-  return {paper::kGaPopulation, paper::kGaGenerations, 100, 100, 40, 60, 20.0, 5.0, 600.0, 200.0, 21, 400, 5.0, 10.0,
+  return {paper::kGaPopulation, paper::kGaGenerations, 100, 100, 40, 60, 60.0, 60.0, 600.0, 200.0, 21, 400, 5.0, 10.0,
           1e-3};
 }
 
