@@ -11,6 +11,11 @@
 
 namespace isd::sim::detail {
 
+/// The note of the covariance method on a network whose force laws are nonlinear at the design.
+constexpr const char* kLinearisationNote =
+    "the network is nonlinear: the covariance method uses its linearisation at the static equilibrium "
+    "(zero deflection); use --method equivalent-linearization or --method simulation for the nonlinear response";
+
 /// Per-thread work arrays: resize() keeps capacity, so repeated evaluations do not allocate.
 struct Scratch {
   std::vector<double> cache, A, B, C, D, jx, ju, ojx, oju;
@@ -34,6 +39,12 @@ bool prepare_into(const Model& model, const double* p, double* cache, RmsMethod 
 void mark_white_outputs(const Model& model, const double* D, RmsResult& r);
 
 std::string format_complex(std::complex<double> z);
+
+/// RK4's stability limit on the linearisation at (p, cache) (rk4_stability.cpp).
+Rk4Stability rk4_stability(const Model& model, const double* p, const double* cache, const RoadSpec& road);
+/// False, with `out` the "step-too-large" refusal, when dt exceeds that limit.
+bool check_rk4_step(const Model& model, const double* p, const double* cache, const RoadSpec& road, double dt,
+                    RmsResult& out);
 
 /// RMS and batch-means 95 % half-width from per-batch sums of y² (batch_means.cpp).
 void finish_rms(const double* bsum, std::uint64_t N, int B, double tq, double& rms, double& ci);

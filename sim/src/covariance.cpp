@@ -51,7 +51,8 @@ struct Covariance : LA<MaxN> {
     Aug aug;
     Mat P;
     LyapunovFactor F;
-    if (!stationary(model, p, cache, road, aug, P, r, &F)) return out;
+    TrustedSolve T;  // when the values needed more than double, so do their derivatives
+    if (!stationary(model, p, cache, road, aug, P, r, &F, &T)) return out;
     Scratch& s = scratch();
 
     s.dA.resize(static_cast<size_t>(np * n * n));
@@ -68,7 +69,8 @@ struct Covariance : LA<MaxN> {
     const double a = road.pole(), g = road.gain();
     const bool rate = model->input_order >= 1;
     std::vector<double> dAz(static_cast<size_t>(m * m), 0.0), db(static_cast<size_t>(m), 0.0),
-        DP(static_cast<size_t>(m * m)), rhs(static_cast<size_t>(N)), Pc(static_cast<size_t>(ny * m));
+        DP(static_cast<size_t>(m * m)), rhs(static_cast<size_t>(N)), Pc(static_cast<size_t>(ny * m)),
+        dCz(static_cast<size_t>(ny * m)), dvar(static_cast<size_t>(ny));
     for (int o = 0; o < ny; ++o)  // P c_oᵀ, shared by every parameter
       for (int i = 0; i < m; ++i) {
         double acc = 0;
@@ -97,6 +99,21 @@ struct Covariance : LA<MaxN> {
                         model->param_names[k] + " is not finite");
         out.d_rms.clear();
         return out;
+      }
+      if (T.level > 0) {
+        // The values needed more than double: so does the sensitivity, right-hand side included
+        // (it is formed from the large entries of P and cancels like the value does).
+        for (int o = 0; o < ny; ++o) {
+          for (int j = 0; j < n; ++j) dCz[static_cast<size_t>(o * m + j)] = dC[o * n + j];
+          dCz[static_cast<size_t>(o * m + n)] = dD[o * 3];
+        }
+        T.dvar(dAz.data(), db.data(), dCz.data(), dvar.data());
+        for (int o = 0; o < ny; ++o) {
+          const double rms = r.rms[static_cast<size_t>(o)];
+          if (!(rms > 0) || !std::isfinite(rms)) continue;
+          out.d_rms[static_cast<size_t>(o * nw + w)] = dvar[static_cast<size_t>(o)] / (2.0 * rms);
+        }
+        continue;
       }
       // −(dA_aug P + P dA_augᵀ + db bᵀ + b dbᵀ), packed in lyapunov()'s order (rows n of dA_aug are 0).
       for (int i = 0; i < n; ++i)

@@ -6,6 +6,7 @@
 #pragma once
 
 #include "analysis_internal.hpp"
+#include "lyapunov_trust.hpp"
 
 #include <Eigen/Dense>
 
@@ -13,6 +14,7 @@
 #include <cmath>
 #include <complex>
 #include <limits>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,18 @@ namespace isd::sim::detail {
 // series model needs 6); larger models take the heap path (MaxN = Dynamic).
 // ------------------------------------------------------------------------------------------------
 constexpr int kStackMax = 12;
+
+/// The higher-precision rerun of a Lyapunov solve whose double answer was not trusted
+/// (lyapunov_trust.hpp): level 0 = double was enough, 1 = long double, 2 = __float128.
+struct TrustedSolve {
+  int level = 0;
+  PreciseLyapunov<long double> ld;
+  PreciseLyapunov<__float128> qd;
+  void dvar(const double* dA, const double* db, const double* dC, double* out) const {
+    if (level == 1) ld.dvar(dA, db, dC, out);
+    else qd.dvar(dA, db, dC, out);
+  }
+};
 
 template <int MaxN>
 struct LA {
@@ -201,17 +215,30 @@ struct LA {
     return false;
   }
 
+  /// c_o P c_oᵀ per output. A negative variance is never clamped: the output becomes NaN, the
+  /// result is refused (Unsupported, reason "ill-conditioned") and a note says which output.
   static void output_rms(const Aug& aug, const Mat& P, RmsResult& r) {
     for (int o = 0; o < aug.C.rows(); ++o) {
       const double var = aug.C.row(o) * P * aug.C.row(o).transpose();
-      r.rms[o] = std::sqrt(std::max(var, 0.0));
+      r.rms[o] = var >= 0 ? std::sqrt(var) : std::numeric_limits<double>::quiet_NaN();
+      if (var < 0) refuse_output(r, o, "its computed variance is negative");
     }
+  }
+
+  static void refuse_output(RmsResult& r, int o, const std::string& why) {
+    r.rms[static_cast<size_t>(o)] = std::numeric_limits<double>::quiet_NaN();
+    r.status = Status::Unsupported;
+    r.reason = "ill-conditioned";
+    r.notes.push_back("output " + std::to_string(o) + " refused: " + why);
   }
 
   /// The linearisation at p, augmented with the road filter, its stationary covariance P and the
   /// output RMS in r (false, with r the failure, when it has none). F: keep the factorisation.
+  /// Every value is checked (lyapunov_trust.hpp): when double's error bound is too wide the solve
+  /// reruns in long double, then __float128 (T records which; P is then the trusted solution
+  /// rounded to double), and outputs that even that cannot give to kVarianceTolerance are refused.
   static bool stationary(const Model& model, const double* p, const double* cache, const RoadSpec& road, Aug& aug,
-                         Mat& P, RmsResult& r, LyapunovFactor* F = nullptr) {
+                         Mat& P, RmsResult& r, LyapunovFactor* F = nullptr, TrustedSolve* T = nullptr) {
     const int n = model.n_states(), ny = model.n_outputs();
     Scratch& s = scratch();
     s.A.resize(static_cast<size_t>(n * n));
@@ -221,10 +248,164 @@ struct LA {
     model->linear(p, cache, s.A.data(), s.B.data(), s.C.data(), s.D.data());
     augment(n, ny, s.A.data(), s.B.data(), s.C.data(), s.D.data(), road.pole(), road.gain(), model->input_order, aug);
     r.method = RmsMethod::Covariance;
-    if (!solve_stationary(model, aug, r.method, "the linearisation", P, r, F)) return false;
+    thread_local LyapunovFactor own;
+    thread_local TrustedSolve own_trusted;
+    LyapunovFactor& f = F != nullptr ? *F : own;
+    TrustedSolve& t = T != nullptr ? *T : own_trusted;
+    t.level = 0;
+    f.piv.clear();
+    const int m = n + 1;
+    // Outputs that use q̇ directly are white noise (infinite) whatever P is: not checked.
+    std::vector<char> skip(static_cast<size_t>(ny), 0);
+    for (int o = 0; o < ny; ++o)
+      skip[static_cast<size_t>(o)] = model->output_input_order[o] >= 1 || s.D[o * 3 + 1] != 0 || s.D[o * 3 + 2] != 0;
+    Mat X;
     r.rms.resize(static_cast<size_t>(ny));
-    output_rms(aug, P, r);
+    if (lyapunov(aug.A, aug.b, P, &X, &f) && Eigen::LLT<Mat>(X).info() == Eigen::Success) {
+      output_rms(aug, P, r);
+      if (r.ok()) {
+        // The fast path: double's own bound, with the factors at hand.
+        thread_local std::vector<double> Ad, bd, Cd, Pd, var, err;
+        flatten(aug, P, Ad, bd, Cd, Pd);
+        double kappa = 0;
+        variance_errors<double>(m, Ad.data(), bd.data(), Cd.data(), ny, Pd.data(),
+                                KronView<double>{f.N, f.LU.data(), f.piv.data()}, skip, var, err, kappa);
+        bool all = true;
+        for (int o = 0; o < ny; ++o)
+          all = all && (skip[static_cast<size_t>(o)] || variance_trusted(var[static_cast<size_t>(o)], err[static_cast<size_t>(o)]));
+        if (all) return finish(model, cache, P, r);
+      }
+    }
+    // The slow path. A design with an eigenvalue at Re >= 0 has no stationary covariance at all.
+    const std::complex<double> bad = rightmost_eigenvalue(aug.A);
+    if (!(bad.real() < 0)) {
+      r = failure(r.method, Status::Unstable,
+                  "the linearisation of '" + model.name() + "' is not asymptotically stable: eigenvalue " +
+                      format_complex(bad) + " has Re >= 0");
+      return false;
+    }
+    r = RmsResult{};
+    r.method = RmsMethod::Covariance;
+    r.rms.assign(static_cast<size_t>(ny), 0.0);
+    thread_local std::vector<double> Ad, bd, Cd, Pd;
+    flatten(aug, P, Ad, bd, Cd, Pd);
+    bool done = false;
+    std::vector<double> var(static_cast<size_t>(ny)), err(static_cast<size_t>(ny));
+    auto take = [&](const auto& pl) {
+      for (int o = 0; o < ny; ++o) {
+        var[static_cast<size_t>(o)] = static_cast<double>(pl.var[static_cast<size_t>(o)]);
+        err[static_cast<size_t>(o)] = static_cast<double>(pl.err[static_cast<size_t>(o)]);
+      }
+      for (int i = 0; i < m; ++i)
+        for (int j = 0; j < m; ++j) P(i, j) = static_cast<double>(pl.P[static_cast<size_t>(i * m + j)]);
+      bool all = true;
+      for (int o = 0; o < ny; ++o)
+        all = all && (skip[static_cast<size_t>(o)] || variance_trusted(pl.var[static_cast<size_t>(o)], pl.err[static_cast<size_t>(o)]));
+      return all;
+    };
+    bool stable = false;
+    if (t.ld.run(m, Ad.data(), bd.data(), ny, Cd.data(), skip) && t.ld.stable) {
+      t.level = 1;
+      stable = true;
+      done = take(t.ld);
+    }
+    if (!done && t.qd.run(m, Ad.data(), bd.data(), ny, Cd.data(), skip) && t.qd.stable) {
+      t.level = 2;
+      stable = true;
+      take(t.qd);
+    }
+    const double margin = stability_margin(aug.A);
+    if (!stable) {
+      std::ostringstream os;
+      os << "the linearisation of '" << model.name()
+         << "' is numerically marginal: the Lyapunov equation has no positive definite solution even in quadruple "
+            "precision (rightmost eigenvalue " << format_complex(bad) << ", stability margin |Re λ_slow|/|λ_fast| = "
+         << margin << ")";
+      r = failure(r.method, Status::Unstable, os.str());
+      return false;
+    }
+    for (int o = 0; o < ny; ++o) {
+      const auto k = static_cast<size_t>(o);
+      if (skip[k]) continue;
+      if (variance_trusted(var[k], err[k])) {
+        r.rms[k] = std::sqrt(var[k]);
+        continue;
+      }
+      std::ostringstream os;
+      os.precision(3);
+      if (var[k] < -err[k])
+        os << "its variance is negative beyond rounding (" << var[k] << " ± " << err[k] << ")";
+      else
+        os << "its variance " << var[k] << " has an error bound of " << err[k] << " even in quadruple precision, over "
+           << kVarianceTolerance << " relative";
+      refuse_output(r, o, os.str());
+      r.notes.back() = std::string(model->output_names[o]) + " refused (ill-conditioned): " + os.str();
+    }
+    if (!r.ok()) {
+      std::ostringstream os;
+      os.precision(3);
+      os << "the covariance of '" << model.name() << "' is ill-conditioned (stability margin |Re λ_slow|/|λ_fast| = "
+         << margin << "): ";
+      bool first = true;
+      for (int o = 0; o < ny; ++o)
+        if (std::isnan(r.rms[static_cast<size_t>(o)])) os << (first ? "" : ", ") << model->output_names[o], first = false;
+      os << " cannot be computed to " << kVarianceTolerance / 2 << " relative; use --method simulation";
+      r.message = os.str();
+    }
+    finish(model, cache, P, r);
+    return r.ok();
+  }
+
+  static void flatten(const Aug& aug, const Mat& P, std::vector<double>& Ad, std::vector<double>& bd,
+                      std::vector<double>& Cd, std::vector<double>& Pd) {
+    const int m = static_cast<int>(aug.A.rows()), ny = static_cast<int>(aug.C.rows());
+    Ad.resize(static_cast<size_t>(m * m));
+    bd.resize(static_cast<size_t>(m));
+    Cd.resize(static_cast<size_t>(ny * m));
+    Pd.resize(static_cast<size_t>(m * m));
+    for (int i = 0; i < m; ++i) {
+      bd[static_cast<size_t>(i)] = aug.b(i);
+      for (int j = 0; j < m; ++j) {
+        Ad[static_cast<size_t>(i * m + j)] = aug.A(i, j);
+        Pd[static_cast<size_t>(i * m + j)] = P(i, j);
+      }
+    }
+    for (int o = 0; o < ny; ++o)
+      for (int j = 0; j < m; ++j) Cd[static_cast<size_t>(o * m + j)] = aug.C(o, j);
+  }
+
+  /// min |Re λ| / max |λ| over the eigenvalues of A (for the messages of near-marginal designs).
+  static double stability_margin(const Mat& A) {
+    Eigen::EigenSolver<Mat> es(A, /*computeEigenvectors=*/false);
+    if (es.info() != Eigen::Success || A.rows() == 0) return std::numeric_limits<double>::quiet_NaN();
+    double slow = std::numeric_limits<double>::infinity(), fast = 0;
+    for (int i = 0; i < es.eigenvalues().size(); ++i) {
+      slow = std::min(slow, std::fabs(es.eigenvalues()(i).real()));
+      fast = std::max(fast, std::abs(es.eigenvalues()(i)));
+    }
+    return fast > 0 ? slow / fast : std::numeric_limits<double>::quiet_NaN();
+  }
+
+  /// White-noise outputs and the note on a nonlinear network (the linearisation is what is solved).
+  /// The probe: f at the 1-σ state (√P_ii, road at rest) against A x. A network declared nonlinear
+  /// whose force laws are linear at these parameters (a cubic spring with eps = 0) gets no note.
+  static bool finish(const Model& model, const double* cache, const Mat& P, RmsResult& r) {
+    Scratch& s = scratch();
     mark_white_outputs(model, s.D.data(), r);
+    if (!model->is_nonlinear) return true;
+    const int n = model.n_states();
+    std::vector<double> x(static_cast<size_t>(n)), f(static_cast<size_t>(n));
+    const double u[3] = {0, 0, 0};
+    for (int i = 0; i < n; ++i) x[static_cast<size_t>(i)] = std::sqrt(std::fabs(P(i, i)));
+    model->rhs(cache, x.data(), u, f.data());
+    double diff = 0, scale = 0;
+    for (int i = 0; i < n; ++i) {
+      double ax = 0;
+      for (int j = 0; j < n; ++j) ax += s.A[static_cast<size_t>(i * n + j)] * x[static_cast<size_t>(j)];
+      diff = std::max(diff, std::fabs(f[static_cast<size_t>(i)] - ax));
+      scale = std::max(scale, std::fabs(ax));
+    }
+    if (!(diff <= 1e-9 * scale)) r.notes.push_back(kLinearisationNote);
     return true;
   }
 };

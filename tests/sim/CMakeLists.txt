@@ -6,3 +6,5 @@ foreach(src IN LISTS ISD_SIM_TESTS)
   target_link_libraries(sim_${name} PRIVATE isd_sim isd_reference isd_generated isd_warnings GTest::gtest_main Eigen3::Eigen)
   gtest_discover_tests(sim_${name} PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 endforeach()
+# The exact reference of the trust checks (issue #13) solves the Kronecker system with GiNaC.
+target_link_libraries(sim_test_rms_trust PRIVATE PkgConfig::GINAC)
