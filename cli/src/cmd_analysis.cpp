@@ -70,7 +70,9 @@ void print_rms_text(const Model& model, const sim::RmsResult& r) {
   std::cout << "# stationary RMS, method " << sim::to_string(r.method) << '\n';
   for (int i = 0; i < model.n_outputs(); ++i) {
     const auto k = static_cast<size_t>(i);
-    std::cout << std::left << std::setw(8) << model->output_names[i] << ' ' << fmt(r.rms[k]);
+    // NaN: refused (a note says why); never printed as a number.
+    std::cout << std::left << std::setw(8) << model->output_names[i] << ' '
+              << (std::isnan(r.rms[k]) ? std::string("refused") : fmt(r.rms[k]));
     if (!r.ci95.empty()) std::cout << "  ± " << fmt(r.ci95[k], 3) << " (95 %)";
     std::cout << '\n';
   }
@@ -97,7 +99,10 @@ int run_rms(const RmsArgs& a) {
   const Model& model = l.net.model;
   if (method == sim::RmsMethod::Simulation && so.duration_s >= 1000) message("simulating " + fmt(so.duration_s) + " s…");
   const sim::RmsResult r = sim::rms(model, l.params, road, method, so);
-  if (!r.ok()) return report_status(r.status, "rms of '" + model.name() + "'", r.message);
+  // An ill-conditioned covariance still prints the outputs it can vouch for (the refused ones are
+  // null / "refused" with a note), then fails with the reason: a failure while running, exit 1.
+  const bool partial = !r.ok() && r.reason == "ill-conditioned" && !r.rms.empty();
+  if (!r.ok() && !partial) return report_status(r.status, "rms of '" + model.name() + "'", r.message);
   if (a.common.json) {
     ordered_json j = rms_json(model, r);
     j["network"] = model.name();
@@ -108,6 +113,10 @@ int run_rms(const RmsArgs& a) {
     print_json(j);
   } else {
     print_rms_text(model, r);
+  }
+  if (partial) {
+    std::cerr << "isd: error: rms of '" << model.name() << "': ill-conditioned: " << r.message << '\n';
+    return kFailure;
   }
   return kOk;
 }

@@ -296,6 +296,7 @@ RmsResult rms_simulation(const Model& model, const std::vector<double>& p, const
   if (!plan_simulation(model, road, options, plan, out)) return out;
   std::vector<double> cache(static_cast<size_t>(std::max(model->n_cache, 1)));
   if (!prepare_into(model, p.data(), cache.data(), RmsMethod::Simulation, out)) return out;
+  if (!check_rk4_step(model, p.data(), cache.data(), road, options.dt_s, out)) return out;
   if (model->simulate_road != nullptr) return run_scalar_fused(model, cache.data(), plan, options);
   return run_scalar_dispatch(model, cache.data(), plan, options, nullptr);
 }
@@ -320,7 +321,9 @@ std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vecto
   std::vector<size_t> members;
   std::vector<double> one(static_cast<size_t>(nk));
   for (size_t i = 0; i < ps.size(); ++i)
-    if (prepare_into(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i])) members.push_back(i);
+    if (prepare_into(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i]) &&
+        check_rk4_step(model, ps[i].data(), one.data(), road, options.dt_s, results[i]))
+      members.push_back(i);
   const double tq = student_t_quantile(0.975, plan.batches - 1);
   for (size_t c0 = 0; c0 < members.size(); c0 += kChunk) {
     const size_t cnt = std::min(kChunk, members.size() - c0);
@@ -371,6 +374,7 @@ TimeHistory simulate(const Model& model, const std::vector<double>& p, const Roa
   if (!plan_simulation(model, road, options, plan, th.rms)) return th;
   std::vector<double> cache(static_cast<size_t>(std::max(model->n_cache, 1)));
   if (!prepare_into(model, p.data(), cache.data(), RmsMethod::Simulation, th.rms)) return th;
+  if (!check_rk4_step(model, p.data(), cache.data(), road, options.dt_s, th.rms)) return th;
   const size_t keep = static_cast<size_t>((plan.samples + static_cast<std::uint64_t>(decimate) - 1) /
                                           static_cast<std::uint64_t>(decimate));
   th.t.reserve(keep);

@@ -4,6 +4,8 @@
 #include "isd/model.hpp"
 #include "isd/sim/road.h"
 
+#include <cmath>
+#include <complex>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -42,6 +44,10 @@ struct EqlOptions {
 struct RmsResult {
   Status status = Status::Ok;
   std::string message;             ///< why, when status != Ok
+  /// Short name of a refusal (empty otherwise): "ill-conditioned" (covariance: some output cannot be
+  /// computed to its stated accuracy; that output is NaN, the others are right, status Unsupported),
+  /// "step-too-large" (simulation: RK4 is unstable at dt for the fastest mode, status Unsupported).
+  std::string reason;
   RmsMethod method = RmsMethod::Covariance;
   std::vector<double> rms;         ///< per output; +inf where the output is white noise (see notes)
   std::vector<double> ci95;        ///< per output, simulation only: 95 % half-width (batch means)
@@ -81,6 +87,20 @@ RmsResult rms_equivalent_linearization(const Model& model, const std::vector<dou
 /// 95 % batch-means confidence half-width.
 RmsResult rms_simulation(const Model& model, const std::vector<double>& p, const RoadSpec& road,
                          const SimOptions& options);
+
+/// RK4's stability limit for a design (rk4_stable_dt).
+struct Rk4Stability {
+  double max_dt = INFINITY;              ///< largest step with |R(λ dt)| ≤ 1 for every damped eigenvalue
+  std::complex<double> fastest{0, 0};  ///< the damped eigenvalue of largest modulus, 1/s
+};
+
+/// The largest step at which RK4 (stability function R(z) = 1 + z + z²/2 + z³/6 + z⁴/24) is stable
+/// for every eigenvalue with Re λ < 0 of the linearisation at p (road filter pole included), by
+/// bisection. The simulation drivers (rms_simulation, rms_simulation_batch, simulate) refuse a
+/// larger dt before running: Status::Unsupported, reason "step-too-large", the message naming the
+/// fastest mode and this limit. max_dt is infinite when no eigenvalue is damped; a design that
+/// prepare() refuses gives the default (infinite, 0).
+Rk4Stability rk4_stable_dt(const Model& model, const std::vector<double>& p, const RoadSpec& road);
 
 /// Dispatch on method.
 RmsResult rms(const Model& model, const std::vector<double>& p, const RoadSpec& road, RmsMethod method,

@@ -1,0 +1,125 @@
+// Issue #13 at the command line: a refused RMS is printed as null / "refused" with a note and exit
+// 1; a linearised nonlinear network says so; an RK4 step above the stability limit is refused
+// before the simulation runs (exit 2, naming the fastest mode and the largest stable dt).
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+struct Result {
+  int status = -1;
+  std::string out, err;
+};
+
+class Trust : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("isd-trust-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  Result isd(const std::string& args) const {
+    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
+    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() + "' '" +
+                            ISD_BINARY "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "' < /dev/null";
+    const int rc = std::system(cmd.c_str());
+    Result r;
+    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+  static std::string slurp(const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  }
+  std::string write(const std::string& name, const std::string& text) const {
+    std::ofstream(dir_ / name) << text;
+    return (dir_ / name).string();
+  }
+  fs::path dir_;
+};
+
+const std::string kNetworks = ISD_NETWORKS_DIR;
+
+// A quarter car whose damper saturates: F = c·v0·tanh(v/v0).
+const char* const kTanhDamper = R"(network tanh_damper
+param m1 = 320
+param m2 = 45
+param k2 = 190000
+param k1 = 13005
+param c  = 1240
+param v0 = 0.05
+mass body  sprung   m1
+mass wheel unsprung m2
+spring suspension sprung unsprung k = k1
+damper damper     sprung unsprung F = c*v0*tanh(v/v0)
+spring tyre       unsprung road     k = k2
+road road
+output BA  = acc(sprung)
+output SWS = disp(sprung) - disp(unsprung)
+output DTL = force(tyre)
+)";
+
+}  // namespace
+
+TEST_F(Trust, CovarianceOfANonlinearNetworkNotesTheLinearisation) {
+  const std::string net = write("tanh.isd", kTanhDamper);
+  const Result r = isd("rms " + net + " --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_TRUE(j.contains("notes")) << r.out;
+  const std::string note = j["notes"].dump();
+  EXPECT_NE(note.find("linearisation at the static equilibrium"), std::string::npos) << note;
+  EXPECT_NE(note.find("equivalent-linearization"), std::string::npos) << note;
+  const Result t = isd("rms " + net);
+  EXPECT_EQ(t.status, 0);
+  EXPECT_NE(t.err.find("linearisation at the static equilibrium"), std::string::npos) << t.err;
+  // A linear design of a network declared nonlinear (the cubic spring with eps = 0) gets no note.
+  const json lin = json::parse(isd("rms " + kNetworks + "/parallel_isd.isd --json").out);
+  EXPECT_FALSE(lin.contains("notes")) << lin.dump();
+}
+
+// Issue #13 case 1 through the CLI: every value printed is the quad-precision one (exact to 1e-8,
+// tests/sim/test_rms_trust.cpp), not today's double values (BA 0.000505897, SWS 58.0427).
+TEST_F(Trust, NearMarginalParallelDesignPrintsTrustedValues) {
+  const Result r = isd("rms " + kNetworks +
+                       "/parallel_isd.isd --set k1=0.002668 --set c=1.16e-5 --set b=1.2e-11 --set eps=0.9994 "
+                       "--set k3=149.4 --json");
+  const json j = json::parse(r.out);
+  for (const char* o : {"BA", "SWS", "DTL"}) {
+    ASSERT_TRUE(j["rms"].contains(o));
+    if (j["rms"][o].is_null()) {
+      EXPECT_EQ(r.status, 1) << r.err;
+      EXPECT_NE(j["notes"].dump().find(o), std::string::npos);
+    }
+  }
+  if (!j["rms"]["BA"].is_null()) EXPECT_NEAR(j["rms"]["BA"].get<double>(), 0.00054622772012242441, 1e-8 * 0.000546);
+  if (!j["rms"]["SWS"].is_null()) EXPECT_NEAR(j["rms"]["SWS"].get<double>(), 63.082354258511764, 1e-8 * 63.08);
+}
+
+TEST_F(Trust, SimulationStepAboveRk4LimitIsRefusedBeforeRunning) {
+  for (const std::string cmd : {"simulate", "rms --method simulation"}) {
+    const Result r = isd(cmd + " " + kNetworks + "/series_isd.isd --set k2=5e6 --dt 0.01 --duration 10");
+    EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("largest stable step is dt = "), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("fastest mode"), std::string::npos) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+  }
+}
