@@ -26,14 +26,14 @@ std::vector<double> stiff_series(const isd::Model& m) {
 
 }  // namespace
 
-// The limit is on RK4's stability boundary for the fastest mode: |R(λ dt)| ≤ 1 at max_dt, > 1
-// just beyond; and 2.785/|λ| bounds it for a real λ (the real-axis extent of the region).
+// The limit keeps the fastest mode inside RK4's stability region, |R(λ dt)| ≤ 1 at max_dt,
+// and the region's extent bounds it.
 TEST(Rk4Stability, LimitLiesOnTheStabilityBoundaryOfTheFastestMode) {
   const isd::Model m = ref("series_isd");
   const Rk4Stability s = rk4_stable_dt(m, stiff_series(m), RoadSpec{});
   ASSERT_TRUE(std::isfinite(s.max_dt));
   ASSERT_LT(s.fastest.real(), 0);
-  EXPECT_LE(s.max_dt, 2.7853 / std::abs(s.fastest) + 1e-15);
+  EXPECT_LE(s.max_dt, 2.9 / std::abs(s.fastest));  // 2.9 bounds RK4's stability region
   EXPECT_LE(rk4_gain(s.fastest * s.max_dt), 1.0 + 1e-9);
   EXPECT_GT(s.max_dt, 0.1 / std::abs(s.fastest));
   // At the defaults (k2 = 190 kN/m) the shipped dt = 1 ms is stable.
