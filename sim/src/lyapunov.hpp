@@ -291,7 +291,9 @@ struct LA {
     flatten(aug, P, Ad, bd, Cd, Pd);
     bool done = false;
     std::vector<double> var(static_cast<size_t>(ny)), err(static_cast<size_t>(ny));
+    double kappa = 0;
     auto take = [&](const auto& pl) {
+      kappa = static_cast<double>(pl.kappa);
       for (int o = 0; o < ny; ++o) {
         var[static_cast<size_t>(o)] = static_cast<double>(pl.var[static_cast<size_t>(o)]);
         err[static_cast<size_t>(o)] = static_cast<double>(pl.err[static_cast<size_t>(o)]);
@@ -335,6 +337,9 @@ struct LA {
       os.precision(3);
       if (var[k] < -err[k])
         os << "its variance is negative beyond rounding (" << var[k] << " ± " << err[k] << ")";
+      else if (std::isinf(err[k]))
+        os << "the Lyapunov operator's condition number (kappa_1 ~ " << kappa
+           << ") is beyond what quadruple precision can bound";
       else
         os << "its variance " << var[k] << " has an error bound of " << err[k] << " even in quadruple precision, over "
            << kVarianceTolerance << " relative";

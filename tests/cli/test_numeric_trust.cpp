@@ -123,3 +123,20 @@ TEST_F(Trust, SimulationStepAboveRk4LimitIsRefusedBeforeRunning) {
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
 }
+
+// A design so marginal (k1 = 1e-16, c = 1e-9) that even quadruple precision cannot vouch for any
+// output: null in JSON, "refused" in text, notes naming each output, exit 1 with the reason.
+TEST_F(Trust, IllConditionedOutputsAreNullWithNotesAndExitOne) {
+  const std::string args = "rms " + kNetworks + "/parallel_isd.isd --set k1=1e-16 --set c=1e-9 --set b=1.2e-11";
+  const Result r = isd(args + " --json");
+  EXPECT_EQ(r.status, 1) << r.err;
+  EXPECT_NE(r.err.find("ill-conditioned"), std::string::npos) << r.err;
+  const json j = json::parse(r.out);
+  for (const char* o : {"BA", "SWS", "DTL"}) {
+    EXPECT_TRUE(j["rms"][o].is_null()) << j.dump();
+    EXPECT_NE(j["notes"].dump().find(std::string(o) + " refused"), std::string::npos) << j.dump();
+  }
+  const Result t = isd(args);
+  EXPECT_EQ(t.status, 1);
+  EXPECT_NE(t.out.find("refused"), std::string::npos) << t.out;
+}
