@@ -302,6 +302,7 @@ RmsResult rms_simulation(const Model& model, const std::vector<double>& p, const
   if (road.white_velocity() &&
       !white_velocity_outputs_stationary(model, p.data(), cache.data(), RmsMethod::Simulation, out))
     return out;
+  if (!check_rk4_step(model, p.data(), cache.data(), road, options.dt_s, out)) return out;
   if (model->simulate_road != nullptr) return run_scalar_fused(model, cache.data(), plan, options);
   return run_scalar_dispatch(model, cache.data(), plan, options, nullptr);
 }
@@ -328,7 +329,8 @@ std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vecto
   for (size_t i = 0; i < ps.size(); ++i)
     if (prepare_into(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i]) &&
         (!road.white_velocity() ||
-         white_velocity_outputs_stationary(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i])))
+         white_velocity_outputs_stationary(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i])) &&
+        check_rk4_step(model, ps[i].data(), one.data(), road, options.dt_s, results[i]))
       members.push_back(i);
   const double tq = student_t_quantile(0.975, plan.batches - 1);
   for (size_t c0 = 0; c0 < members.size(); c0 += kChunk) {
@@ -383,6 +385,7 @@ TimeHistory simulate(const Model& model, const std::vector<double>& p, const Roa
   if (road.white_velocity() &&
       !white_velocity_outputs_stationary(model, p.data(), cache.data(), RmsMethod::Simulation, th.rms))
     return th;
+  if (!check_rk4_step(model, p.data(), cache.data(), road, options.dt_s, th.rms)) return th;
   const size_t keep = static_cast<size_t>((plan.samples + static_cast<std::uint64_t>(decimate) - 1) /
                                           static_cast<std::uint64_t>(decimate));
   th.t.reserve(keep);

@@ -10,3 +10,6 @@ endforeach()
 # The literature's quarter car is not built in: this test compiles the shipped files at run time.
 target_link_libraries(sim_test_h2_road PRIVATE isd_loader)
 target_compile_definitions(sim_test_h2_road PRIVATE ISD_NETWORKS_DIR="${ISD_NETWORKS_DIR}")
+
+# The exact reference of the trust checks (issue #13) solves the Kronecker system with GiNaC.
+target_link_libraries(sim_test_rms_trust PRIVATE PkgConfig::GINAC)
