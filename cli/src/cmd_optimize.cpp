@@ -1,6 +1,7 @@
 // `isd optimize`, `isd calibrate paper`, `isd reproduce`: the long-running jobs.
 #include "commands.h"
 #include "common.h"
+#include "problem.h"
 
 #include "isd/optim/calibrate.h"
 #include "isd/optim/optimize.h"
@@ -41,13 +42,11 @@ struct OptimizeArgs {
   std::string algorithm = "paper-ga";
   std::string method = "covariance";
   bool refine = false;
-  std::string baseline = "passive";
-  std::vector<std::string> baseline_sets;
+  ProblemOptions problem;
   unsigned seed = 1;
   unsigned threads = 0;
   std::optional<unsigned> population, generations;
   std::vector<std::string> variables;
-  std::optional<double> max_static_deflection, min_body_frequency, max_working_space;
   std::optional<double> duration, dt;
   std::string output;
 };
@@ -60,6 +59,16 @@ ordered_json result_json(const optim::OptimizeResult& r) {
   for (const auto& [k, v] : r.best) best[k] = v;
   j["best"] = best;
   j["J"] = number(r.J);
+  ordered_json objectives = ordered_json::object();
+  for (size_t i = 0; i < r.objective_names.size() && i < r.objectives.size(); ++i)
+    objectives[r.objective_names[i]] = number(r.objectives[i]);
+  j["objectives"] = objectives;
+  j["feasible"] = r.feasible;
+  ordered_json constraints = ordered_json::array();
+  for (size_t i = 0; i < r.constraint_texts.size() && i < r.constraint_value.size(); ++i)
+    constraints.push_back({{"expr", r.constraint_texts[i]}, {"value", number(r.constraint_value[i])},
+                           {"bound", number(r.constraint_bound[i])}, {"satisfied", static_cast<bool>(r.constraint_satisfied[i])}});
+  j["constraints"] = constraints;
   j["objective"] = {{"J1", r.objective.J1}, {"J2", r.objective.J2}, {"penalty", r.objective.penalty}};
   auto by_output = [&](const std::vector<double>& v) {
     ordered_json o = ordered_json::object();
@@ -88,7 +97,11 @@ ordered_json result_json(const optim::OptimizeResult& r) {
         rms[r.outputs[i]] = number(p.rms[i]);
         ratios[r.outputs[i]] = number(p.ratios[i]);
       }
-      front.push_back({{"params", params}, {"rms", rms}, {"ratios", ratios}, {"J", number(p.J)}});
+      ordered_json objs = ordered_json::object();
+      for (size_t i = 0; i < r.objective_names.size() && i < p.objectives.size(); ++i)
+        objs[r.objective_names[i]] = number(p.objectives[i]);
+      front.push_back({{"params", params}, {"rms", rms}, {"ratios", ratios}, {"J", number(p.J)},
+                       {"objectives", objs}, {"feasible", p.feasible}});
     }
     j["pareto"] = front;
   }
@@ -111,9 +124,13 @@ void print_result_text(const optim::OptimizeResult& r) {
             << " generations" << (r.interrupted ? ", INTERRUPTED" : "") << '\n';
   std::cout << "best design:\n";
   for (const auto& [k, v] : r.best) std::cout << "  " << k << " = " << fmt(v, 7) << '\n';
-  std::cout << "J = " << fmt(r.J, 7) << "  (J1 = " << fmt(r.objective.J1) << ", J2 = " << fmt(r.objective.J2)
-            << ", penalty = " << fmt(r.objective.penalty) << ")\n";
-  std::cout << "output   rms          passive      decrease\n";
+  std::cout << "J = " << fmt(r.J, 7) << (r.feasible ? "" : "  (INFEASIBLE: a constraint is violated)") << '\n';
+  for (size_t i = 0; i < r.objective_names.size() && i < r.objectives.size(); ++i)
+    std::cout << "objective " << r.objective_names[i] << " = " << fmt(r.objectives[i], 7) << '\n';
+  for (size_t i = 0; i < r.constraint_texts.size() && i < r.constraint_value.size(); ++i)
+    std::cout << "constraint " << r.constraint_texts[i] << ": " << fmt(r.constraint_value[i], 7)
+              << (r.constraint_satisfied[i] ? " (met, bound " : " (VIOLATED, bound ") << fmt(r.constraint_bound[i], 7) << ")\n";
+  std::cout << "output   rms          baseline     decrease\n";
   for (size_t i = 0; i < r.outputs.size(); ++i)
     std::cout << r.outputs[i] << std::string(9 - std::min<size_t>(8, r.outputs[i].size()), ' ') << fmt(r.rms[i]) << "   "
               << fmt(r.passive_rms[i]) << "   " << fmt(r.decrease_percent[i], 4) << " %\n";
@@ -156,12 +173,9 @@ int run_optimize(const OptimizeArgs& a) {
   if (pb.variables.empty())
     throw UsageError("network '" + pb.model.name() + "' declares no design variables (param NAME = V [LO, HI])");
 
-  Loaded base = load(a.baseline, a.baseline_sets);
-  pb.baseline_model = base.net.model;
-  pb.baseline_params = base.params;
-  pb.constraints.max_static_deflection_m = a.max_static_deflection;
-  pb.constraints.min_body_frequency_hz = a.min_body_frequency;
-  pb.constraints.max_working_space_m = a.max_working_space;
+  std::string baseline_desc;
+  build_design_problem(l, a.problem, pb, baseline_desc);
+  if (!a.common.json) std::cout << describe_problem(pb, baseline_desc, a.algorithm) << std::flush;
 
   if (!a.output.empty()) support::check_replaceable_file(a.output);  // refuse before the work
 
@@ -301,8 +315,14 @@ Runner add_optimize(CLI::App& app) {
   sub->add_option("--algorithm", a->algorithm, "paper-ga (default) | nsga2")->type_name("A");
   sub->add_option("--method", a->method, "RMS method: covariance (default) | simulation | equivalent-linearization")->type_name("M");
   sub->add_flag("--refine", a->refine, "refine the best design with Ceres bounded least squares");
-  sub->add_option("--baseline", a->baseline, "the passive network J is measured against (default: passive)")->type_name("NET");
-  sub->add_option("--baseline-set", a->baseline_sets, "override a baseline parameter, NAME=VALUE (repeatable)")->type_name("NAME=VALUE");
+  sub->add_option("--objective", a->problem.objectives,
+                  "objective to minimise, EXPR or NAME = EXPR (repeatable; replaces the file's objectives)")
+      ->type_name("EXPR");
+  sub->add_option("--constraint", a->problem.constraints, "constraint \"EXPR <= EXPR\" or >= (repeatable; adds to the file's)")
+      ->type_name("\"EXPR <= EXPR\"");
+  sub->add_option("--baseline", a->problem.baseline, "the network baseline(OUT) is measured on (default: the file's 'baseline FILE')")
+      ->type_name("NET");
+  sub->add_option("--baseline-set", a->problem.baseline_sets, "override a baseline parameter, NAME=VALUE (repeatable)")->type_name("NAME=VALUE");
   sub->add_option("--seed", a->seed, "seed of the GA and of the road realisation (default 1)")->type_name("N");
   sub->add_option("--threads", a->threads, "worker threads (default: all cores); results do not depend on it")->type_name("N");
   sub->add_option("--population", a->population, "population size (default 60)")->type_name("N");
@@ -310,9 +330,9 @@ Runner add_optimize(CLI::App& app) {
   sub->add_option("--variables", a->variables, "design variables (default: every parameter with bounds), e.g. k1,b,c")
       ->delimiter(',')
       ->type_name("NAMES");
-  sub->add_option("--max-static-deflection", a->max_static_deflection, "constraint m1*g/k1 <= M metres")->type_name("M");
-  sub->add_option("--min-body-frequency", a->min_body_frequency, "constraint sqrt(k1/m1)/(2 pi) >= HZ")->type_name("HZ");
-  sub->add_option("--max-working-space", a->max_working_space, "constraint 3*RMS(SWS) <= M metres")->type_name("M");
+  sub->add_option("--max-static-deflection", a->problem.max_static_deflection, "shorthand: --constraint \"m1*9.81/k1 <= M\"")->type_name("M");
+  sub->add_option("--min-body-frequency", a->problem.min_body_frequency, "shorthand: --constraint \"sqrt(k1/m1)/(2*pi) >= HZ\"")->type_name("HZ");
+  sub->add_option("--max-working-space", a->problem.max_working_space, "shorthand: --constraint \"3*rms(SWS) <= M\"")->type_name("M");
   sub->add_option("--duration", a->duration, "simulation method: simulated time per evaluation, s (default 100)")->type_name("T");
   sub->add_option("--dt", a->dt, "simulation method: RK4 step, s (default 0.001)")->type_name("DT");
   sub->add_option("--output", a->output, "also write the JSON result to FILE (written on interruption too)")->type_name("FILE");

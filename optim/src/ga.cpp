@@ -26,7 +26,13 @@ namespace {
 // State shared by every copy pagmo makes of the problem.
 struct Shared {
   const Scorer* scorer = nullptr;
-  bool multi = false;  // NSGA-II objectives (3 ratios) instead of J
+  bool multi = false;  // NSGA-II objectives instead of J
+  // NSGA-II on the three ratios of the paper's outputs (a problem with fewer than two objectives),
+  // else on the problem's objectives. In ratio mode the paper's rule rms(OUT) <= baseline(OUT) is
+  // what a ratio ≤ 1 already says, so only the other constraints penalise (counts_in_ratio_mode).
+  bool ratio_mode = true;
+  unsigned nobj = 1;
+  std::vector<bool> counts_in_ratio_mode;
   unsigned threads = 1;
   std::atomic<std::uint64_t> evaluations{0};
   std::atomic<std::uint64_t> infeasible{0};
@@ -44,8 +50,17 @@ struct Shared {
 
   pagmo::vector_double fitness_of(const Score& s) const {
     if (!multi) return {s.J};
-    if (!s.feasible()) return {s.J, s.J, s.J};
-    return {s.ratios[0] + s.constraint_penalty, s.ratios[1] + s.constraint_penalty, s.ratios[2] + s.constraint_penalty};
+    if (!s.feasible()) return pagmo::vector_double(nobj, s.J);
+    if (!ratio_mode) {
+      pagmo::vector_double f = s.objectives;
+      for (double& v : f) v += s.constraint_penalty;
+      return f;
+    }
+    bool violated = false;
+    for (size_t k = 0; k < s.satisfied.size() && k < counts_in_ratio_mode.size(); ++k)
+      violated = violated || (counts_in_ratio_mode[k] && !s.satisfied[k]);
+    const double pen = violated ? scorer->problem().weights.penalty : 0.0;
+    return {s.ratios[0] + pen, s.ratios[1] + pen, s.ratios[2] + pen};
   }
 
   void account(const std::vector<pagmo::vector_double>& xs, const std::vector<Score>& scores) {
@@ -80,7 +95,7 @@ struct Udp {
       std::lock_guard<std::mutex> lock(S.mutex);
       if (S.recording) {
         S.recorded.push_back(x);
-        return pagmo::vector_double(S.multi ? 3u : 1u, 0.0);
+        return pagmo::vector_double(S.multi ? S.nobj : 1u, 0.0);
       }
       auto it = S.cache.find(x);
       if (it != S.cache.end()) return S.fitness_of(it->second);
@@ -99,7 +114,7 @@ struct Udp {
     }
     return {lo, hi};
   }
-  pagmo::vector_double::size_type get_nobj() const { return shared->multi ? 3u : 1u; }
+  pagmo::vector_double::size_type get_nobj() const { return shared->multi ? shared->nobj : 1u; }
   std::string get_name() const { return "isd suspension design"; }
   pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::basic; }
 };
@@ -132,24 +147,6 @@ pagmo::population initial_population(Udp udp, unsigned size, unsigned seed) {
 }
 
 unsigned resolve_threads(unsigned t) { return t == 0 ? std::max(1u, std::thread::hardware_concurrency()) : t; }
-
-void fill_result(OptimizeResult& res, const Scorer& scorer, const std::vector<double>& x, const Score& s) {
-  const DesignProblem& P = scorer.problem();
-  res.method = sim::to_string(P.method);
-  res.outputs = P.outputs;
-  res.passive_rms = scorer.baseline_rms();
-  res.best_x = x;
-  res.best.clear();
-  for (size_t i = 0; i < P.variables.size(); ++i) res.best[P.variables[i].name] = x[i];
-  res.best_params = scorer.params(x);
-  res.J = s.J;
-  res.objective = s.parts;
-  res.rms = s.rms;
-  res.ci95 = s.ci95;
-  res.decrease_percent.clear();
-  for (size_t k = 0; k < s.rms.size(); ++k) res.decrease_percent.push_back(100.0 * (1.0 - s.rms[k] / res.passive_rms[k]));
-  res.bounds = bound_report(P.variables, x);
-}
 
 }  // namespace
 
@@ -216,7 +213,7 @@ OptimizeResult optimize_paper_ga(const DesignProblem& problem, const GaOptions& 
   res.infeasible_reasons = shared->reasons;
   // The best of all-infeasible scorings has no RMS values: there is nothing to report.
   if (!shared->have_best || !shared->best.feasible()) throw NoAdmissibleDesign(res.evaluations, res.infeasible_reasons);
-  fill_result(res, scorer, shared->best_x, shared->best);
+  fill_result_from_score(res, scorer, shared->best_x, shared->best);
   return res;
 }
 
@@ -229,6 +226,19 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
   auto shared = std::make_shared<Shared>();
   shared->scorer = &scorer;
   shared->multi = true;
+  shared->ratio_mode = scorer.objectives().size() < 2;
+  if (shared->ratio_mode) {
+    if (problem.outputs.size() != 3 || scorer.baseline_rms().size() != 3)
+      throw std::invalid_argument("nsga2: give two or more objectives, or outputs BA, SWS, DTL and their baseline");
+    for (const auto& c : scorer.constraints()) {
+      const bool paper_rule = c.less_equal && c.lhs.refs.size() == 1 && c.rhs.refs.size() == 1 &&
+                              c.lhs.value.code.size() == 1 && c.rhs.value.code.size() == 1 &&
+                              c.lhs.refs[0].kind == ExprRef::Rms && c.rhs.refs[0].kind == ExprRef::Baseline &&
+                              c.lhs.refs[0].name == c.rhs.refs[0].name;
+      shared->counts_in_ratio_mode.push_back(!paper_rule);
+    }
+  }
+  shared->nobj = shared->ratio_mode ? 3u : static_cast<unsigned>(scorer.objectives().size());
   shared->threads = resolve_threads(o.threads);
   const double n = static_cast<double>(problem.variables.size());
   const double m = o.mutation_probability < 0 ? 1.0 / n : o.mutation_probability;
@@ -242,8 +252,9 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
   auto best_j = [&] {
     double best = INFINITY;
     for (const auto& f : pop.get_f()) {
-      const double j = f[0] >= kInfeasibleScore ? f[0]
-                                                : paper_objective_from_ratios(f[0], f[1], f[2], problem.weights).J;
+      const double j = f[0] >= kInfeasibleScore || !shared->ratio_mode
+                           ? f[0]
+                           : paper_objective_from_ratios(f[0], f[1], f[2], problem.weights).J;
       best = std::min(best, j);
     }
     return best;
@@ -296,13 +307,15 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
     pp.rms = scores[k].rms;
     pp.ratios = scores[k].ratios;
     pp.J = scores[k].J;
+    pp.objectives = scores[k].objectives;
+    pp.feasible = scores[k].constraints_satisfied;
     if (pp.J < best) {
       best = pp.J;
       best_k = k;
     }
     res.pareto.push_back(std::move(pp));
   }
-  fill_result(res, scorer, front_x[best_k], scores[best_k]);
+  fill_result_from_score(res, scorer, front_x[best_k], scores[best_k]);
   return res;
 }
 

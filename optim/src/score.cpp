@@ -30,8 +30,12 @@ double infeasible_score(sim::Status s) {
   return kInfeasibleScore + 5.0;
 }
 
-// A relative violation, capped so that k1 = 0 (infinite static deflection) still scores finitely.
-double capped(double v) { return std::isfinite(v) ? std::min(v, 2.0) : 2.0; }
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(12);
+  o << v;
+  return o.str();
+}
 
 }  // namespace
 
@@ -56,6 +60,63 @@ Objective paper_objective(const std::vector<double>& rms, const std::vector<doub
   for (double p : passive)
     if (!finite_positive(p)) throw std::invalid_argument("paper_objective: passive RMS must be positive and finite");
   return paper_objective_from_ratios(rms[0] / passive[0], rms[1] / passive[1], rms[2] / passive[2], w);
+}
+
+namespace {
+
+ExprRef output_ref(const Model& model, const std::string& name) {
+  const int k = model.output_index(name);
+  if (k < 0) throw std::invalid_argument("model '" + model.name() + "' has no output '" + name + "'");
+  return {ExprRef::Rms, k, name};
+}
+
+}  // namespace
+
+ProblemObjective paper_objective_expr(const Model& model, const std::vector<std::string>& outputs,
+                                      const std::vector<int>& base_idx, const Weights& w) {
+  if (outputs.size() != 3 || base_idx.size() != 3)
+    throw std::invalid_argument("the paper's J needs 3 outputs (BA, SWS, DTL) and their baseline");
+  // The same operations in the same order as paper_objective_from_ratios (bit-identical J):
+  // w1·(w1·r_BA + w2·r_SWS) + w2·r_DTL with r = rms/baseline.
+  ProblemObjective o;
+  o.name = "J";
+  CompiledExpr& e = o.expr;
+  for (size_t k = 0; k < 3; ++k) {
+    e.refs.push_back(output_ref(model, outputs[k]));
+    e.refs.push_back({ExprRef::Baseline, base_idx[k], outputs[k]});
+  }
+  auto ratio = [&](int k) {
+    e.value.code.push_back({ExprOp::Load, 2 * k, 0.0});
+    e.value.code.push_back({ExprOp::Load, 2 * k + 1, 0.0});
+    e.value.code.push_back({ExprOp::Div, 0, 0.0});
+  };
+  auto number = [&](double v) { e.value.code.push_back({ExprOp::Number, 0, v}); };
+  auto op = [&](ExprOp k) { e.value.code.push_back({k, 2, 0.0}); };
+  number(w.w1);
+  number(w.w1), ratio(0), op(ExprOp::Mul);
+  number(w.w2), ratio(1), op(ExprOp::Mul);
+  op(ExprOp::Add);
+  op(ExprOp::Mul);
+  number(w.w2), ratio(2), op(ExprOp::Mul);
+  op(ExprOp::Add);
+  auto s = [](double v) { return num(v); };
+  e.text = s(w.w1) + "*(" + s(w.w1) + "*rms(" + outputs[0] + ")/baseline(" + outputs[0] + ") + " + s(w.w2) + "*rms(" +
+           outputs[1] + ")/baseline(" + outputs[1] + ")) + " + s(w.w2) + "*rms(" + outputs[2] + ")/baseline(" +
+           outputs[2] + ")";
+  return o;
+}
+
+std::vector<ProblemConstraint> paper_constraints(const Model& model, const std::vector<std::string>& outputs,
+                                                 const std::vector<int>& base_idx) {
+  std::vector<ProblemConstraint> out;
+  for (size_t k = 0; k < outputs.size() && k < base_idx.size(); ++k) {
+    ProblemConstraint c;
+    c.lhs = expr_ref(output_ref(model, outputs[k]));
+    c.rhs = expr_ref({ExprRef::Baseline, base_idx[k], outputs[k]});
+    c.text = "rms(" + outputs[k] + ") <= baseline(" + outputs[k] + ")";
+    out.push_back(c);
+  }
+  return out;
 }
 
 std::vector<DesignVariable> variables_from_model_bounds(const Model& model) {
@@ -90,7 +151,9 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
     if (!(std::isfinite(v.lo) && std::isfinite(v.hi) && v.lo <= v.hi))
       throw std::invalid_argument("design variable '" + v.name + "': bounds must be finite with lo <= hi");
   }
-  if (P.outputs.size() != 3) throw std::invalid_argument("design problem: exactly 3 scored outputs (BA, SWS, DTL)");
+  paper_ = P.objectives.empty();
+  if (paper_ && P.outputs.size() != 3)
+    throw std::invalid_argument("design problem: the paper's J needs exactly 3 scored outputs (BA, SWS, DTL)");
   for (const auto& name : P.outputs) {
     const int k = P.model.output_index(name);
     if (k < 0) throw std::invalid_argument("model '" + P.model.name() + "' has no output '" + name + "'");
@@ -101,25 +164,97 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
       throw std::invalid_argument("constraints on static deflection / body frequency need parameters m1 and k1");
   P.road.validate();
 
+  // Baseline: every output of the baseline model (what ExprRef::Baseline indexes), or the given RMS.
+  std::vector<int> base_idx;
   if (P.baseline_rms) {
+    baseline_values_ = *P.baseline_rms;
     baseline_ = *P.baseline_rms;
-  } else {
-    if (!P.baseline_model.valid())
-      throw std::invalid_argument("design problem: give baseline_rms or a baseline model (e.g. the passive network)");
+    for (size_t k = 0; k < baseline_.size(); ++k) base_idx.push_back(static_cast<int>(k));
+  } else if (P.baseline_model.valid()) {
     const auto r = sim::rms(P.baseline_model, P.baseline_params.empty() ? P.baseline_model.defaults() : P.baseline_params,
                             P.road, P.method, P.sim, P.eql);
     if (!r.ok())
       throw std::runtime_error("baseline '" + P.baseline_model.name() + "' cannot be evaluated: " + r.message);
+    baseline_values_ = r.rms;
     for (const auto& name : P.outputs) {
       const int k = P.baseline_model.output_index(name);
-      if (k < 0) throw std::invalid_argument("baseline model has no output '" + name + "'");
-      baseline_.push_back(r.rms[static_cast<size_t>(k)]);
+      if (k < 0 && paper_) throw std::invalid_argument("baseline model has no output '" + name + "'");
+      base_idx.push_back(k);
+      baseline_.push_back(k >= 0 ? r.rms[static_cast<size_t>(k)] : NAN);
     }
+  } else if (paper_) {
+    throw std::invalid_argument("design problem: give baseline_rms or a baseline model (e.g. the passive network)");
   }
-  if (baseline_.size() != 3) throw std::invalid_argument("baseline RMS needs 3 values (BA, SWS, DTL)");
-  for (size_t k = 0; k < 3; ++k)
-    if (!finite_positive(baseline_[k]))
-      throw std::runtime_error("baseline RMS of " + P.outputs[k] + " is not positive and finite");
+  if (paper_) {
+    if (baseline_.size() != 3) throw std::invalid_argument("baseline RMS needs 3 values (BA, SWS, DTL)");
+    for (size_t k = 0; k < 3; ++k)
+      if (!finite_positive(baseline_[k]))
+        throw std::runtime_error("baseline RMS of " + P.outputs[k] + " is not positive and finite");
+    objectives_.push_back(paper_objective_expr(P.model, P.outputs, base_idx, P.weights));
+    constraints_ = paper_constraints(P.model, P.outputs, base_idx);
+  } else {
+    objectives_ = P.objectives;
+    constraints_ = P.problem_constraints;
+  }
+  // The engineering shorthands, in the expression language.
+  const Constraints& c = P.constraints;
+  const auto param = [&](const char* n) { return expr_ref({ExprRef::Param, P.model.param_index(n), n}); };
+  if (c.max_static_deflection_m) {
+    ProblemConstraint k;
+    k.lhs = expr_mul_pow(expr_linear({c.gravity_m_per_s2}, {param("m1")}, ""), param("k1"), -1.0, "");
+    k.rhs = expr_number(*c.max_static_deflection_m);
+    k.text = "m1*" + num(c.gravity_m_per_s2) + "/k1 <= " + num(*c.max_static_deflection_m);
+    constraints_.push_back(k);
+  }
+  if (c.min_body_frequency_hz) {
+    ProblemConstraint k;
+    CompiledExpr ratio = expr_mul_pow(param("k1"), param("m1"), -1.0, "");
+    ratio.value.code.push_back({ExprOp::Sqrt, 0, 0.0});
+    k.lhs = expr_linear({1.0 / (2.0 * M_PI)}, {ratio}, "");
+    k.rhs = expr_number(*c.min_body_frequency_hz);
+    k.less_equal = false;
+    k.text = "sqrt(k1/m1)/(2*pi) >= " + num(*c.min_body_frequency_hz);
+    constraints_.push_back(k);
+  }
+  if (c.max_working_space_m) {
+    const int k_sws = P.model.output_index("SWS");
+    if (k_sws < 0) throw std::invalid_argument("--max-working-space needs an output named SWS");
+    ProblemConstraint k;
+    k.lhs = expr_linear({3.0}, {expr_ref({ExprRef::Rms, k_sws, "SWS"})}, "");
+    k.rhs = expr_number(*c.max_working_space_m);
+    k.text = "3*rms(SWS) <= " + num(*c.max_working_space_m);
+    constraints_.push_back(k);
+  }
+  if (objectives_.empty()) throw std::invalid_argument("design problem: no objective");
+  // Every slot must exist: a parameter of the model, an output of the model, a baseline value.
+  auto check = [&](const CompiledExpr& e, const std::string& where) {
+    try {
+      e.validate();
+    } catch (const std::invalid_argument& err) {
+      throw std::invalid_argument(where + ": " + err.what());
+    }
+    for (const auto& r : e.refs) {
+      const int n = r.kind == ExprRef::Param ? P.model.n_params()
+                    : r.kind == ExprRef::Rms ? P.model.n_outputs()
+                                             : static_cast<int>(baseline_values_.size());
+      if (r.index < 0 || r.index >= n) {
+        if (r.kind == ExprRef::Baseline && baseline_values_.empty())
+          throw std::invalid_argument(where + " uses baseline(" + r.name +
+                                      ") but the problem has no baseline (give --baseline NET or a 'baseline FILE' line)");
+        throw std::invalid_argument(where + ": '" + r.name + "' is not a " +
+                                    (r.kind == ExprRef::Param ? "parameter of the model"
+                                     : r.kind == ExprRef::Rms ? "output of the model"
+                                                              : "output of the baseline"));
+      }
+      if (r.kind == ExprRef::Baseline && !std::isfinite(baseline_values_[static_cast<size_t>(r.index)]))
+        throw std::runtime_error(where + ": baseline(" + r.name + ") is not finite");
+    }
+  };
+  for (const auto& o : objectives_) check(o.expr, "objective '" + o.name + "'");
+  for (const auto& k : constraints_) {
+    check(k.lhs, "constraint '" + k.text + "'");
+    check(k.rhs, "constraint '" + k.text + "'");
+  }
 }
 
 std::vector<double> Scorer::params(const std::vector<double>& x) const {
@@ -133,48 +268,71 @@ Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r) cons
   Score s;
   s.status = r.status;
   s.message = r.message;
+  const auto bad = [&](const std::string& why) {
+    s.status = sim::Status::Diverged;
+    s.message = why;
+  };
   if (r.ok()) {
-    for (size_t k = 0; k < 3; ++k) {
+    for (size_t k = 0; k < out_idx_.size(); ++k) {
       const size_t o = static_cast<size_t>(out_idx_[k]);
       const double v = o < r.rms.size() ? r.rms[o] : NAN;
       if (!std::isfinite(v) || v < 0.0) {
-        s.status = sim::Status::Diverged;
-        s.message = "RMS of " + problem_.outputs[k] + " is not finite";
+        bad("RMS of " + problem_.outputs[k] + " is not finite");
         break;
       }
       s.rms.push_back(v);
       if (o < r.ci95.size()) s.ci95.push_back(r.ci95[o]);
     }
   }
+  if (s.feasible()) {
+    s.all_rms = r.rms;
+    const std::vector<double> p = params(x);
+    const auto value = [&](const CompiledExpr& e) { return e.eval(e.slots(p, s.all_rms, baseline_values_)); };
+    for (const auto& o : objectives_) {
+      const double v = value(o.expr);
+      if (!std::isfinite(v)) {
+        bad("objective '" + o.name + "' is not finite");
+        break;
+      }
+      s.objectives.push_back(v);
+    }
+    for (size_t k = 0; k < constraints_.size() && s.feasible(); ++k) {
+      const ProblemConstraint& c = constraints_[k];
+      const double l = value(c.lhs), h = value(c.rhs);
+      if (std::isnan(l) || std::isnan(h)) {
+        bad("constraint '" + c.text + "' cannot be evaluated");
+        break;
+      }
+      const bool ok = c.less_equal ? l <= h : l >= h;
+      s.constraint_value.push_back(l);
+      s.constraint_bound.push_back(h);
+      s.satisfied.push_back(ok);
+      s.constraints_satisfied = s.constraints_satisfied && ok;
+    }
+  }
   if (!s.feasible()) {
     s.rms.clear();
     s.ci95.clear();
+    s.all_rms.clear();
+    s.objectives.clear();
+    s.constraint_value.clear();
+    s.constraint_bound.clear();
+    s.satisfied.clear();
+    s.constraints_satisfied = false;
     s.J = infeasible_score(s.status);
     return s;
   }
-  for (size_t k = 0; k < 3; ++k) s.ratios.push_back(s.rms[k] / baseline_[k]);
-  s.parts = paper_objective_from_ratios(s.ratios[0], s.ratios[1], s.ratios[2], problem_.weights);
-
-  const Constraints& c = problem_.constraints;
-  if (c.any()) {
-    const std::vector<double> p = params(x);
-    double pen = 0.0;
-    auto add = [&](double violation) {
-      if (violation > 0.0) pen += problem_.weights.penalty * (1.0 + capped(violation));
-    };
-    if (c.max_static_deflection_m || c.min_body_frequency_hz) {
-      const double m1 = p[static_cast<size_t>(problem_.model.param_index("m1"))];
-      const double k1 = p[static_cast<size_t>(problem_.model.param_index("k1"))];
-      if (c.max_static_deflection_m) add(m1 * c.gravity_m_per_s2 / k1 / *c.max_static_deflection_m - 1.0);
-      if (c.min_body_frequency_hz) {
-        const double f = std::sqrt(std::max(k1, 0.0) / m1) / (2.0 * M_PI);
-        add(1.0 - f / *c.min_body_frequency_hz);
-      }
-    }
-    if (c.max_working_space_m) add(3.0 * s.rms[1] / *c.max_working_space_m - 1.0);
-    s.constraint_penalty = pen;
+  if (baseline_.size() == s.rms.size())
+    for (size_t k = 0; k < s.rms.size(); ++k) s.ratios.push_back(s.rms[k] / baseline_[k]);
+  if (s.ratios.size() == 3) s.parts = paper_objective_from_ratios(s.ratios[0], s.ratios[1], s.ratios[2], problem_.weights);
+  // The paper's rule for every constraint: a flat penalty when any is violated.
+  s.constraint_penalty = s.constraints_satisfied ? 0.0 : problem_.weights.penalty;
+  s.J = s.objectives[0] + s.constraint_penalty;
+  if (paper_) {
+    s.parts.J = s.J;
+    s.parts.penalty = s.constraint_penalty;
+    s.parts.worse_than_passive = !s.constraints_satisfied;
   }
-  s.J = s.parts.J + s.constraint_penalty;
   if (!std::isfinite(s.J)) {  // defensive: never hand a NaN to the GA
     s.status = sim::Status::Diverged;
     s.message = "objective is not finite";
@@ -249,10 +407,58 @@ Score Scorer::score_gradient(const std::vector<double>& x, std::vector<double>& 
   Score s = finish(x, g.value);
   if (!s.feasible()) return s;
   const size_t n = wrt.size();
-  d_rms.resize(3 * n);
-  for (size_t k = 0; k < 3; ++k)
+  d_rms.resize(out_idx_.size() * n);
+  for (size_t k = 0; k < out_idx_.size(); ++k)
     for (size_t i = 0; i < n; ++i) d_rms[k * n + i] = g.d_rms[static_cast<size_t>(out_idx_[k]) * n + i];
   return s;
+}
+
+Score Scorer::score_gradient_all(const std::vector<double>& x, std::vector<double>& d_all) const {
+  d_all.clear();
+  if (!has_exact_gradient()) {
+    Score s = score(x);
+    if (s.feasible()) {
+      s.status = sim::Status::Unsupported;
+      s.message = "no exact derivatives for this problem";
+      s.J = infeasible_score(s.status);
+    }
+    return s;
+  }
+  bool well_formed = x.size() == problem_.variables.size();
+  for (double v : x) well_formed = well_formed && std::isfinite(v);
+  if (!well_formed) return score(x);
+  std::vector<int> wrt;
+  for (const auto& v : problem_.variables) wrt.push_back(v.index);
+  sim::RmsGradient g;
+  try {
+    g = sim::rms_covariance_gradient(problem_.model, params(x), problem_.road, wrt);
+  } catch (const std::exception& e) {
+    g.value.status = sim::Status::Inadmissible;
+    g.value.message = e.what();
+  }
+  Score s = finish(x, g.value);
+  if (s.feasible()) d_all = g.d_rms;
+  return s;
+}
+
+std::vector<double> Scorer::expr_gradient(const CompiledExpr& e, const std::vector<double>& x, const Score& s,
+                                          const std::vector<double>& d_all) const {
+  const size_t n = problem_.variables.size();
+  std::vector<double> out(n, 0.0), g;
+  e.eval_gradient(e.slots(params(x), s.all_rms, baseline_values_), g);
+  for (size_t j = 0; j < e.refs.size() && j < g.size(); ++j) {
+    const ExprRef& r = e.refs[j];
+    if (r.kind == ExprRef::Baseline || g[j] == 0.0) continue;  // the baseline does not move with x
+    for (size_t i = 0; i < n; ++i) {
+      if (r.kind == ExprRef::Param) {
+        if (problem_.variables[i].index == r.index) out[i] += g[j];
+      } else {
+        const size_t at = static_cast<size_t>(r.index) * n + i;
+        out[i] += g[j] * (at < d_all.size() ? d_all[at] : NAN);
+      }
+    }
+  }
+  return out;
 }
 
 std::vector<Score> Scorer::score_all(const std::vector<std::vector<double>>& xs, unsigned threads) const {
@@ -321,6 +527,34 @@ std::vector<Score> Scorer::score_all(const std::vector<std::vector<double>>& xs,
   worker();
   for (auto& th : pool) th.join();
   return out;
+}
+
+void fill_result_from_score(OptimizeResult& res, const Scorer& scorer, const std::vector<double>& x, const Score& s) {
+  const DesignProblem& P = scorer.problem();
+  res.method = sim::to_string(P.method);
+  res.outputs = P.outputs;
+  res.passive_rms = scorer.baseline_rms();
+  res.passive_rms.resize(res.outputs.size(), NAN);
+  res.best_x = x;
+  res.best.clear();
+  for (size_t i = 0; i < P.variables.size(); ++i) res.best[P.variables[i].name] = x[i];
+  res.best_params = scorer.params(x);
+  res.J = s.J;
+  res.objective = s.parts;
+  res.objective_names.clear();
+  for (const auto& o : scorer.objectives()) res.objective_names.push_back(o.name);
+  res.objectives = s.objectives;
+  res.constraint_texts.clear();
+  for (const auto& c : scorer.constraints()) res.constraint_texts.push_back(c.text);
+  res.constraint_value = s.constraint_value;
+  res.constraint_bound = s.constraint_bound;
+  res.constraint_satisfied = s.satisfied;
+  res.feasible = s.feasible() && s.constraints_satisfied;
+  res.rms = s.rms;
+  res.ci95 = s.ci95;
+  res.decrease_percent.clear();
+  for (size_t k = 0; k < s.rms.size(); ++k) res.decrease_percent.push_back(100.0 * (1.0 - s.rms[k] / res.passive_rms[k]));
+  res.bounds = bound_report(P.variables, x);
 }
 
 bool dominates(const std::vector<double>& a, const std::vector<double>& b) {

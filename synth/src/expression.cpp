@@ -345,6 +345,13 @@ class Reader {
       if (s.numeric) s.value = apply(name, s.value);
       return s;
     }
+    if (ctx == ExprContext::Problem && (name == "rms" || name == "baseline") && peek().kind == Tok::LParen) {
+      problem_ref(t, out);
+      Size s;
+      s.numeric = false;
+      s.degree = 1;
+      return s;
+    }
     if (peek().kind == Tok::LParen && !is_observable_name(name)) fail(t.pos, "unknown function '" + name + "'");
     Size s;
     s.numeric = false;
@@ -411,6 +418,28 @@ class Reader {
       it = obs.end() - 1;
     }
     out += sym("isd_o_" + t.text + "_" + arg.text, it->first);
+  }
+
+  // rms(OUT) / baseline(OUT) of a design problem: one placeholder symbol per (kind, output).
+  void problem_ref(const Token& t, std::string& out) {
+    next();  // '('
+    const Token& arg = peek();
+    if (arg.kind != Tok::Ident) fail(arg.pos, "expected an output name in '" + t.text + "(...)'");
+    next();
+    const bool is_rms = t.text == "rms";
+    if (is_rms && !env_.is_output(arg.text)) fail(arg.pos, "unknown output '" + arg.text + "' in 'rms(...)'");
+    if (peek().kind != Tok::RParen) fail(peek().pos, "expected ')', found '" + peek().text + "'");
+    next();
+    const ProblemRef::Kind kind = is_rms ? ProblemRef::Rms : ProblemRef::Baseline;
+    auto& refs = *env_.problem_refs;
+    auto it = std::find_if(refs.begin(), refs.end(),
+                           [&](const auto& r) { return r.second.kind == kind && r.second.name == arg.text; });
+    if (it == refs.end()) {
+      refs.emplace_back(GiNaC::symbol(t.text + "(" + arg.text + ")"),
+                        ProblemRef{kind, arg.text, SourceLoc{env_.file, env_.line, env_.column + static_cast<int>(arg.pos)}});
+      it = refs.end() - 1;
+    }
+    out += sym("isd_p_" + t.text + "_" + arg.text, it->first);
   }
 
   /// A private name for GiNaC's lexer: the user's own names may collide with GiNaC literals (I, Pi).

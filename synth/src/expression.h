@@ -34,6 +34,7 @@ enum class ExprContext {
   SpringLaw,    ///< F = ... of a spring: parameters and the deflection x
   DamperLaw,    ///< F = ... of a damper: parameters and the relative velocity v
   Output,       ///< parameters and disp(NODE), vel(NODE), acc(NODE), force(ELEMENT)
+  Problem,      ///< objectives and constraints: parameters, rms(OUTPUT), baseline(OUTPUT)
 };
 
 struct ExprEnv {
@@ -48,6 +49,9 @@ struct ExprEnv {
   std::function<bool(const std::string&)> is_element;  ///< Output only
   /// Output only: placeholder symbols, shared by all outputs of a network (one per observable).
   std::vector<std::pair<GiNaC::symbol, Observable>>* observables = nullptr;
+  /// Problem only: whether a name is an output of this network; the placeholders of rms()/baseline().
+  std::function<bool(const std::string&)> is_output;
+  ProblemRefs* problem_refs = nullptr;
 };
 
 /// Parse one expression. Throws Error at the exact line:column of the problem.

@@ -9,6 +9,7 @@
 #include "isd/support/files.h"
 
 #include "expression.h"
+#include "isd/synth/problem.h"
 
 #include <algorithm>
 #include <cmath>
@@ -199,6 +200,9 @@ const char* usage(const std::string& kw) {
   if (kw == "damper") return "damper NAME A B c = EXPR  or  damper NAME A B F = EXPR";
   if (kw == "inerter") return "inerter NAME A B b = EXPR";
   if (kw == "road") return "road NODE";
+  if (kw == "objective") return "objective NAME = EXPR";
+  if (kw == "constraint") return "constraint EXPR <= EXPR  or  constraint EXPR >= EXPR";
+  if (kw == "baseline") return "baseline FILE";
   return "output NAME = EXPR";
 }
 
@@ -255,11 +259,13 @@ class FileReader {
 
   void statement(LineCursor& cur, int line, bool seen_any) {
     const Piece kw = cur.word();
-    static const std::set<std::string> known{"network", "param", "mass", "spring", "damper", "inerter", "road", "output"};
+    static const std::set<std::string> known{"network", "param", "mass", "spring", "damper", "inerter", "road", "output",
+                                             "objective", "constraint", "baseline"};
     if (!known.count(kw.text)) {
       if (!seen_any) cur.fail(kw.column, "expected 'network NAME' as the first statement, found '" + kw.text + "'");
       cur.fail(kw.column, "unknown statement '" + kw.text +
-                              "' (expected network, param, mass, spring, damper, inerter, road or output)");
+                              "' (expected network, param, mass, spring, damper, inerter, road, output, objective, constraint "
+                              "or baseline)");
     }
     if (!seen_any && kw.text != "network")
       cur.fail(kw.column, "expected 'network NAME' as the first statement, found '" + kw.text + "'");
@@ -281,6 +287,17 @@ class FileReader {
       net_.road_loc = cur.loc(node.column);
     } else if (kw.text == "output") {
       output(cur, line);
+    } else if (kw.text == "objective" || kw.text == "constraint") {
+      // Parsed in the second pass (they name outputs): synth/problem.cpp.
+      pending_problem_.push_back({kw.text, need_expr(cur, kw.text, "EXPR"), line});
+    } else if (kw.text == "baseline") {
+      const Piece file = cur.word();
+      if (file.text.empty()) cur.fail(file.column, "'baseline' is missing FILE (expected 'baseline FILE')");
+      end_of_statement(cur, kw.text);
+      if (!net_.baseline_file.empty())
+        cur.fail(kw.column, "a second 'baseline' statement (the first is at line " + std::to_string(net_.baseline_loc.line) + ")");
+      net_.baseline_file = file.text;
+      net_.baseline_loc = cur.loc(file.column);
     } else {
       element(cur, line, kw);
     }
@@ -506,6 +523,8 @@ class FileReader {
       }
     }
     for (const PendingOutput& po : pending_outputs_) net_.outputs[po.index].expr = parse(po.expr);
+    for (const PendingProblem& pp : pending_problem_)
+      detail::parse_problem_statement(net_, pp.keyword, pp.text.text, pp.line, pp.text.column, param_table_);
   }
 
   static std::string show(double d) {
@@ -518,6 +537,12 @@ class FileReader {
   Network net_;
   std::vector<PendingParam> pending_params_;
   std::vector<PendingElement> pending_elements_;
+  struct PendingProblem {
+    std::string keyword;
+    Piece text;
+    int line = 0;
+  };
+  std::vector<PendingProblem> pending_problem_;
   std::vector<PendingOutput> pending_outputs_;
   std::vector<std::pair<std::string, SourceLoc>> masses_at_;
   std::map<std::string, GiNaC::symbol> param_table_;

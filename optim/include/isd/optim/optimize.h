@@ -1,25 +1,27 @@
 // isd/optim/optimize.h — the seed paper's suspension design optimisation (docs/optimization.md).
 //
 // A design problem is a compiled model, a base parameter vector, the design variables (indices into
-// that vector, with box bounds), a road and an RMS method. Every candidate is scored by
+// that vector, with box bounds), a road, an RMS method, and objectives and constraints written in the
+// expression language (expression.h; `objective NAME = EXPR`, `constraint EXPR <= EXPR` in network
+// files). J is the first objective plus Weights::penalty (100) when any constraint is violated — the
+// paper's rule. When a problem states no objectives, the paper's own problem is used:
 //
-//   r_BA = BA/BA_pass,  r_SWS = SWS/SWS_pass,  r_DTL = DTL/DTL_pass          (RMS ratios)
-//   J1 = w1·r_BA + w2·r_SWS,   J2 = r_DTL,   J = w1·J1 + w2·J2 + penalty
-//   penalty = 100 if any r > 1 (worse than the passive baseline), else 0;  w1 = 0.6, w2 = 0.4
+//   J = 0.6·(0.6·rms(BA)/baseline(BA) + 0.4·rms(SWS)/baseline(SWS)) + 0.4·rms(DTL)/baseline(DTL)
+//   subject to rms(OUT) <= baseline(OUT) for BA, SWS and DTL  (the paper's "no worse than passive")
 //
-// exactly as the contract writes it (w1 enters twice, so BA carries weight w1² = 0.36, SWS w1·w2 =
-// 0.24, DTL w2 = 0.4). A design the model refuses, whose linearisation is unstable, or whose
-// simulation diverges is never a NaN: it gets a finite infeasibility score ≥ 1000 (see
-// kInfeasibleScore) and is counted. Optional engineering constraints add 100·(1 + relative violation).
+// A design the model refuses, whose linearisation is unstable, or whose simulation diverges is never
+// a NaN: it gets a finite infeasibility score ≥ 1000 (see kInfeasibleScore) and is counted.
 //
-// Algorithms: `paper-ga` = pagmo2 sga (population 60, 20 generations, crossover 0.8, mutation 0.2),
-// `nsga2` = pagmo2 nsga2 on (r_BA, r_SWS, r_DTL); either may be followed by `refine` (Ceres bounded
-// least squares on √-weighted ratios with a softplus barrier for the "not worse than passive" rule).
+// Algorithms: `paper-ga` = pagmo2 sga (population 60, 20 generations, crossover 0.8, mutation 0.2) on
+// J; `nsga2` = pagmo2 nsga2 on the objectives (each plus the constraint penalty; with one objective,
+// on the three ratios of the paper's outputs); either may be followed by `refine` (an augmented
+// Lagrangian over Ceres bounded least squares, exact derivatives where available).
 // Populations are scored in parallel with a deterministic split: results are bit-identical for any
 // thread count.
 #pragma once
 
 #include "isd/model.hpp"
+#include "isd/optim/expression.h"
 #include "isd/sim/analysis.h"
 #include "isd/sim/road.h"
 
@@ -72,8 +74,9 @@ std::vector<DesignVariable> variables_from_model_bounds(const Model& model);
 /// A variable by parameter name; throws std::invalid_argument for an unknown name or lo > hi.
 DesignVariable make_variable(const Model& model, const std::string& name, double lo, double hi);
 
-/// Engineering constraints, all off by default (the paper has none). Each violated constraint adds
-/// Weights::penalty·(1 + relative violation) to J (and to each NSGA-II objective).
+/// Engineering constraints, all off by default (the paper has none): shorthands that the Scorer turns
+/// into ProblemConstraints of the expression language (`m1*9.81/k1 <= M`, `sqrt(k1/m1)/(2*pi) >= HZ`,
+/// `3*rms(SWS) <= M`), handled like every other constraint.
 struct Constraints {
   std::optional<double> max_static_deflection_m;  ///< m1·g/k1 ≤ limit (parameters named m1, k1)
   std::optional<double> min_body_frequency_hz;    ///< √(k1/m1)/(2π) ≥ limit
@@ -96,10 +99,24 @@ struct DesignProblem {
   std::optional<std::vector<double>> baseline_rms;
   Model baseline_model;
   std::vector<double> baseline_params;
-  std::vector<std::string> outputs{"BA", "SWS", "DTL"};  ///< names of the three scored outputs
+  std::vector<std::string> outputs{"BA", "SWS", "DTL"};  ///< outputs reported (and, for the paper's J, scored)
   Weights weights;
   Constraints constraints;
+  /// The problem as data (expression.h). Empty: the paper's J on `outputs` (paper_objectives()) with its
+  /// "no worse than the baseline" rule as the constraints rms(OUT) <= baseline(OUT) (paper_constraints()).
+  /// ExprRef::Baseline indices go into Scorer::baseline_values(): the baseline model's outputs when
+  /// baseline_model is given, else baseline_rms in `outputs` order.
+  std::vector<ProblemObjective> objectives;
+  std::vector<ProblemConstraint> problem_constraints;
 };
+
+/// The paper's J written in the expression language, on outputs BA, SWS, DTL of `model` and baseline
+/// slots base_idx (into Scorer::baseline_values()).
+ProblemObjective paper_objective_expr(const Model& model, const std::vector<std::string>& outputs,
+                                      const std::vector<int>& base_idx, const Weights& w = {});
+/// rms(OUT) <= baseline(OUT) for each of the outputs.
+std::vector<ProblemConstraint> paper_constraints(const Model& model, const std::vector<std::string>& outputs,
+                                                 const std::vector<int>& base_idx);
 
 /// The score of one candidate.
 struct Score {
@@ -108,7 +125,12 @@ struct Score {
   std::vector<double> ratios;          ///< r_BA, r_SWS, r_DTL (feasible designs only)
   std::vector<double> rms;             ///< the 3 scored RMS values (feasible designs only)
   std::vector<double> ci95;            ///< simulation only
-  double constraint_penalty = 0.0;     ///< engineering-constraint part of J
+  double constraint_penalty = 0.0;     ///< Weights::penalty when a constraint is violated, else 0
+  std::vector<double> objectives;      ///< each objective's value (feasible designs only)
+  std::vector<double> constraint_value, constraint_bound;  ///< LHS and RHS of each constraint
+  std::vector<bool> satisfied;         ///< per constraint
+  bool constraints_satisfied = true;
+  std::vector<double> all_rms;         ///< every model output (feasible designs only)
   sim::Status status = sim::Status::Ok;
   std::string message;                 ///< why, when infeasible
   bool feasible() const { return status == sim::Status::Ok; }
@@ -122,6 +144,12 @@ class Scorer {
   explicit Scorer(DesignProblem problem);
   const DesignProblem& problem() const { return problem_; }
   const std::vector<double>& baseline_rms() const { return baseline_; }
+  /// What ExprRef::Baseline indexes (see DesignProblem::objectives).
+  const std::vector<double>& baseline_values() const { return baseline_values_; }
+  /// The objectives and constraints actually solved (the paper's when the problem states none, plus
+  /// the engineering shorthands).
+  const std::vector<ProblemObjective>& objectives() const { return objectives_; }
+  const std::vector<ProblemConstraint>& constraints() const { return constraints_; }
   /// Full parameter vector for design-variable values x (size = variables.size()).
   std::vector<double> params(const std::vector<double>& x) const;
   Score score(const std::vector<double>& x) const;
@@ -132,6 +160,12 @@ class Scorer {
   /// outputs by the design variables (3 × n, row-major) from sim::rms_covariance_gradient. d_rms is
   /// empty when the design is infeasible or has_exact_gradient() is false (then the Score says why).
   Score score_gradient(const std::vector<double>& x, std::vector<double>& d_rms) const;
+  /// The same with d_all[k·n + i] = ∂rms_k/∂x_i for EVERY model output k (n_outputs × n).
+  Score score_gradient_all(const std::vector<double>& x, std::vector<double>& d_all) const;
+  /// ∂e/∂x_i (n entries) of an expression at a feasible design, by the chain rule through rms():
+  /// Σ_slots ∂e/∂slot · ∂slot/∂x_i with d_all from score_gradient_all.
+  std::vector<double> expr_gradient(const CompiledExpr& e, const std::vector<double>& x, const Score& s,
+                                    const std::vector<double>& d_all) const;
   /// Scores many candidates on `threads` threads (0 = hardware concurrency). Work is split in
   /// fixed chunks independent of `threads` and every result lands in its own slot, so the output is
   /// bit-identical for any thread count. With the simulation method each chunk goes through
@@ -143,6 +177,10 @@ class Scorer {
   DesignProblem problem_;
   std::vector<int> out_idx_;
   std::vector<double> baseline_;
+  std::vector<double> baseline_values_;
+  std::vector<ProblemObjective> objectives_;
+  std::vector<ProblemConstraint> constraints_;
+  bool paper_ = false;  // the paper's J (objectives not stated)
 };
 
 /// What the GA reports after each generation (the CLI prints it on stderr).
@@ -189,11 +227,12 @@ struct Nsga2Options {
 struct RefineOptions {
   int max_iterations = 100;
   double max_solver_time_s = 10.0;
-  double barrier_weight = 100.0;   ///< softplus barrier: r = √μ·τ·log(1 + exp((ratio − 1)/τ))
-  double barrier_width = 0.005;    ///< τ
+  int outer_iterations = 30;       ///< augmented-Lagrangian multiplier updates at most
+  double constraint_tolerance = 1e-9;  ///< relative: |g|/scale at which a constraint counts as met
+  double penalty_start = 10.0;     ///< initial augmented-Lagrangian penalty μ (on scaled constraints)
   double relative_step = 1e-5;     ///< central-difference step in normalised variables (u ∈ [0, 1])
   /// Use the exact Jacobian (Lyapunov sensitivity) where the problem allows it: covariance method,
-  /// a model with linear_p, no engineering constraints. false: central differences always.
+  /// a model with linear_p. false: central differences always.
   bool exact_derivatives = true;
 };
 
@@ -213,6 +252,8 @@ struct RefineReport {
   double final_cost = 0.0;
   double initial_J = 0.0;
   double final_J = 0.0;           ///< true J (with penalty) of the returned point
+  int outer_iterations = 0;       ///< augmented-Lagrangian multiplier updates
+  double max_violation = 0.0;     ///< largest relative constraint violation at the end (0 = all met)
   int iterations = 0;
   std::string termination;        ///< Ceres termination type and message
   /// "exact (Lyapunov sensitivity)" or "numeric (central differences): WHY"
@@ -228,7 +269,9 @@ struct ParetoPoint {
   std::vector<double> x;                 ///< design-variable values in DesignProblem::variables order
   std::vector<double> rms;               ///< BA, SWS, DTL
   std::vector<double> ratios;            ///< rms / passive
-  double J = 0.0;                        ///< the paper's J of this design
+  double J = 0.0;                        ///< J (first objective + penalty) of this design
+  std::vector<double> objectives;        ///< each objective of the problem
+  bool feasible = true;                  ///< every constraint satisfied
 };
 
 struct OptimizeResult {
@@ -239,6 +282,12 @@ struct OptimizeResult {
   std::vector<double> best_params;       ///< full parameter vector
   double J = 0.0;
   Objective objective;
+  std::vector<std::string> objective_names;   ///< in problem order
+  std::vector<double> objectives;             ///< of the best
+  std::vector<std::string> constraint_texts;
+  std::vector<double> constraint_value, constraint_bound;
+  std::vector<bool> constraint_satisfied;
+  bool feasible = true;                       ///< the best satisfies every constraint
   std::vector<std::string> outputs;      ///< BA SWS DTL
   std::vector<double> rms;               ///< of the best
   std::vector<double> ci95;              ///< simulation only
@@ -263,17 +312,22 @@ class NoAdmissibleDesign : public std::runtime_error {
   NoAdmissibleDesign(std::uint64_t evaluations, const std::map<std::string, std::uint64_t>& reasons);
 };
 
+/// Fill result's best design, J, objectives, constraints, RMS and bounds from a score of x.
+void fill_result_from_score(OptimizeResult& result, const Scorer& scorer, const std::vector<double>& x, const Score& s);
+
 /// The paper's GA. Throws std::invalid_argument for bad options; returns best-so-far with
 /// interrupted = true if request_stop() was called.
 OptimizeResult optimize_paper_ga(const DesignProblem& problem, const GaOptions& options = {});
 /// NSGA-II; best/J is the front member with the lowest paper J.
 OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& options = {});
-/// Refines result.best_x with Ceres (covariance or whatever method the problem uses); updates result
-/// (best, J, rms, bounds, refine) only when the true J does not increase. Returns result.refine.
-/// The Jacobian is exact (Lyapunov sensitivity, sim::rms_covariance_gradient) for the covariance
-/// method on a model with linear_p and no engineering constraints, central differences otherwise
-/// (RefineReport::derivatives says which and why). Variables that end on a bound with the gradient
-/// pointing outwards are held there and the solve repeated (an active set, at most 4 passes).
+/// Refines result.best_x: minimises the first objective subject to the constraints by an augmented
+/// Lagrangian whose inner problems Ceres solves (bounded least squares; the variables' bounds are
+/// Ceres bounds). Updates result (best, J, rms, objectives, constraints, bounds, refine) only when
+/// the refined point satisfies every constraint and its true J does not increase. Returns
+/// result.refine. Derivatives are exact (Lyapunov sensitivity, sim::rms_covariance_gradient, through
+/// each expression's derivative programs) for the covariance method on a model with linear_p, central
+/// differences otherwise (RefineReport::derivatives says which and why). Variables that end on a bound
+/// with the gradient pointing outwards are held there and the solve repeated (an active set).
 RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const RefineOptions& options = {});
 
 /// For each design's RMS ratios (or RMS; compare like with like), whether some front member is at

@@ -68,6 +68,34 @@ struct Observable {
   std::string target;  ///< a node name (disp, vel, acc) or an element name (force)
 };
 
+/// What a name in a design-problem expression stands for: a parameter, rms(OUT) of this network,
+/// or baseline(OUT) of the baseline network (docs/optimization.md).
+struct ProblemRef {
+  enum Kind { Param, Rms, Baseline };
+  Kind kind = Param;
+  std::string name;  ///< parameter or output name
+  SourceLoc loc;     ///< where it is written (first mention)
+};
+using ProblemRefs = std::vector<std::pair<GiNaC::symbol, ProblemRef>>;
+
+/// `objective NAME = EXPR` (minimised). `refs` holds the placeholder symbols of rms()/baseline().
+struct ObjectiveStatement {
+  std::string name;
+  std::string text;  ///< EXPR as written
+  GiNaC::ex expr;
+  ProblemRefs refs;
+  SourceLoc loc;     ///< of EXPR
+};
+
+/// `constraint LHS <= RHS` / `LHS >= RHS`.
+struct ConstraintStatement {
+  std::string text;  ///< the whole constraint as written
+  bool less_equal = true;
+  GiNaC::ex lhs, rhs;
+  ProblemRefs refs;
+  SourceLoc loc;
+};
+
 struct Network {
   std::string name;
   std::string file;          ///< the file name used in messages
@@ -82,6 +110,12 @@ struct Network {
   GiNaC::symbol x{"x"}, v{"v"};
   /// Placeholder symbols used in outputs, e.g. "acc(body)" → symbol named "acc(body)".
   std::vector<std::pair<GiNaC::symbol, Observable>> observables;
+  /// The design problem the file states (synth/problem.h): objectives, constraints, baseline FILE
+  /// (as written; relative to the file's directory) and where that line is.
+  std::vector<ObjectiveStatement> objectives;
+  std::vector<ConstraintStatement> constraints;
+  std::string baseline_file;
+  SourceLoc baseline_loc;
 
   const Param* find_param(const std::string& name) const;
   const Element* find_element(const std::string& name) const;

@@ -1,0 +1,176 @@
+// The design problem of `isd optimize` (problem.h).
+#include "problem.h"
+
+#include "isd/synth/problem.h"
+
+#include <filesystem>
+#include <sstream>
+
+namespace isd::cli {
+
+namespace {
+
+optim::ExprProgram convert(const synth::Rpn& rpn, const synth::SourceLoc& loc) {
+  optim::ExprProgram p;
+  for (const synth::RpnOp& op : rpn) {
+    optim::ExprInstr in;
+    in.value = op.value;
+    in.arg = op.arg;
+    switch (op.kind) {
+      case synth::RpnOp::Number: in.op = optim::ExprOp::Number; break;
+      case synth::RpnOp::Load: in.op = optim::ExprOp::Load; break;
+      case synth::RpnOp::Add: in.op = optim::ExprOp::Add; break;
+      case synth::RpnOp::Mul: in.op = optim::ExprOp::Mul; break;
+      case synth::RpnOp::Pow: in.op = optim::ExprOp::Pow; break;
+      case synth::RpnOp::Call: {
+        const std::string& f = op.function;
+        in.op = f == "exp" ? optim::ExprOp::Exp
+                : f == "log" ? optim::ExprOp::Log
+                : f == "sin" ? optim::ExprOp::Sin
+                : f == "cos" ? optim::ExprOp::Cos
+                : f == "tanh" ? optim::ExprOp::Tanh
+                : f == "atan" ? optim::ExprOp::Atan
+                : f == "abs" ? optim::ExprOp::Abs
+                             : throw synth::Error(loc, "the function '" + f + "' cannot be used in a design problem");
+        break;
+      }
+    }
+    p.code.push_back(in);
+  }
+  return p;
+}
+
+struct Converter {
+  const Loaded& net;
+  const Loaded* baseline;
+  std::string baseline_name;
+
+  optim::CompiledExpr operator()(const GiNaC::ex& e, const synth::ProblemRefs& refs, const std::string& text,
+                                 const synth::SourceLoc& loc) const {
+    const synth::CompiledProblemExpr c = synth::compile_problem_expr(net.net.network, e, refs, text, loc);
+    optim::CompiledExpr out;
+    out.text = text;
+    for (const synth::ProblemRef& r : c.refs) {
+      optim::ExprRef ref;
+      ref.name = r.name;
+      if (r.kind == synth::ProblemRef::Param) {
+        ref.kind = optim::ExprRef::Param;
+        ref.index = net.net.model.param_index(r.name);
+      } else if (r.kind == synth::ProblemRef::Rms) {
+        ref.kind = optim::ExprRef::Rms;
+        ref.index = net.net.model.output_index(r.name);
+      } else {
+        ref.kind = optim::ExprRef::Baseline;
+        if (baseline == nullptr)
+          throw synth::Error(r.loc, "baseline(" + r.name +
+                                        ") needs a baseline network: give --baseline NET or a 'baseline FILE' line in the "
+                                        "network file");
+        ref.index = baseline->net.model.output_index(r.name);
+        if (ref.index < 0)
+          throw synth::Error(r.loc, "the baseline '" + baseline_name + "' has no output '" + r.name + "'");
+      }
+      if (ref.index < 0) throw synth::Error(r.loc, "'" + r.name + "' is not in the compiled model");
+      out.refs.push_back(ref);
+    }
+    out.value = convert(c.value, loc);
+    for (const auto& d : c.d) out.d.push_back(convert(d, loc));
+    out.validate();
+    return out;
+  }
+};
+
+std::string num(double v) {
+  std::ostringstream o;
+  o.precision(17);
+  o << v;
+  return o.str();
+}
+
+}  // namespace
+
+void build_design_problem(const Loaded& l, const ProblemOptions& o, optim::DesignProblem& pb, std::string& baseline_desc) {
+  const synth::Network& net = l.net.network;
+  // Statements: the options' objectives replace the file's; constraints add up.
+  std::vector<synth::ObjectiveStatement> objectives;
+  if (o.objectives.empty()) {
+    objectives = net.objectives;
+  } else {
+    for (const auto& text : o.objectives) objectives.push_back(synth::parse_objective_option(net, text));
+  }
+  if (objectives.empty())
+    throw UsageError("network '" + net.name + "' states no objective: give --objective EXPR or add 'objective NAME = EXPR' "
+                     "to " + net.file + " (docs/optimization.md)");
+  std::vector<synth::ConstraintStatement> constraints = net.constraints;
+  for (const auto& text : o.constraints) constraints.push_back(synth::parse_constraint_option(net, text));
+  // The engineering shorthands, written in the language.
+  if (o.max_static_deflection)
+    constraints.push_back(synth::parse_constraint_option(net, "m1*9.81/k1 <= " + num(*o.max_static_deflection),
+                                                         "--max-static-deflection"));
+  if (o.min_body_frequency)
+    constraints.push_back(synth::parse_constraint_option(net, "sqrt(k1/m1)/(2*3.141592653589793) >= " +
+                                                              num(*o.min_body_frequency), "--min-body-frequency"));
+  if (o.max_working_space)
+    constraints.push_back(synth::parse_constraint_option(net, "3*rms(SWS) <= " + num(*o.max_working_space),
+                                                         "--max-working-space"));
+
+  // The baseline: --baseline, else the file's `baseline FILE` (relative to the file), else none.
+  std::optional<Loaded> base;
+  if (o.baseline) {
+    base = load(*o.baseline, o.baseline_sets);
+    baseline_desc = *o.baseline + " (--baseline)";
+  } else if (!net.baseline_file.empty()) {
+    std::filesystem::path p(net.baseline_file);
+    if (p.is_relative()) p = std::filesystem::path(net.file).parent_path() / p;
+    try {
+      base = load(p.string(), o.baseline_sets);
+    } catch (const UsageError& e) {
+      throw synth::Error(net.baseline_loc, std::string("cannot load the baseline: ") + e.what());
+    } catch (const std::runtime_error& e) {
+      if (dynamic_cast<const synth::Error*>(&e) != nullptr) throw;
+      throw synth::Error(net.baseline_loc, std::string("cannot load the baseline: ") + e.what());
+    }
+    baseline_desc = net.baseline_file + " (" + net.file + ":" + std::to_string(net.baseline_loc.line) + ")";
+  } else {
+    if (!o.baseline_sets.empty()) throw UsageError("--baseline-set needs a baseline (--baseline NET or 'baseline FILE')");
+    baseline_desc = "none";
+  }
+
+  const Converter convert{l, base ? &*base : nullptr, base ? base->net.model.name() : ""};
+  pb.objectives.clear();
+  for (const auto& s : objectives) pb.objectives.push_back({s.name, convert(s.expr, s.refs, s.text, s.loc)});
+  pb.problem_constraints.clear();
+  for (const auto& s : constraints) {
+    optim::ProblemConstraint c;
+    c.text = s.text;
+    c.less_equal = s.less_equal;
+    c.lhs = convert(s.lhs, s.refs, s.text, s.loc);
+    c.rhs = convert(s.rhs, s.refs, s.text, s.loc);
+    pb.problem_constraints.push_back(std::move(c));
+  }
+  pb.outputs = l.net.model.output_names();
+  if (base) {
+    pb.baseline_model = base->net.model;
+    pb.baseline_params = base->params;
+  }
+}
+
+std::string describe_problem(const optim::DesignProblem& pb, const std::string& baseline_desc, const std::string& algorithm) {
+  std::ostringstream s;
+  s << "# problem\n";
+  for (size_t i = 0; i < pb.objectives.size(); ++i)
+    s << (i == 0 ? "minimise     " : "             ") << pb.objectives[i].name
+      << (pb.objectives[i].name == pb.objectives[i].expr.text ? "" : " = " + pb.objectives[i].expr.text) << '\n';
+  for (size_t i = 0; i < pb.problem_constraints.size(); ++i)
+    s << (i == 0 ? "subject to   " : "             ") << pb.problem_constraints[i].text << '\n';
+  s << "over         ";
+  for (size_t i = 0; i < pb.variables.size(); ++i)
+    s << (i ? ", " : "") << pb.variables[i].name << " in [" << fmt(pb.variables[i].lo) << ", " << fmt(pb.variables[i].hi) << "]";
+  s << "\nbaseline     " << baseline_desc << '\n';
+  s << "method       " << sim::to_string(pb.method) << ", " << algorithm << '\n';
+  const sim::RoadSpec& r = pb.road;
+  s << "road         class " << r.road_class << ", " << fmt(r.speed_m_per_s) << " m/s, G0 = " << fmt(r.g0())
+    << " m^3, f0 = " << fmt(r.f0_hz) << " Hz, n0 = " << fmt(r.n0_per_m) << " 1/m, scale " << fmt(r.intensity_scale) << '\n';
+  return s.str();
+}
+
+}  // namespace isd::cli
