@@ -17,3 +17,10 @@ target_link_libraries(cli_test_files PRIVATE nlohmann_json::nlohmann_json GTest:
 target_compile_definitions(cli_test_files PRIVATE ISD_BINARY="$<TARGET_FILE:isd>")
 add_dependencies(cli_test_files isd)
 gtest_discover_tests(cli_test_files PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)
+
+# Design problems as data (#14): --objective, --constraint, baseline, the seat example, JSON keys.
+add_executable(cli_test_problem test_problem.cpp)
+target_link_libraries(cli_test_problem PRIVATE nlohmann_json::nlohmann_json GTest::gtest_main isd_warnings)
+target_compile_definitions(cli_test_problem PRIVATE ISD_BINARY="$<TARGET_FILE:isd>")
+add_dependencies(cli_test_problem isd)
+gtest_discover_tests(cli_test_problem PROPERTIES LABELS "integration" DISCOVERY_TIMEOUT 60)

@@ -74,21 +74,30 @@ TEST(Scorer, InfeasibleDesignsAreFiniteAndRanked) {
   EXPECT_LT(ok.J, 200.0);
 }
 
-TEST(Scorer, EngineeringConstraintsAddPenalty) {
+TEST(Scorer, EngineeringConstraintsAreConstraintsOfTheLanguage) {
   DesignProblem P = test::paper_problem("parallel_isd");
   const Scorer free(P);
   P.constraints.max_static_deflection_m = 0.15;  // m1·g/k1 ≤ 0.15 m → k1 ≥ 20 928 N/m
   const Scorer constrained(P);
   const Score a = free.score({13005, 2.75, 1240}), b = constrained.score({13005, 2.75, 1240});
   ASSERT_TRUE(a.feasible() && b.feasible());
-  EXPECT_EQ(a.constraint_penalty, 0.0);
-  // Deflection 320·9.81/13005 = 0.2414 m: violation 0.609 → penalty 100·1.609.
-  EXPECT_NEAR(b.constraint_penalty, 100.0 * (1.0 + 320 * 9.81 / 13005 / 0.15 - 1.0), 1e-9);
-  EXPECT_EQ(constrained.score({25000, 2.75, 1240}).constraint_penalty, 0.0);
+  ASSERT_EQ(a.constraint_value.size(), 3u);  // the paper's three
+  // Deflection 320·9.81/13005 = 0.2414 m > 0.15: the paper's flat penalty, and the constraint's sides.
+  EXPECT_EQ(b.constraint_penalty, 100.0);
+  EXPECT_FALSE(b.constraints_satisfied);
+  EXPECT_EQ(b.J, b.objectives.at(0) + 100.0);
+  ASSERT_EQ(b.constraint_value.size(), 4u);  // the paper's three, then the shorthand
+  EXPECT_NEAR(b.constraint_value[3], 320 * 9.81 / 13005, 1e-12);
+  EXPECT_EQ(b.constraint_bound[3], 0.15);
+  EXPECT_FALSE(b.satisfied[3]);
+  EXPECT_TRUE(constrained.score({25000, 2.75, 1240}).satisfied.at(3));
 
   DesignProblem Q = test::paper_problem("parallel_isd");
   Q.constraints.min_body_frequency_hz = 1.2;  // √(13005/320)/2π = 1.0146 Hz
-  EXPECT_GT(Scorer(Q).score({13005, 2.75, 1240}).constraint_penalty, 100.0);
+  const Score q = Scorer(Q).score({13005, 2.75, 1240});
+  EXPECT_EQ(q.constraint_penalty, 100.0);
+  EXPECT_FALSE(q.satisfied.at(3));
+  EXPECT_NEAR(q.constraint_value.back(), std::sqrt(13005.0 / 320) / (2 * M_PI), 1e-12);
 }
 
 TEST(Scorer, RejectsMalformedProblems) {

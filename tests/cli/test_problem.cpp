@@ -1,0 +1,187 @@
+// `isd optimize` with a design problem of the user's (#14): a seat model minimising the driver's
+// acceleration under a working-space limit, several objectives for NSGA-II, the JSON keys of the
+// contract, errors in options reported with the column, and a missing baseline named.
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+namespace {
+
+const char* kSeat = R"(# A quarter car with a seat: the driver's mass on a spring and damper above the body.
+network seat
+param m1 = 300
+param m2 = 40
+param mc = 60
+param k1 = 20000 [1000, 40000]
+param c = 1500 [100, 5000]
+param kc = 30000
+param cc = 900
+param k2 = 190000
+mass body sprung m1
+mass wheel unsprung m2
+mass cushion driver mc
+spring suspension sprung unsprung k = k1
+damper damper sprung unsprung c = c
+spring seat_spring driver sprung k = kc
+damper seat_damper driver sprung c = cc
+spring tyre unsprung road k = k2
+road road
+output driver_acc = acc(driver)
+output SWS = disp(sprung) - disp(unsprung)
+output BA = acc(sprung)
+)";
+
+struct Result {
+  int status = -1;
+  std::string out, err;
+};
+
+class Problem : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / ("isd-problem-" + std::string(info->name()) + "-" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "seat.isd") << kSeat;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  Result isd(const std::string& args) const {
+    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
+    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() + "' '" ISD_BINARY
+                            "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "' < /dev/null";
+    const int rc = std::system(cmd.c_str());
+    Result r;
+    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    r.out = slurp(out);
+    r.err = slurp(err);
+    return r;
+  }
+  static std::string slurp(const fs::path& p) {
+    std::ifstream f(p);
+    std::stringstream s;
+    s << f.rdbuf();
+    return s.str();
+  }
+  fs::path dir_;
+};
+
+json parse(const Result& r) {
+  try {
+    return json::parse(r.out);
+  } catch (const std::exception& e) {
+    ADD_FAILURE() << "stdout is not JSON: " << e.what() << "\n" << r.out << "\nstderr: " << r.err;
+    return json::object();
+  }
+}
+
+const std::string kSeatRun =
+    "optimize seat.isd --objective \"rms(driver_acc)\" --constraint \"rms(SWS) <= 0.012\" --variables k1,c --refine --json";
+
+TEST_F(Problem, SeatExampleReachesTheConstrainedOptimum) {
+  const Result r = isd(kSeatRun);
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = parse(r);
+  for (const char* key : {"objectives", "J", "feasible", "constraints", "best", "rms"}) EXPECT_TRUE(j.contains(key)) << key;
+  ASSERT_TRUE(j["objectives"].contains("rms(driver_acc)"));
+  EXPECT_EQ(j["J"].get<double>(), j["objectives"]["rms(driver_acc)"].get<double>());
+  EXPECT_TRUE(j["feasible"].get<bool>());
+  ASSERT_EQ(j["constraints"].size(), 1u);
+  const json& c = j["constraints"][0];
+  EXPECT_EQ(c["expr"], "rms(SWS) <= 0.012");
+  EXPECT_EQ(c["bound"].get<double>(), 0.012);
+  EXPECT_TRUE(c["satisfied"].get<bool>());
+  EXPECT_LE(c["value"].get<double>(), 0.012);
+  // A softer, less damped suspension lowers the driver's acceleration until the working space runs
+  // out: the optimum lies on the constraint, to its tolerance.
+  EXPECT_NEAR(c["value"].get<double>(), 0.012, 1e-8);
+  EXPECT_NEAR(j["rms"]["SWS"].get<double>(), c["value"].get<double>(), 1e-15);
+  EXPECT_TRUE(j["refine"]["accepted"].get<bool>());
+  EXPECT_EQ(j["refine"]["derivatives"], "exact (Lyapunov sensitivity)");
+
+  // Another seed of the GA ends at the same refined optimum, and a GA ten times longer without the
+  // refinement does not beat it.
+  const json j2 = parse(isd(kSeatRun + " --seed 7"));
+  EXPECT_NEAR(j2["J"].get<double>(), j["J"].get<double>(), 1e-6 * j["J"].get<double>());
+  const json ga = parse(isd("optimize seat.isd --objective \"rms(driver_acc)\" --constraint \"rms(SWS) <= 0.012\" "
+                            "--variables k1,c --generations 200 --json"));
+  EXPECT_GE(ga["J"].get<double>(), j["J"].get<double>() * (1 - 1e-9));
+}
+
+TEST_F(Problem, TextOutputPrintsTheProblemFirst) {
+  const Result r = isd("optimize seat.isd --objective \"rms(driver_acc)\" --constraint \"rms(SWS) <= 0.012\" "
+                       "--variables k1,c --generations 2");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_EQ(r.out.rfind("# problem\nminimise     rms(driver_acc)\nsubject to   rms(SWS) <= 0.012\n", 0), 0u) << r.out;
+  EXPECT_NE(r.out.find("baseline     none"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("method       covariance, paper-ga"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("road         class C"), std::string::npos) << r.out;
+}
+
+TEST_F(Problem, Nsga2WithTwoOrThreeObjectivesOfTheUsers) {
+  const Result r = isd("optimize seat.isd --algorithm nsga2 --objective \"comfort = rms(driver_acc)\" --objective "
+                       "\"rms(SWS)\" --objective \"rms(BA)\" --constraint \"rms(SWS) <= 0.02\" --population 24 "
+                       "--generations 5 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = parse(r);
+  ASSERT_GT(j["pareto"].size(), 1u);
+  EXPECT_EQ(j["objectives"].size(), 3u);
+  for (const auto& p : j["pareto"]) {
+    for (const char* key : {"params", "rms", "objectives", "feasible"}) EXPECT_TRUE(p.contains(key)) << key;
+    ASSERT_EQ(p["objectives"].size(), 3u);
+    EXPECT_EQ(p["objectives"]["comfort"].get<double>(), p["rms"]["driver_acc"].get<double>());
+    EXPECT_EQ(p["objectives"]["rms(SWS)"].get<double>(), p["rms"]["SWS"].get<double>());
+    EXPECT_EQ(p["feasible"].get<bool>(), p["rms"]["SWS"].get<double>() <= 0.02);
+  }
+}
+
+TEST_F(Problem, OptionErrorsAreReportedWithTheColumn) {
+  Result r = isd("optimize seat.isd --objective \"rms(driver_acc) + rms(nope)\" --variables k1,c");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--objective:1:23: error: unknown output 'nope'"), std::string::npos) << r.err;
+  r = isd("optimize seat.isd --objective \"rms(BA)\" --constraint \"rms(SWS) < 0.01\" --variables k1,c");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--constraint:1:10: error: unexpected '<'"), std::string::npos) << r.err;
+}
+
+TEST_F(Problem, BaselineIsNeverSilent) {
+  // baseline(…) without a baseline: named, exit 2; with --baseline it runs.
+  Result r = isd("optimize seat.isd --objective \"rms(BA)/baseline(BA)\" --variables k1,c --generations 1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("--objective:1:17: error: baseline(BA) needs a baseline network"), std::string::npos) << r.err;
+  r = isd("optimize seat.isd --variables k1,c --generations 1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("states no objective"), std::string::npos) << r.err;
+  r = isd("optimize seat.isd --objective \"rms(BA)/baseline(BA)\" --baseline seat.isd --baseline-set c=2000 "
+          "--variables k1,c --generations 2 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_TRUE(parse(r)["objectives"].contains("rms(BA)/baseline(BA)"));
+  // The baseline must have the output.
+  r = isd("optimize seat.isd --objective \"rms(BA)/baseline(driver_acc)\" --baseline passive --variables k1,c");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.err.find("the baseline 'passive' has no output 'driver_acc'"), std::string::npos) << r.err;
+}
+
+TEST_F(Problem, ShippedNetworksDeclareThePapersProblem) {
+  const Result r = isd("optimize series_isd --variables k1,b,c --generations 3 --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = parse(r);
+  ASSERT_TRUE(j["objectives"].contains("J"));
+  EXPECT_EQ(j["objectives"]["J"].get<double>() + (j["feasible"].get<bool>() ? 0.0 : 100.0), j["J"].get<double>());
+  ASSERT_EQ(j["constraints"].size(), 3u);
+  EXPECT_EQ(j["constraints"][2]["expr"], "rms(DTL) <= baseline(DTL)");
+  EXPECT_NEAR(j["constraints"][2]["bound"].get<double>(), j["passive_rms"]["DTL"].get<double>(), 1e-12);
+}
+
+}  // namespace
