@@ -95,7 +95,7 @@ ordered_json result_json(const optim::OptimizeResult& r) {
       ordered_json rms = ordered_json::object(), ratios = ordered_json::object();
       for (size_t i = 0; i < r.outputs.size() && i < p.rms.size(); ++i) {
         rms[r.outputs[i]] = number(p.rms[i]);
-        ratios[r.outputs[i]] = number(p.ratios[i]);
+        if (i < p.ratios.size()) ratios[r.outputs[i]] = number(p.ratios[i]);
       }
       ordered_json objs = ordered_json::object();
       for (size_t i = 0; i < r.objective_names.size() && i < p.objectives.size(); ++i)

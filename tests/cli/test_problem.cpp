@@ -159,7 +159,7 @@ TEST_F(Problem, BaselineIsNeverSilent) {
   // baseline(…) without a baseline: named, exit 2; with --baseline it runs.
   Result r = isd("optimize seat.isd --objective \"rms(BA)/baseline(BA)\" --variables k1,c --generations 1");
   EXPECT_EQ(r.status, 2);
-  EXPECT_NE(r.err.find("--objective:1:17: error: baseline(BA) needs a baseline network"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("--objective:1:18: error: baseline(BA) needs a baseline network"), std::string::npos) << r.err;
   r = isd("optimize seat.isd --variables k1,c --generations 1");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("states no objective"), std::string::npos) << r.err;
