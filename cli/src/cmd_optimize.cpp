@@ -175,7 +175,8 @@ int run_optimize(const OptimizeArgs& a) {
 
   std::string baseline_desc;
   build_design_problem(l, a.problem, pb, baseline_desc);
-  if (!a.common.json) std::cout << describe_problem(pb, baseline_desc, a.algorithm) << std::flush;
+  // On stderr, with the progress lines: stdout holds only the result (nothing when there is none).
+  if (!a.common.json) std::cerr << describe_problem(pb, baseline_desc, a.algorithm) << std::flush;
 
   if (!a.output.empty()) support::check_replaceable_file(a.output);  // refuse before the work
 

@@ -203,9 +203,9 @@ struct InnerSolver {
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
     so.num_threads = 1;
-    so.function_tolerance = 1e-15;
-    so.parameter_tolerance = 1e-13;
-    so.gradient_tolerance = 1e-14;
+    so.function_tolerance = 1e-12;
+    so.parameter_tolerance = 1e-10;
+    so.gradient_tolerance = 1e-12;
     // Ctrl-C (the process-wide stop flag) ends the solve after the current iteration.
     struct StopOnRequest : ceres::IterationCallback {
       ceres::CallbackReturnType operator()(const ceres::IterationSummary&) override {

@@ -123,10 +123,13 @@ TEST_F(Problem, TextOutputPrintsTheProblemFirst) {
   const Result r = isd("optimize seat.isd --objective \"rms(driver_acc)\" --constraint \"rms(SWS) <= 0.012\" "
                        "--variables k1,c --generations 2");
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(r.out.rfind("# problem\nminimise     rms(driver_acc)\nsubject to   rms(SWS) <= 0.012\n", 0), 0u) << r.out;
-  EXPECT_NE(r.out.find("baseline     none"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("method       covariance, paper-ga"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("road         class C"), std::string::npos) << r.out;
+  // On stderr (stdout holds only the result), before the optimisation starts.
+  const size_t at = r.err.find("# problem\nminimise     rms(driver_acc)\nsubject to   rms(SWS) <= 0.012\n");
+  ASSERT_NE(at, std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("baseline     none", at), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("method       covariance, paper-ga", at), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("road         class C", at), std::string::npos) << r.err;
+  EXPECT_EQ(r.out.find("# problem"), std::string::npos);
 }
 
 TEST_F(Problem, Nsga2WithTwoOrThreeObjectivesOfTheUsers) {
