@@ -60,22 +60,23 @@ struct DeResult {
 // The search box: the problem's, except k1 ≥ 500 N/m. Below that the body's mode is near-marginal
 // and the double-precision Lyapunov solve is not trustworthy (#13 item 1, another change): a global
 // search finds artefacts there (J ≈ 0.75 at k1 ≈ 3e-5) that are no designs.
-std::vector<DesignVariable> search_box(const Scorer& sc) {
+std::vector<DesignVariable> search_box(const Scorer& sc, double k1_min) {
   std::vector<DesignVariable> v = sc.problem().variables;
   for (auto& d : v)
-    if (d.name == "k1") d.lo = std::max(d.lo, 500.0);
+    if (d.name == "k1") d.lo = std::max(d.lo, k1_min);
   return v;
 }
 
-DeResult differential_evolution(const Scorer& sc, unsigned seed) {
-  const std::vector<DesignVariable> vars = search_box(sc);
+DeResult differential_evolution(const Scorer& sc, unsigned seed, double k1_min = 500.0) {
+  const std::vector<DesignVariable> vars = search_box(sc, k1_min);
   const size_t n = vars.size(), NP = 30;
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> U(0, 1);
   std::vector<std::vector<double>> pop(NP, std::vector<double>(n));
   std::vector<Score> sc_pop(NP);
   for (size_t i = 0; i < NP; ++i) {
-    for (size_t d = 0; d < n; ++d) pop[i][d] = vars[d].lo + U(rng) * (vars[d].hi - vars[d].lo);
+    // The refinement's box: u ≥ 1e-6 of each range (a zero lower bound is a singular design).
+    for (size_t d = 0; d < n; ++d) pop[i][d] = vars[d].lo + std::max(U(rng), 1e-6) * (vars[d].hi - vars[d].lo);
     sc_pop[i] = sc.score(pop[i]);
   }
   for (int g = 0; g < 400; ++g)
@@ -88,7 +89,7 @@ DeResult differential_evolution(const Scorer& sc, unsigned seed) {
       std::vector<double> t = pop[i];
       for (size_t d = 0; d < n; ++d)
         if (d == jr || U(rng) < 0.9)
-          t[d] = std::clamp(pop[a][d] + 0.7 * (pop[b][d] - pop[c][d]), vars[d].lo + 1e-9 * (vars[d].hi - vars[d].lo), vars[d].hi);
+          t[d] = std::clamp(pop[a][d] + 0.7 * (pop[b][d] - pop[c][d]), vars[d].lo + 1e-6 * (vars[d].hi - vars[d].lo), vars[d].hi);
       const Score s = sc.score(t);
       if (!better(sc_pop[i], s)) pop[i] = t, sc_pop[i] = s;
     }
@@ -186,6 +187,30 @@ TEST(ConstrainedOptimum, UserConstraintIsMetAtTheBoundary) {
   const Scorer sc(P);
   const DeResult de = differential_evolution(sc, 5);
   EXPECT_LE(r.J, de.J * (1 + 1e-9));
+}
+
+}  // namespace
+
+namespace {
+
+TEST(ConstrainedOptimum, ParallelRefinementMatchesDifferentialEvolution) {
+  // The parallel layout's optimum lies on the lower bounds of k1 and b (where the refinement keeps
+  // u ≥ 1e-6 of the range) with c interior; no RMS constraint is active there.
+  DesignProblem P = series_problem();
+  P.model = gen("parallel_isd");
+  P.base_params = test::with(P.model, test::with(P.model, P.model.defaults(), "eps", 0.0), "k3", 0.0);
+  P.variables = {make_variable(P.model, "k1", 0, 30000), make_variable(P.model, "b", 0, 300),
+                 make_variable(P.model, "c", 0, 3000)};
+  const Scorer sc(P);
+  GaOptions go;
+  go.threads = 1;
+  OptimizeResult r = optimize_paper_ga(P, go);
+  const RefineReport rep = refine(P, r);
+  ASSERT_TRUE(rep.accepted) << rep.termination;
+  EXPECT_TRUE(r.feasible);
+  const DeResult de1 = differential_evolution(sc, 21, 0.0), de2 = differential_evolution(sc, 22, 0.0);
+  const double J_de = std::min(de1.J, de2.J);
+  EXPECT_NEAR(r.J, J_de, 1e-6 * J_de);
 }
 
 }  // namespace
