@@ -3,7 +3,9 @@
 
 #include "expression.h"
 
+#include <algorithm>
 #include <cctype>
+#include <sstream>
 #include <set>
 
 namespace isd::synth {
@@ -132,7 +134,13 @@ class Compiler {
         }
       fail("internal error: a symbol without a slot");
     } else if (is_a<add>(e) || is_a<mul>(e)) {
-      for (size_t i = 0; i < e.nops(); ++i) emit(e.op(i), out);
+      // GiNaC's operand order depends on symbol serials and hashes (not reproducible across runs):
+      // emit the operands in the order of a canonical key, so that the program, and the rounding
+      // of its sums and products, are the same in every run.
+      std::vector<std::pair<std::string, ex>> ops;
+      for (size_t i = 0; i < e.nops(); ++i) ops.emplace_back(key(e.op(i)), e.op(i));
+      std::stable_sort(ops.begin(), ops.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+      for (const auto& o : ops) emit(o.second, out);
       out.push_back({is_a<add>(e) ? RpnOp::Add : RpnOp::Mul, 0.0, static_cast<int>(e.nops()), {}});
     } else if (is_a<power>(e)) {
       emit(e.op(0), out);
@@ -150,6 +158,31 @@ class Compiler {
   }
 
  private:
+  // A text that depends only on the expression's structure and the slots' order (not on GiNaC's).
+  std::string key(const GiNaC::ex& e) const {
+    using namespace GiNaC;
+    if (is_a<numeric>(e)) {
+      std::ostringstream o;
+      o.precision(17);
+      o << "n" << (ex_to<numeric>(e).is_real() ? ex_to<numeric>(e).to_double() : 0.0);
+      return o.str();
+    }
+    if (is_a<symbol>(e)) {
+      for (size_t i = 0; i < symbols.size(); ++i)
+        if (symbols[i].is_equal(ex_to<symbol>(e))) return "s" + std::to_string(i);
+      return "s?";
+    }
+    std::string head = is_a<add>(e) ? "+" : is_a<mul>(e) ? "*" : is_a<power>(e) ? "^"
+                       : is_a<function>(e)                ? ex_to<function>(e).get_name()
+                                                          : "?";
+    std::vector<std::string> parts;
+    for (size_t i = 0; i < e.nops(); ++i) parts.push_back(key(e.op(i)));
+    if (is_a<add>(e) || is_a<mul>(e)) std::sort(parts.begin(), parts.end());
+    std::string k = head + "(";
+    for (const auto& p : parts) k += p + ",";
+    return k + ")";
+  }
+
   [[noreturn]] void fail(const std::string& m) const { throw Error(loc_, m); }
   SourceLoc loc_;
 };
