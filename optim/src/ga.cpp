@@ -26,7 +26,11 @@ namespace {
 // State shared by every copy pagmo makes of the problem.
 struct Shared {
   const Scorer* scorer = nullptr;
-  bool multi = false;  // NSGA-II objectives (3 ratios) instead of J
+  bool multi = false;  // NSGA-II objectives instead of J
+  // NSGA-II on the three ratios of the paper's outputs (a problem with fewer than two objectives),
+  // else on the problem's objectives.
+  bool ratio_mode = true;
+  unsigned nobj = 1;
   unsigned threads = 1;
   std::atomic<std::uint64_t> evaluations{0};
   std::atomic<std::uint64_t> infeasible{0};
@@ -37,22 +41,23 @@ struct Shared {
   std::vector<pagmo::vector_double> recorded;
   std::map<pagmo::vector_double, Score> cache;
   std::mutex mutex;
+  // NSGA-II: the J of every scored decision vector, for the progress report.
+  std::map<pagmo::vector_double, double> j_of;
   // The best feasible-or-not design ever scored, in scoring order (deterministic).
   bool have_best = false;
   std::vector<double> best_x;
   Score best;
 
-  // NSGA-II: the paper's penalty (some RMS worse than the baseline) and the constraint penalties
-  // are added to every objective, so that any feasible design (ratios ≤ 1) dominates any
-  // penalised one and the search never keeps a penalised design as a good compromise.
   pagmo::vector_double fitness_of(const Score& s) const {
     if (!multi) return {s.J};
-    if (!s.feasible()) return {s.J, s.J, s.J};
-    const double pen = s.parts.penalty + s.constraint_penalty;
-    return {s.ratios[0] + pen, s.ratios[1] + pen, s.ratios[2] + pen};
+    if (!s.feasible()) return pagmo::vector_double(nobj, s.J);
+    // The penalty of a violated constraint (the paper's "no worse than the baseline" included) is
+    // added to every objective, so that any design meeting the constraints dominates any that
+    // does not, and the search never keeps a violating design as a good compromise.
+    pagmo::vector_double f = ratio_mode ? s.ratios : s.objectives;
+    for (double& v : f) v += s.constraint_penalty;
+    return f;
   }
-  // NSGA-II: the paper J of every scored decision vector, for the progress report.
-  std::map<pagmo::vector_double, double> j_of;
 
   void account(const std::vector<pagmo::vector_double>& xs, const std::vector<Score>& scores) {
     evaluations += xs.size();
@@ -87,7 +92,7 @@ struct Udp {
       std::lock_guard<std::mutex> lock(S.mutex);
       if (S.recording) {
         S.recorded.push_back(x);
-        return pagmo::vector_double(S.multi ? 3u : 1u, 0.0);
+        return pagmo::vector_double(S.multi ? S.nobj : 1u, 0.0);
       }
       auto it = S.cache.find(x);
       if (it != S.cache.end()) return S.fitness_of(it->second);
@@ -106,7 +111,7 @@ struct Udp {
     }
     return {lo, hi};
   }
-  pagmo::vector_double::size_type get_nobj() const { return shared->multi ? 3u : 1u; }
+  pagmo::vector_double::size_type get_nobj() const { return shared->multi ? shared->nobj : 1u; }
   std::string get_name() const { return "isd suspension design"; }
   pagmo::thread_safety get_thread_safety() const { return pagmo::thread_safety::basic; }
 };
@@ -139,24 +144,6 @@ pagmo::population initial_population(Udp udp, unsigned size, unsigned seed) {
 }
 
 unsigned resolve_threads(unsigned t) { return t == 0 ? std::max(1u, std::thread::hardware_concurrency()) : t; }
-
-void fill_result(OptimizeResult& res, const Scorer& scorer, const std::vector<double>& x, const Score& s) {
-  const DesignProblem& P = scorer.problem();
-  res.method = sim::to_string(P.method);
-  res.outputs = P.outputs;
-  res.passive_rms = scorer.baseline_rms();
-  res.best_x = x;
-  res.best.clear();
-  for (size_t i = 0; i < P.variables.size(); ++i) res.best[P.variables[i].name] = x[i];
-  res.best_params = scorer.params(x);
-  res.J = s.J;
-  res.objective = s.parts;
-  res.rms = s.rms;
-  res.ci95 = s.ci95;
-  res.decrease_percent.clear();
-  for (size_t k = 0; k < s.rms.size(); ++k) res.decrease_percent.push_back(100.0 * (1.0 - s.rms[k] / res.passive_rms[k]));
-  res.bounds = bound_report(P.variables, x);
-}
 
 }  // namespace
 
@@ -223,7 +210,7 @@ OptimizeResult optimize_paper_ga(const DesignProblem& problem, const GaOptions& 
   res.infeasible_reasons = shared->reasons;
   // The best of all-infeasible scorings has no RMS values: there is nothing to report.
   if (!shared->have_best || !shared->best.feasible()) throw NoAdmissibleDesign(res.evaluations, res.infeasible_reasons);
-  fill_result(res, scorer, shared->best_x, shared->best);
+  fill_result_from_score(res, scorer, shared->best_x, shared->best);
   return res;
 }
 
@@ -236,6 +223,10 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
   auto shared = std::make_shared<Shared>();
   shared->scorer = &scorer;
   shared->multi = true;
+  shared->ratio_mode = scorer.objectives().size() < 2;
+  if (shared->ratio_mode && (problem.outputs.size() != 3 || scorer.baseline_rms().size() != 3))
+    throw std::invalid_argument("nsga2: give two or more objectives, or outputs BA, SWS, DTL and their baseline");
+  shared->nobj = shared->ratio_mode ? 3u : static_cast<unsigned>(scorer.objectives().size());
   shared->threads = resolve_threads(o.threads);
   const double n = static_cast<double>(problem.variables.size());
   const double m = o.mutation_probability < 0 ? 1.0 / n : o.mutation_probability;
@@ -245,7 +236,7 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
 
   OptimizeResult res;
   res.algorithm = "nsga2";
-  // Best paper J in the current population (every member was scored through Shared::account).
+  // Best J in the current population (every member was scored through Shared::account).
   auto best_j = [&] {
     double best = INFINITY;
     std::lock_guard<std::mutex> lock(shared->mutex);
@@ -297,7 +288,14 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
   size_t best_i = 0;
   for (size_t i = 0; i < X.size(); ++i) {
     std::string category;
-    const std::string why = pareto_reason(all[i], problem.outputs, &category);
+    std::string why = pareto_reason(all[i], problem.outputs, &category);
+    if (category == "engineering constraint" && !all[i].satisfied.empty()) {
+      why = "constraint violated:";  // name them: the Score knows which
+      for (size_t k = 0; k < all[i].satisfied.size() && k < scorer.constraints().size(); ++k)
+        if (!all[i].satisfied[k])
+          why += " " + scorer.constraints()[k].text + " (" + std::to_string(all[i].constraint_value[k]) + " vs " +
+                 std::to_string(all[i].constraint_bound[k]) + ")";
+    }
     if (!on_front[i]) {
       if (!why.empty()) ++res.pareto_dropped[category];
       continue;
@@ -308,6 +306,7 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
     pp.rms = all[i].rms;
     pp.ratios = all[i].ratios;
     pp.J = all[i].J;
+    pp.objectives = all[i].objectives;
     pp.feasible = why.empty();
     pp.reason = why;
     if (pp.J < best) {
@@ -316,7 +315,7 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
     }
     res.pareto.push_back(std::move(pp));
   }
-  fill_result(res, scorer, X[best_i], all[best_i]);
+  fill_result_from_score(res, scorer, X[best_i], all[best_i]);
   return res;
 }
 
