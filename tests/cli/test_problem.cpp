@@ -187,4 +187,26 @@ TEST_F(Problem, ShippedNetworksDeclareThePapersProblem) {
   EXPECT_NEAR(j["constraints"][2]["bound"].get<double>(), j["passive_rms"]["DTL"].get<double>(), 1e-12);
 }
 
+// The literature's quarter car (docs/literature.md) under the white-velocity road: the optimiser,
+// GA then exact-gradient refinement, finds the closed-form J1-optimal damping c* = k √((ms+mu)/kt)
+// for each static spring k, and J3 is declared as the file's alternative objective.
+TEST_F(Problem, LiteratureSpringDamperOptimumIsTheClosedForm) {
+  for (double k : {20000.0, 60000.0, 120000.0}) {
+    std::ostringstream args;
+    args << "optimize lit_qc_sd --f0 0 --objective \"rms(BA)\" --refine --json --set k=" << k;
+    const Result r = isd(args.str());
+    ASSERT_EQ(r.status, 0) << r.err;
+    const json j = parse(r);
+    const double c_star = k * std::sqrt((250.0 + 35.0) / 150000.0);
+    EXPECT_NEAR(j["best"]["c"].get<double>() / c_star, 1.0, 1e-6) << "k = " << k;
+  }
+  // Without --objective the file's first objective (J1 = rms(BA)) is the one minimised.
+  const Result r = isd("optimize lit_qc_sd --f0 0 --refine --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = parse(r);
+  ASSERT_TRUE(j["objectives"].contains("J1"));
+  ASSERT_TRUE(j["objectives"].contains("J3"));
+  EXPECT_NEAR(j["best"]["c"].get<double>() / (60000.0 * std::sqrt(285.0 / 150000.0)), 1.0, 1e-6);
+}
+
 }  // namespace
