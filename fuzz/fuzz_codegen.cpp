@@ -46,8 +46,10 @@ bool identifier(const std::string& s) {
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   std::vector<std::string> field(1);
   for (size_t i = 0; i < size; ++i) {
-    if (data[i] == 0 && field.size() < 8) field.emplace_back();
-    else field.back() += static_cast<char>(data[i]);
+    if (data[i] == 0 && field.size() < 8)
+      field.emplace_back();
+    else
+      field.back() += static_cast<char>(data[i]);
   }
   field.resize(8);
   const std::string& file = field[0];

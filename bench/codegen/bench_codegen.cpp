@@ -86,7 +86,8 @@ void compiled_rk4(benchmark::State& state, const isd_model& m) {
   for (auto _ : state)
     benchmark::DoNotOptimize(rk4([&](const double* x, const double* u, double* d) { m.rhs(cache, x, u, d); },
                                  static_cast<size_t>(m.n_states), kSteps));
-  state.counters["steps_per_s"] = benchmark::Counter(double(kSteps) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(double(kSteps) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // The caches of kSets parameter sets (each parameter ×U(0.9, 1.1), seeded), structure of arrays.
@@ -108,7 +109,8 @@ void compiled_rk4_batch(benchmark::State& state, const isd_model& m) {
   const size_t n = static_cast<size_t>(m.n_states);
   const std::vector<double> cache = batch_cache(m);
   const int steps = kSteps / 10;
-  std::vector<double> x(n * kSets), t(x.size()), k1(x.size()), k2(x.size()), k3(x.size()), k4(x.size()), u(3 * kSets, 0.0);
+  std::vector<double> x(n * kSets), t(x.size()), k1(x.size()), k2(x.size()), k3(x.size()), k4(x.size()),
+      u(3 * kSets, 0.0);
   const auto& q = road();
   for (auto _ : state) {
     std::fill(x.begin(), x.end(), 0.0);
@@ -128,7 +130,6 @@ void compiled_rk4_batch(benchmark::State& state, const isd_model& m) {
   state.counters["set_steps_per_s"] =
       benchmark::Counter(double(steps) * double(kSets) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
-
 
 // The fused kernels: the whole road-driven RK4 loop in one call (isd_model::simulate_road), the
 // rhs inlined. Same step counts as the loops above; the noise is a seeded held-noise sequence.
@@ -155,7 +156,8 @@ void fused_rk4(benchmark::State& state, const isd_model& m) {
     benchmark::DoNotOptimize(done);
     benchmark::DoNotOptimize(z.data());
   }
-  state.counters["steps_per_s"] = benchmark::Counter(double(kSteps) * double(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(double(kSteps) * double(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void fused_rk4_batch(benchmark::State& state, const isd_model& m) {

@@ -162,9 +162,9 @@ void BM_CovarianceGradient(benchmark::State& state) {
 BENCHMARK(BM_CovarianceGradient)->Arg(1)->Arg(0)->Unit(benchmark::kMicrosecond);
 
 void BM_CalibratePaper(benchmark::State& state) {
-  const auto cases = paper_calibration_cases(Model(isd_reference_model("passive")),
-                                             Model(isd_reference_model("parallel_isd")),
-                                             Model(isd_reference_model("series_isd")));
+  const auto cases =
+      paper_calibration_cases(Model(isd_reference_model("passive")), Model(isd_reference_model("parallel_isd")),
+                              Model(isd_reference_model("series_isd")));
   for (auto _ : state) {
     const auto r = calibrate(cases, sim::RoadSpec{});
     benchmark::DoNotOptimize(r.cost);

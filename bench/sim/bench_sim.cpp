@@ -78,8 +78,8 @@ void simulation(benchmark::State& state, const std::string& which) {
   o.dt_s = 1e-3;
   for (auto _ : state) benchmark::DoNotOptimize(rms_simulation(m, p, RoadSpec{}, o));
   const double steps = (o.duration_s + o.transient_s) / o.dt_s;
-  state.counters["steps_per_s"] = benchmark::Counter(steps * static_cast<double>(state.iterations()),
-                                                     benchmark::Counter::kIsRate);
+  state.counters["steps_per_s"] =
+      benchmark::Counter(steps * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 // 64 parameter sets on one road, advanced together (simulate_road_batch, or rhs_batch without it).
@@ -97,8 +97,8 @@ void batch(benchmark::State& state, const std::string& which) {
   o.duration_s = 100;
   for (auto _ : state) benchmark::DoNotOptimize(rms_simulation_batch(m, ps, RoadSpec{}, o));
   const double steps = 64 * (o.duration_s + o.transient_s) / o.dt_s;
-  state.counters["member_steps_per_s"] = benchmark::Counter(steps * static_cast<double>(state.iterations()),
-                                                            benchmark::Counter::kIsRate);
+  state.counters["member_steps_per_s"] =
+      benchmark::Counter(steps * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void road_noise(benchmark::State& state) {

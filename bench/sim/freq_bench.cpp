@@ -53,7 +53,8 @@ void BM_Nonlinear(benchmark::State& state, isd::sim::FreqMethod method) {
   state.SetItemsProcessed(state.iterations() * state.range(0));
 }
 BENCHMARK_CAPTURE(BM_Nonlinear, harmonic_balance, isd::sim::FreqMethod::HarmonicBalance)
-    ->Arg(100)->Unit(benchmark::kMillisecond);
+    ->Arg(100)
+    ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_Nonlinear, sine_dwell, isd::sim::FreqMethod::SineDwell)->Arg(100)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -32,7 +32,8 @@ struct SimArgs {
 };
 
 void add_sim_options(CLI::App& sub, SimArgs& s, bool duration_required) {
-  auto* d = sub.add_option("--duration", s.duration, "simulated time after the transient, s (default 100)")->type_name("T");
+  auto* d =
+      sub.add_option("--duration", s.duration, "simulated time after the transient, s (default 100)")->type_name("T");
   if (duration_required) d->required();
   sub.add_option("--dt", s.dt, "RK4 step, s (default 0.001); the road noise is held over each step")->type_name("DT");
   sub.add_option("--transient", s.transient, "discarded start, s (default 5)")->type_name("T");
@@ -56,7 +57,7 @@ int report_status(sim::Status st, const std::string& what, const std::string& ms
   std::cerr << "isd: error: " << what << ": " << sim::to_string(st) << ": " << msg << '\n';
   // An inadmissible or unstable design is bad input (a named reason); divergence is a failure while running.
   return (st == sim::Status::Inadmissible || st == sim::Status::Unstable || st == sim::Status::Unsupported) ? kBadInput
-                                                                                                             : kFailure;
+                                                                                                            : kFailure;
 }
 
 ordered_json rms_json(const Model& model, const sim::RmsResult& r) {
@@ -89,8 +90,11 @@ void print_rms_text(const Model& model, const sim::RmsResult& r) {
 }
 
 ordered_json road_json(const sim::RoadSpec& road) {
-  ordered_json j = {{"class", std::string(1, road.road_class)}, {"speed_m_per_s", road.speed_m_per_s},
-                    {"g0_m3", road.g0()}, {"n0_per_m", road.n0_per_m}, {"f0_hz", road.f0_hz},
+  ordered_json j = {{"class", std::string(1, road.road_class)},
+                    {"speed_m_per_s", road.speed_m_per_s},
+                    {"g0_m3", road.g0()},
+                    {"n0_per_m", road.n0_per_m},
+                    {"f0_hz", road.f0_hz},
                     {"intensity_scale", road.intensity_scale}};
   if (road.white_velocity()) j["kappa_m3_per_cycle"] = road.kappa();  // the H2 literature's κ
   return j;
@@ -109,7 +113,8 @@ int run_rms(const RmsArgs& a) {
   const sim::SimOptions so = sim_options(a.sim);
   Loaded l = load(a.common.network, a.common.sets);
   const Model& model = l.net.model;
-  if (method == sim::RmsMethod::Simulation && so.duration_s >= 1000) message("simulating " + fmt(so.duration_s) + " s…");
+  if (method == sim::RmsMethod::Simulation && so.duration_s >= 1000)
+    message("simulating " + fmt(so.duration_s) + " s…");
   const sim::RmsResult r = sim::rms(model, l.params, road, method, so);
   // An ill-conditioned covariance still prints the outputs it can vouch for (the refused ones are
   // null / "refused" with a note), then fails with the reason: a failure while running, exit 1.
@@ -120,8 +125,11 @@ int run_rms(const RmsArgs& a) {
     j["network"] = model.name();
     j["road"] = road_json(road);
     if (method == sim::RmsMethod::Simulation)
-      j["simulation"] = {{"duration_s", so.duration_s}, {"dt_s", so.dt_s}, {"transient_s", so.transient_s},
-                         {"seed", so.seed}, {"batches", so.batches}};
+      j["simulation"] = {{"duration_s", so.duration_s},
+                         {"dt_s", so.dt_s},
+                         {"transient_s", so.transient_s},
+                         {"seed", so.seed},
+                         {"batches", so.batches}};
     print_json(j);
   } else {
     print_rms_text(model, r);
@@ -149,9 +157,11 @@ int run_freq(const FreqArgs& a) {
   try {
     method = sim::parse_freq_method(a.method);
     if (!(a.from > 0)) throw UsageError("--from must be positive (Hz), got " + fmt(a.from));
-    if (!(a.from < a.to)) throw UsageError("--from must be below --to (got --from " + fmt(a.from) + " --to " + fmt(a.to) + ")");
+    if (!(a.from < a.to))
+      throw UsageError("--from must be below --to (got --from " + fmt(a.from) + " --to " + fmt(a.to) + ")");
     if (!(a.to <= sim::kMaxFrequencyHz))
-      throw UsageError("--to must be at most " + fmt(sim::kMaxFrequencyHz) + " Hz (higher frequencies overflow the solve)");
+      throw UsageError("--to must be at most " + fmt(sim::kMaxFrequencyHz) +
+                       " Hz (higher frequencies overflow the solve)");
     if (a.points < 2) throw UsageError("--points must be at least 2");
     f = sim::log_space(a.from, a.to, a.points);
   } catch (const std::invalid_argument& e) {
@@ -201,8 +211,8 @@ int run_freq(const FreqArgs& a) {
     }
     for (int i = 0; i < model.n_outputs(); ++i)
       for (const auto& p : peaks[static_cast<size_t>(i)])
-        std::cerr << "isd: peak of " << model->output_names[i] << " at " << fmt(p.frequency_hz, 4) << " Hz: "
-                  << fmt(p.magnitude, 5) << '\n';
+        std::cerr << "isd: peak of " << model->output_names[i] << " at " << fmt(p.frequency_hz, 4)
+                  << " Hz: " << fmt(p.magnitude, 5) << '\n';
   }
   return kOk;
 }
@@ -311,9 +321,11 @@ int run_sweep(const SweepArgs& a) {
     if (share) {
       // Under a Gaussian deflection x ~ N(0, σ²): RMS(eps k3 x³)/RMS(k1 x) = √15·eps·k3·σ²/k1.
       const double sig = r.rms[static_cast<size_t>(isws)];
-      s = std::sqrt(15.0) * p[static_cast<size_t>(ieps)] * p[static_cast<size_t>(ik3)] * sig * sig / p[static_cast<size_t>(ik1)];
+      s = std::sqrt(15.0) * p[static_cast<size_t>(ieps)] * p[static_cast<size_t>(ik3)] * sig * sig /
+          p[static_cast<size_t>(ik1)];
     }
-    for (int i = 0; i < model.n_outputs(); ++i) rms[model->output_names[i]].push_back(number(r.rms[static_cast<size_t>(i)]));
+    for (int i = 0; i < model.n_outputs(); ++i)
+      rms[model->output_names[i]].push_back(number(r.rms[static_cast<size_t>(i)]));
     shares.push_back(number(s));
     if (!a.common.json) {
       std::cout << std::setprecision(10) << v;
@@ -349,8 +361,11 @@ Runner add_freq(CLI::App& app) {
   add_common_options(*sub, a->common);
   sub->add_option("--from", a->from, "lowest frequency, Hz")->required()->type_name("F1");
   sub->add_option("--to", a->to, "highest frequency, Hz")->required()->type_name("F2");
-  sub->add_option("--points", a->points, "number of log-spaced frequencies (at most 100000)")->required()->type_name("N");
-  sub->add_option("--amplitude", a->amplitude, "road amplitude for the nonlinear methods, m (default 0.01)")->type_name("A");
+  sub->add_option("--points", a->points, "number of log-spaced frequencies (at most 100000)")
+      ->required()
+      ->type_name("N");
+  sub->add_option("--amplitude", a->amplitude, "road amplitude for the nonlinear methods, m (default 0.01)")
+      ->type_name("A");
   sub->add_option("--method", a->method, "linear | harmonic-balance | sine-dwell")->type_name("M");
   return [a] { return run_freq(*a); };
 }
@@ -360,7 +375,8 @@ Runner add_simulate(CLI::App& app) {
   auto* sub = app.add_subcommand("simulate", "time histories of the road and every output");
   add_common_options(*sub, a->common);
   add_sim_options(*sub, a->sim, true);
-  sub->add_option("--csv", a->csv, "write t,q,OUTPUTS… to FILE, '-' for stdout (default: CSV on stdout unless --json)")->type_name("FILE");
+  sub->add_option("--csv", a->csv, "write t,q,OUTPUTS… to FILE, '-' for stdout (default: CSV on stdout unless --json)")
+      ->type_name("FILE");
   sub->add_option("--decimate", a->decimate, "keep every N-th step in the history (default 1)")->type_name("N");
   return [a] { return run_simulate(*a); };
 }
@@ -373,7 +389,8 @@ Runner add_sweep(CLI::App& app) {
   sub->add_option("--from", a->from, "first value (default 0)");
   sub->add_option("--to", a->to, "last value (default 1)");
   sub->add_option("--points", a->points, "number of values (default 11, at most 100000)");
-  sub->add_option("--method", a->method, "equivalent-linearization (default) | simulation | covariance")->type_name("M");
+  sub->add_option("--method", a->method, "equivalent-linearization (default) | simulation | covariance")
+      ->type_name("M");
   add_sim_options(*sub, a->sim, false);
   return [a] { return run_sweep(*a); };
 }

@@ -109,7 +109,9 @@ int run_derive(const DeriveArgs& a) {
     o << "\nthe model exists when:\n";
     for (const auto& c : m.conditions) o << "  " << str(c.expr) << " != 0   (else: " << c.reason << ")\n";
   }
-  if (y) o << "\nadmittance Y(s) = F/V between " << a.port[0] << " and " << a.port[1] << ": " << rational_in_s(*y, m.s) << '\n';
+  if (y)
+    o << "\nadmittance Y(s) = F/V between " << a.port[0] << " and " << a.port[1] << ": " << rational_in_s(*y, m.s)
+      << '\n';
   return kOk;
 }
 
@@ -140,7 +142,8 @@ int run_codegen(const CodegenArgs& a) {
 
 Runner add_derive(CLI::App& app) {
   auto a = std::make_shared<DeriveArgs>();
-  auto* sub = app.add_subcommand("derive", "the symbolic model: states, equations of motion, transfer functions, admittance");
+  auto* sub =
+      app.add_subcommand("derive", "the symbolic model: states, equations of motion, transfer functions, admittance");
   add_common_options(*sub, a->common);
   sub->add_option("--port", a->port, "admittance Y(s) = F/V between nodes A and B (masses removed, other nodes free)")
       ->expected(2)
@@ -150,7 +153,8 @@ Runner add_derive(CLI::App& app) {
 
 Runner add_codegen(CLI::App& app) {
   auto a = std::make_shared<CodegenArgs>();
-  auto* sub = app.add_subcommand("codegen", "write the specialised C++ for a network, with the model ABI header and a CMakeLists.txt to build it");
+  auto* sub = app.add_subcommand(
+      "codegen", "write the specialised C++ for a network, with the model ABI header and a CMakeLists.txt to build it");
   sub->add_option("network", a->network, "network file (.isd) or shipped network name")->required();
   sub->add_option("-o,--out", a->out_dir, "output directory")->required()->type_name("DIR");
   return [a] { return run_codegen(*a); };

@@ -66,8 +66,10 @@ ordered_json result_json(const optim::OptimizeResult& r) {
   j["feasible"] = r.feasible;
   ordered_json constraints = ordered_json::array();
   for (size_t i = 0; i < r.constraint_texts.size() && i < r.constraint_value.size(); ++i)
-    constraints.push_back({{"expr", r.constraint_texts[i]}, {"value", number(r.constraint_value[i])},
-                           {"bound", number(r.constraint_bound[i])}, {"satisfied", static_cast<bool>(r.constraint_satisfied[i])}});
+    constraints.push_back({{"expr", r.constraint_texts[i]},
+                           {"value", number(r.constraint_value[i])},
+                           {"bound", number(r.constraint_bound[i])},
+                           {"satisfied", static_cast<bool>(r.constraint_satisfied[i])}});
   j["constraints"] = constraints;
   j["objective"] = {{"J1", r.objective.J1}, {"J2", r.objective.J2}, {"penalty", r.objective.penalty}};
   auto by_output = [&](const std::vector<double>& v) {
@@ -113,15 +115,20 @@ ordered_json result_json(const optim::OptimizeResult& r) {
     j["final_population"] = r.final_population;
   }
   if (r.refine.ran)
-    j["refine"] = {{"accepted", r.refine.accepted}, {"initial_J", number(r.refine.initial_J)},
-                   {"final_J", number(r.refine.final_J)}, {"initial_cost", number(r.refine.initial_cost)},
-                   {"final_cost", number(r.refine.final_cost)}, {"iterations", r.refine.iterations},
-                   {"termination", r.refine.termination}, {"derivatives", r.refine.derivatives},
+    j["refine"] = {{"accepted", r.refine.accepted},
+                   {"initial_J", number(r.refine.initial_J)},
+                   {"final_J", number(r.refine.final_J)},
+                   {"initial_cost", number(r.refine.initial_cost)},
+                   {"final_cost", number(r.refine.final_cost)},
+                   {"iterations", r.refine.iterations},
+                   {"termination", r.refine.termination},
+                   {"derivatives", r.refine.derivatives},
                    {"rms_evaluations", r.refine.rms_evaluations},
                    {"jacobian_evaluations", r.refine.jacobian_evaluations}};
   ordered_json bounds = ordered_json::array();
   for (const auto& b : r.bounds)
-    bounds.push_back({{"name", b.name}, {"value", b.value}, {"lo", b.lo}, {"hi", b.hi}, {"position", b.position}, {"note", b.note}});
+    bounds.push_back(
+        {{"name", b.name}, {"value", b.value}, {"lo", b.lo}, {"hi", b.hi}, {"position", b.position}, {"note", b.note}});
   j["bounds"] = bounds;
   return j;
 }
@@ -136,11 +143,12 @@ void print_result_text(const optim::OptimizeResult& r) {
     std::cout << "objective " << r.objective_names[i] << " = " << fmt(r.objectives[i], 7) << '\n';
   for (size_t i = 0; i < r.constraint_texts.size() && i < r.constraint_value.size(); ++i)
     std::cout << "constraint " << r.constraint_texts[i] << ": " << fmt(r.constraint_value[i], 7)
-              << (r.constraint_satisfied[i] ? " (met, bound " : " (VIOLATED, bound ") << fmt(r.constraint_bound[i], 7) << ")\n";
+              << (r.constraint_satisfied[i] ? " (met, bound " : " (VIOLATED, bound ") << fmt(r.constraint_bound[i], 7)
+              << ")\n";
   std::cout << "output   rms          baseline     decrease\n";
   for (size_t i = 0; i < r.outputs.size(); ++i)
-    std::cout << r.outputs[i] << std::string(9 - std::min<size_t>(8, r.outputs[i].size()), ' ') << fmt(r.rms[i]) << "   "
-              << fmt(r.passive_rms[i]) << "   " << fmt(r.decrease_percent[i], 4) << " %\n";
+    std::cout << r.outputs[i] << std::string(9 - std::min<size_t>(8, r.outputs[i].size()), ' ') << fmt(r.rms[i])
+              << "   " << fmt(r.passive_rms[i]) << "   " << fmt(r.decrease_percent[i], 4) << " %\n";
   for (const auto& b : r.bounds) std::cout << "bound: " << b.note << '\n';
   if (!r.pareto.empty()) {
     size_t bad = 0;
@@ -151,9 +159,11 @@ void print_result_text(const optim::OptimizeResult& r) {
     std::uint64_t n_dropped = 0;
     for (const auto& [why, count] : r.pareto_dropped) n_dropped += count;
     if (n_dropped) {
-      std::cout << "left off the front: " << n_dropped << " infeasible of the final population of " << r.final_population << " (";
+      std::cout << "left off the front: " << n_dropped << " infeasible of the final population of "
+                << r.final_population << " (";
       bool first = true;
-      for (const auto& [why, count] : r.pareto_dropped) std::cout << (first ? "" : ", ") << count << " " << why, first = false;
+      for (const auto& [why, count] : r.pareto_dropped)
+        std::cout << (first ? "" : ", ") << count << " " << why, first = false;
       std::cout << ")\n";
     }
   }
@@ -183,8 +193,10 @@ int run_optimize(const OptimizeArgs& a) {
     } else {
       for (const auto& name : a.variables) {
         const synth::Param* p = l.net.network.find_param(name);
-        if (p == nullptr) throw UsageError("--variables: network '" + pb.model.name() + "' has no parameter '" + name + "'");
-        if (!p->lo) throw UsageError("--variables: parameter '" + name + "' has no bounds [LO, HI] in the network file");
+        if (p == nullptr)
+          throw UsageError("--variables: network '" + pb.model.name() + "' has no parameter '" + name + "'");
+        if (!p->lo)
+          throw UsageError("--variables: parameter '" + name + "' has no bounds [LO, HI] in the network file");
         pb.variables.push_back(optim::make_variable(pb.model, name, *p->lo, *p->hi));
       }
     }
@@ -238,7 +250,8 @@ int run_optimize(const OptimizeArgs& a) {
   else
     print_result_text(r);
   if (r.interrupted) {
-    message("interrupted after " + std::to_string(r.generations) + " generations; the result is the best design so far");
+    message("interrupted after " + std::to_string(r.generations) +
+            " generations; the result is the best design so far");
     return 130;
   }
   return kOk;
@@ -272,7 +285,10 @@ int run_calibrate(const CalibrateArgs& a) {
   j["standard_errors"] = se;
   ordered_json res = ordered_json::array();
   for (const auto& e : r.residuals)
-    res.push_back({{"quantity", e.quantity}, {"paper", e.paper}, {"model", number(e.model)}, {"relative", number(e.relative)},
+    res.push_back({{"quantity", e.quantity},
+                   {"paper", e.paper},
+                   {"model", number(e.model)},
+                   {"relative", number(e.relative)},
                    {"printed_precision_relative", e.precision_relative}});
   j["residuals"] = res;
   j["max_relative_residual"] = r.max_relative_residual;
@@ -332,32 +348,45 @@ int run_reproduce(ReproduceArgs& a) {
 
 Runner add_optimize(CLI::App& app) {
   auto a = std::make_shared<OptimizeArgs>();
-  auto* sub = app.add_subcommand("optimize", "the paper's GA on J, or the NSGA-II Pareto front, then optional Ceres refinement");
+  auto* sub = app.add_subcommand("optimize",
+                                 "the paper's GA on J, or the NSGA-II Pareto front, then optional Ceres refinement");
   add_common_options(*sub, a->common);
   sub->add_option("--algorithm", a->algorithm, "paper-ga (default) | nsga2")->type_name("A");
-  sub->add_option("--method", a->method, "RMS method: covariance (default) | simulation | equivalent-linearization")->type_name("M");
+  sub->add_option("--method", a->method, "RMS method: covariance (default) | simulation | equivalent-linearization")
+      ->type_name("M");
   sub->add_flag("--refine", a->refine, "refine the best design with Ceres bounded least squares");
   sub->add_option("--objective", a->problem.objectives,
                   "objective to minimise, EXPR or NAME = EXPR (repeatable; replaces the file's objectives)")
       ->type_name("EXPR");
-  sub->add_option("--constraint", a->problem.constraints, "constraint \"EXPR <= EXPR\" or >= (repeatable; adds to the file's)")
+  sub->add_option("--constraint", a->problem.constraints,
+                  "constraint \"EXPR <= EXPR\" or >= (repeatable; adds to the file's)")
       ->type_name("\"EXPR <= EXPR\"");
-  sub->add_option("--baseline", a->problem.baseline, "the network baseline(OUT) is measured on (default: the file's 'baseline FILE')")
+  sub->add_option("--baseline", a->problem.baseline,
+                  "the network baseline(OUT) is measured on (default: the file's 'baseline FILE')")
       ->type_name("NET");
-  sub->add_option("--baseline-set", a->problem.baseline_sets, "override a baseline parameter, NAME=VALUE (repeatable)")->type_name("NAME=VALUE");
+  sub->add_option("--baseline-set", a->problem.baseline_sets, "override a baseline parameter, NAME=VALUE (repeatable)")
+      ->type_name("NAME=VALUE");
   add_seed_option(*sub, a->seed, "seed of the GA and of the road realisation, 0 to 4294967295 (default 1)");
-  sub->add_option("--threads", a->threads, "worker threads (default: all cores); results do not depend on it")->type_name("N");
+  sub->add_option("--threads", a->threads, "worker threads (default: all cores); results do not depend on it")
+      ->type_name("N");
   sub->add_option("--population", a->population, "population size (default 60)")->type_name("N");
   sub->add_option("--generations", a->generations, "generations (default 20)")->type_name("N");
   sub->add_option("--variables", a->variables, "design variables (default: every parameter with bounds), e.g. k1,b,c")
       ->delimiter(',')
       ->type_name("NAMES");
-  sub->add_option("--max-static-deflection", a->problem.max_static_deflection, "shorthand: --constraint \"m1*9.81/k1 <= M\"")->type_name("M");
-  sub->add_option("--min-body-frequency", a->problem.min_body_frequency, "shorthand: --constraint \"sqrt(k1/m1)/(2*pi) >= HZ\"")->type_name("HZ");
-  sub->add_option("--max-working-space", a->problem.max_working_space, "shorthand: --constraint \"3*rms(SWS) <= M\"")->type_name("M");
-  sub->add_option("--duration", a->duration, "simulation method: simulated time per evaluation, s (default 100)")->type_name("T");
+  sub->add_option("--max-static-deflection", a->problem.max_static_deflection,
+                  "shorthand: --constraint \"m1*9.81/k1 <= M\"")
+      ->type_name("M");
+  sub->add_option("--min-body-frequency", a->problem.min_body_frequency,
+                  "shorthand: --constraint \"sqrt(k1/m1)/(2*pi) >= HZ\"")
+      ->type_name("HZ");
+  sub->add_option("--max-working-space", a->problem.max_working_space, "shorthand: --constraint \"3*rms(SWS) <= M\"")
+      ->type_name("M");
+  sub->add_option("--duration", a->duration, "simulation method: simulated time per evaluation, s (default 100)")
+      ->type_name("T");
   sub->add_option("--dt", a->dt, "simulation method: RK4 step, s (default 0.001)")->type_name("DT");
-  sub->add_option("--output", a->output, "also write the JSON result to FILE (written on interruption too)")->type_name("FILE");
+  sub->add_option("--output", a->output, "also write the JSON result to FILE (written on interruption too)")
+      ->type_name("FILE");
   return [a] { return run_optimize(*a); };
 }
 
@@ -368,7 +397,8 @@ Runner add_calibrate(CLI::App& app) {
   add_common_options(*sub, a->common, false);
   add_seed_option(*sub, a->seed, "seed of the global search, 0 to 4294967295 (default 1)");
   sub->add_option("--threads", a->threads, "worker threads (default: all cores)")->type_name("N");
-  sub->add_flag("--weight-by-precision", a->weight_by_precision, "divide each residual by the paper's printed precision");
+  sub->add_flag("--weight-by-precision", a->weight_by_precision,
+                "divide each residual by the paper's printed precision");
   return [a] { return run_calibrate(*a); };
 }
 
@@ -377,11 +407,13 @@ Runner add_reproduce(CLI::App& app) {
   auto* sub = app.add_subcommand("reproduce", "the whole paper: tables, figures and a report");
   add_common_options(*sub, a->common, false);
   sub->add_option("--out", a->options.out_dir,
-                  "output directory (default ./reproduce-out); an existing one is replaced only if isd made it")->type_name("DIR");
+                  "output directory (default ./reproduce-out); an existing one is replaced only if isd made it")
+      ->type_name("DIR");
   add_seed_option(*sub, a->options.seed, "master seed, 0 to 4294967295 (default 1)");
   sub->add_flag("--quick", a->options.quick, "smoke run: tiny GA, short simulations (still writes every file)");
   sub->add_option("--threads", a->options.threads, "worker threads (default: all cores)")->type_name("N");
-  sub->add_flag("--skip-calibration", a->options.skip_calibration, "use the contract's road defaults and the shipped passive k1, c");
+  sub->add_flag("--skip-calibration", a->options.skip_calibration,
+                "use the contract's road defaults and the shipped passive k1, c");
   return [a] { return run_reproduce(*a); };
 }
 

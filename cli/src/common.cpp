@@ -23,7 +23,8 @@ void add_common_options(CLI::App& sub, CommonOptions& o, bool with_network) {
   sub.add_option("--road", o.road_class, "road class A..H (default C)")->type_name("CLASS");
   sub.add_option("--speed", o.speed, "vehicle speed in m/s (default 20)")->type_name("V");
   sub.add_option("--g0", o.g0, "road roughness Gq(n0) in m^3, overrides the class value")->type_name("G");
-  sub.add_option("--f0", o.f0, "road filter lower cut-off in Hz (default 0.01; 0: white road velocity)")->type_name("HZ");
+  sub.add_option("--f0", o.f0, "road filter lower cut-off in Hz (default 0.01; 0: white road velocity)")
+      ->type_name("HZ");
   sub.add_option("--intensity-scale", o.intensity_scale, "road intensity scale s (default 1)")->type_name("S");
   sub.add_option("--kappa", o.kappa,
                  "white-velocity road of the H2 literature: f0 = 0 and s*G0*n0^2 = K in m^3/cycle "
@@ -35,7 +36,8 @@ void add_common_options(CLI::App& sub, CommonOptions& o, bool with_network) {
 CLI::Validator seed_validator() {
   return CLI::Validator(
       [](std::string& text) -> std::string {
-        const std::string why = "seed must be an integer from 0 to " + std::to_string(kMaxSeed) + ", got '" + text + "'";
+        const std::string why =
+            "seed must be an integer from 0 to " + std::to_string(kMaxSeed) + ", got '" + text + "'";
         if (text.empty() || text.size() > 10 || text.find_first_not_of("0123456789") != std::string::npos) return why;
         if (std::stoull(text) > kMaxSeed) return why;
         return {};
@@ -47,7 +49,8 @@ sim::RoadSpec road_from(const CommonOptions& o) {
   sim::RoadSpec road;
   try {
     if (o.road_class) {
-      if (o.road_class->size() != 1) throw std::invalid_argument("road class must be one letter A..H, got '" + *o.road_class + "'");
+      if (o.road_class->size() != 1)
+        throw std::invalid_argument("road class must be one letter A..H, got '" + *o.road_class + "'");
       road.road_class = static_cast<char>(std::toupper(static_cast<unsigned char>((*o.road_class)[0])));
       sim::road_class_g0(road.road_class);  // validates
     }
@@ -116,8 +119,8 @@ void apply_sets(const codegen::LoadedNetwork& net, const std::vector<std::string
     for (size_t i = 0; i < n.params.size(); ++i)
       if (n.params[i].name == name) index = static_cast<int>(i);
     if (index < 0)
-      throw UsageError("--set " + s + ": network '" + n.name + "' has no parameter '" + name + "' (it has: " +
-                       join_params(n) + ")");
+      throw UsageError("--set " + s + ": network '" + n.name + "' has no parameter '" + name +
+                       "' (it has: " + join_params(n) + ")");
     params[static_cast<size_t>(index)] = parse_number(value, "--set " + name);
   }
   // Physical sanity: masses positive, bare element coefficients non-negative.
@@ -130,14 +133,16 @@ void apply_sets(const codegen::LoadedNetwork& net, const std::vector<std::string
                        "' and must be positive");
     if (e.kind != synth::ElementKind::Mass && v < 0)
       throw UsageError("unphysical value: " + p->name + " = " + fmt(v) + " is the coefficient of " +
-                       (e.kind == synth::ElementKind::Spring ? "spring" : e.kind == synth::ElementKind::Damper ? "damper" : "inerter") +
+                       (e.kind == synth::ElementKind::Spring   ? "spring"
+                        : e.kind == synth::ElementKind::Damper ? "damper"
+                                                               : "inerter") +
                        " '" + e.name + "' and must not be negative");
   }
   for (size_t i = 0; i < n.params.size(); ++i) {
     const auto& p = n.params[i];
     if (p.lo && p.hi && (params[i] < *p.lo || params[i] > *p.hi))
-      warning(p.name + " = " + fmt(params[i]) + " is outside its optimisation bounds [" + fmt(*p.lo) + ", " + fmt(*p.hi) +
-              "] (allowed for analysis; bounds bind the optimiser)");
+      warning(p.name + " = " + fmt(params[i]) + " is outside its optimisation bounds [" + fmt(*p.lo) + ", " +
+              fmt(*p.hi) + "] (allowed for analysis; bounds bind the optimiser)");
   }
 }
 
@@ -177,7 +182,9 @@ void warning(const std::string& text) { std::cerr << "isd: warning: " << text <<
 
 void print_json(const nlohmann::ordered_json& j) { std::cout << j.dump(2) << '\n'; }
 
-nlohmann::ordered_json number(double v) { return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr); }
+nlohmann::ordered_json number(double v) {
+  return std::isfinite(v) ? nlohmann::ordered_json(v) : nlohmann::ordered_json(nullptr);
+}
 
 std::string fmt(double v, int significant) {
   std::ostringstream s;

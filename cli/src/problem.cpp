@@ -17,21 +17,31 @@ optim::ExprProgram convert(const synth::Rpn& rpn, const synth::SourceLoc& loc) {
     in.value = op.value;
     in.arg = op.arg;
     switch (op.kind) {
-      case synth::RpnOp::Number: in.op = optim::ExprOp::Number; break;
-      case synth::RpnOp::Load: in.op = optim::ExprOp::Load; break;
-      case synth::RpnOp::Add: in.op = optim::ExprOp::Add; break;
-      case synth::RpnOp::Mul: in.op = optim::ExprOp::Mul; break;
-      case synth::RpnOp::Pow: in.op = optim::ExprOp::Pow; break;
+      case synth::RpnOp::Number:
+        in.op = optim::ExprOp::Number;
+        break;
+      case synth::RpnOp::Load:
+        in.op = optim::ExprOp::Load;
+        break;
+      case synth::RpnOp::Add:
+        in.op = optim::ExprOp::Add;
+        break;
+      case synth::RpnOp::Mul:
+        in.op = optim::ExprOp::Mul;
+        break;
+      case synth::RpnOp::Pow:
+        in.op = optim::ExprOp::Pow;
+        break;
       case synth::RpnOp::Call: {
         const std::string& f = op.function;
-        in.op = f == "exp" ? optim::ExprOp::Exp
-                : f == "log" ? optim::ExprOp::Log
-                : f == "sin" ? optim::ExprOp::Sin
-                : f == "cos" ? optim::ExprOp::Cos
+        in.op = f == "exp"    ? optim::ExprOp::Exp
+                : f == "log"  ? optim::ExprOp::Log
+                : f == "sin"  ? optim::ExprOp::Sin
+                : f == "cos"  ? optim::ExprOp::Cos
                 : f == "tanh" ? optim::ExprOp::Tanh
                 : f == "atan" ? optim::ExprOp::Atan
-                : f == "abs" ? optim::ExprOp::Abs
-                             : throw synth::Error(loc, "the function '" + f + "' cannot be used in a design problem");
+                : f == "abs"  ? optim::ExprOp::Abs
+                              : throw synth::Error(loc, "the function '" + f + "' cannot be used in a design problem");
         break;
       }
     }
@@ -62,9 +72,10 @@ struct Converter {
       } else {
         ref.kind = optim::ExprRef::Baseline;
         if (baseline == nullptr)
-          throw synth::Error(r.loc, "baseline(" + r.name +
-                                        ") needs a baseline network: give --baseline NET or a 'baseline FILE' line in the "
-                                        "network file");
+          throw synth::Error(r.loc,
+                             "baseline(" + r.name +
+                                 ") needs a baseline network: give --baseline NET or a 'baseline FILE' line in the "
+                                 "network file");
         ref.index = baseline->net.model.output_index(r.name);
         if (ref.index < 0)
           throw synth::Error(r.loc, "the baseline '" + baseline_name + "' has no output '" + r.name + "'");
@@ -88,7 +99,8 @@ std::string num(double v) {
 
 }  // namespace
 
-void build_design_problem(const Loaded& l, const ProblemOptions& o, optim::DesignProblem& pb, std::string& baseline_desc) {
+void build_design_problem(const Loaded& l, const ProblemOptions& o, optim::DesignProblem& pb,
+                          std::string& baseline_desc) {
   const synth::Network& net = l.net.network;
   // Statements: the options' objectives replace the file's; constraints add up.
   std::vector<synth::ObjectiveStatement> objectives;
@@ -98,8 +110,10 @@ void build_design_problem(const Loaded& l, const ProblemOptions& o, optim::Desig
     for (const auto& text : o.objectives) objectives.push_back(synth::parse_objective_option(net, text));
   }
   if (objectives.empty())
-    throw UsageError("network '" + net.name + "' states no objective: give --objective EXPR or add 'objective NAME = EXPR' "
-                     "to " + net.file + " (docs/optimization.md)");
+    throw UsageError("network '" + net.name +
+                     "' states no objective: give --objective EXPR or add 'objective NAME = EXPR' "
+                     "to " +
+                     net.file + " (docs/optimization.md)");
   std::vector<synth::ConstraintStatement> constraints = net.constraints;
   for (const auto& text : o.constraints) constraints.push_back(synth::parse_constraint_option(net, text));
   // The engineering shorthands, written in the language.
@@ -107,11 +121,11 @@ void build_design_problem(const Loaded& l, const ProblemOptions& o, optim::Desig
     constraints.push_back(synth::parse_constraint_option(net, "m1*9.81/k1 <= " + num(*o.max_static_deflection),
                                                          "--max-static-deflection"));
   if (o.min_body_frequency)
-    constraints.push_back(synth::parse_constraint_option(net, "sqrt(k1/m1)/(2*3.141592653589793) >= " +
-                                                              num(*o.min_body_frequency), "--min-body-frequency"));
+    constraints.push_back(synth::parse_constraint_option(
+        net, "sqrt(k1/m1)/(2*3.141592653589793) >= " + num(*o.min_body_frequency), "--min-body-frequency"));
   if (o.max_working_space)
-    constraints.push_back(synth::parse_constraint_option(net, "3*rms(SWS) <= " + num(*o.max_working_space),
-                                                         "--max-working-space"));
+    constraints.push_back(
+        synth::parse_constraint_option(net, "3*rms(SWS) <= " + num(*o.max_working_space), "--max-working-space"));
 
   // The baseline: --baseline, else the file's `baseline FILE` (relative to the file), else none.
   std::optional<Loaded> base;
@@ -131,7 +145,8 @@ void build_design_problem(const Loaded& l, const ProblemOptions& o, optim::Desig
     }
     baseline_desc = net.baseline_file + " (" + net.file + ":" + std::to_string(net.baseline_loc.line) + ")";
   } else {
-    if (!o.baseline_sets.empty()) throw UsageError("--baseline-set needs a baseline (--baseline NET or 'baseline FILE')");
+    if (!o.baseline_sets.empty())
+      throw UsageError("--baseline-set needs a baseline (--baseline NET or 'baseline FILE')");
     baseline_desc = "none";
   }
 
@@ -154,7 +169,8 @@ void build_design_problem(const Loaded& l, const ProblemOptions& o, optim::Desig
   }
 }
 
-std::string describe_problem(const optim::DesignProblem& pb, const std::string& baseline_desc, const std::string& algorithm) {
+std::string describe_problem(const optim::DesignProblem& pb, const std::string& baseline_desc,
+                             const std::string& algorithm) {
   std::ostringstream s;
   s << "# problem\n";
   for (size_t i = 0; i < pb.objectives.size(); ++i)
@@ -164,12 +180,14 @@ std::string describe_problem(const optim::DesignProblem& pb, const std::string& 
     s << (i == 0 ? "subject to   " : "             ") << pb.problem_constraints[i].text << '\n';
   s << "over         ";
   for (size_t i = 0; i < pb.variables.size(); ++i)
-    s << (i ? ", " : "") << pb.variables[i].name << " in [" << fmt(pb.variables[i].lo) << ", " << fmt(pb.variables[i].hi) << "]";
+    s << (i ? ", " : "") << pb.variables[i].name << " in [" << fmt(pb.variables[i].lo) << ", "
+      << fmt(pb.variables[i].hi) << "]";
   s << "\nbaseline     " << baseline_desc << '\n';
   s << "method       " << sim::to_string(pb.method) << ", " << algorithm << '\n';
   const sim::RoadSpec& r = pb.road;
   s << "road         class " << r.road_class << ", " << fmt(r.speed_m_per_s) << " m/s, G0 = " << fmt(r.g0())
-    << " m^3, f0 = " << fmt(r.f0_hz) << " Hz, n0 = " << fmt(r.n0_per_m) << " 1/m, scale " << fmt(r.intensity_scale) << '\n';
+    << " m^3, f0 = " << fmt(r.f0_hz) << " Hz, n0 = " << fmt(r.n0_per_m) << " 1/m, scale " << fmt(r.intensity_scale)
+    << '\n';
   return s.str();
 }
 

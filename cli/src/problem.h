@@ -24,9 +24,11 @@ struct ProblemOptions {
 /// Fills pb.objectives, pb.problem_constraints, pb.outputs and the baseline (pb.baseline_model and
 /// pb.baseline_params) for the loaded network. `baseline_desc` gets a line for the problem block.
 /// Throws synth::Error (FILE:LINE:COL, or --objective:1:COL for options) or UsageError.
-void build_design_problem(const Loaded& net, const ProblemOptions& o, optim::DesignProblem& pb, std::string& baseline_desc);
+void build_design_problem(const Loaded& net, const ProblemOptions& o, optim::DesignProblem& pb,
+                          std::string& baseline_desc);
 
 /// The problem block printed before the optimisation starts (text output).
-std::string describe_problem(const optim::DesignProblem& pb, const std::string& baseline_desc, const std::string& algorithm);
+std::string describe_problem(const optim::DesignProblem& pb, const std::string& baseline_desc,
+                             const std::string& algorithm);
 
 }  // namespace isd::cli

@@ -180,8 +180,7 @@ void unload(LoadedObject* o) {
 
 }  // namespace
 
-std::shared_ptr<void> dlopen_bytes(const std::string& bytes, const std::string& name, void** handle,
-                                   std::string& why) {
+std::shared_ptr<void> dlopen_bytes(const std::string& bytes, const std::string& name, void** handle, std::string& why) {
   auto* o = new LoadedObject;
   o->fd = ::memfd_create(("isd-" + name).c_str(), MFD_CLOEXEC);
   if (o->fd >= 0 && write_all(o->fd, bytes.data(), bytes.size())) {

@@ -39,8 +39,7 @@ void write_private_atomic(const std::string& path, std::string_view bytes);
 /// be swapped in between the check and the load; where memfd_create or /proc is unavailable, from a
 /// fresh file in a fresh private temporary directory. Returns the handle (whose deleter dlclose()s
 /// it), or nullptr with dlerror()'s text in `why`. `*handle` receives the raw handle for dlsym().
-std::shared_ptr<void> dlopen_bytes(const std::string& bytes, const std::string& name, void** handle,
-                                   std::string& why);
+std::shared_ptr<void> dlopen_bytes(const std::string& bytes, const std::string& name, void** handle, std::string& why);
 
 /// An exclusive flock() on `path` (created 0600) for the object's lifetime, so concurrent loaders of
 /// one model wait for one compile instead of each running the compiler. When the file cannot be

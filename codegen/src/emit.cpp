@@ -56,7 +56,8 @@ Hoisted hoist_model(const DerivedModel& dm, CacheHoister& em) {
     try {
       return f();
     } catch (const std::exception& e) {
-      throw std::invalid_argument("codegen: model '" + dm.name + "', " + what + " " + std::to_string(i) + ": " + e.what());
+      throw std::invalid_argument("codegen: model '" + dm.name + "', " + what + " " + std::to_string(i) + ": " +
+                                  e.what());
     }
   };
   hm.f.resize(ns);
@@ -67,8 +68,7 @@ Hoisted hoist_model(const DerivedModel& dm, CacheHoister& em) {
   auto jacobian = [&](const std::vector<ex>& exprs, const auto& wrt, const char* what) {
     std::vector<ex> J;
     for (size_t i = 0; i < exprs.size(); ++i)
-      for (const auto& s : wrt)
-        J.push_back(wrap(what, i, [&] { return em.hoist(exprs[i].diff(s)); }));
+      for (const auto& s : wrt) J.push_back(wrap(what, i, [&] { return em.hoist(exprs[i].diff(s)); }));
     return J;
   };
   hm.fx = jacobian(dm.rhs, dm.states, "jac_x row");
@@ -81,8 +81,7 @@ Hoisted hoist_model(const DerivedModel& dm, CacheHoister& em) {
   for (const auto& s : dm.inputs) at_zero[s] = 0;
   auto at0 = [&](const std::vector<ex>& J, const char* what) {
     std::vector<ex> out;
-    for (size_t i = 0; i < J.size(); ++i)
-      out.push_back(wrap(what, i, [&] { return em.hoist(J[i].subs(at_zero)); }));
+    for (size_t i = 0; i < J.size(); ++i) out.push_back(wrap(what, i, [&] { return em.hoist(J[i].subs(at_zero)); }));
     return out;
   };
   // The linearisation reuses the raw derivatives (not the hoisted ones) so its entries are cache
@@ -101,7 +100,6 @@ Hoisted hoist_model(const DerivedModel& dm, CacheHoister& em) {
   hm.lin_p = linear_p_function(dm, em);
   hm.n_cache = em.cache_exprs().size();
   return hm;
-
 }
 
 /// prepare(), rhs(), outputs(), the Jacobians, linear(), the batch functions and linear_p.
@@ -109,7 +107,8 @@ std::vector<Function> functions(const DerivedModel& dm, const CacheHoister& em, 
   auto block = [&](const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& indent,
                    bool batch = false) {
     Block blk(b, "t", !batch);  // the batch loops are throughput-bound: chained sums
-    for (size_t i = 0; i < exprs.size(); ++i) blk.assign(batch ? soa(lhs, i) : lhs + "[" + std::to_string(i) + "]", exprs[i]);
+    for (size_t i = 0; i < exprs.size(); ++i)
+      blk.assign(batch ? soa(lhs, i) : lhs + "[" + std::to_string(i) + "]", exprs[i]);
     return blk.code(indent);
   };
 
@@ -120,7 +119,8 @@ std::vector<Function> functions(const DerivedModel& dm, const CacheHoister& em, 
     Block blk(em.hot(), "t", true);
     for (size_t i = 0; i < exprs.size(); ++i) blk.assign("const double r" + std::to_string(i), exprs[i]);
     std::string s = blk.code("  ");
-    for (size_t i = 0; i < exprs.size(); ++i) s += "  " + lhs + "[" + std::to_string(i) + "] = r" + std::to_string(i) + ";\n";
+    for (size_t i = 0; i < exprs.size(); ++i)
+      s += "  " + lhs + "[" + std::to_string(i) + "] = r" + std::to_string(i) + ";\n";
     return s;
   };
 
@@ -128,15 +128,16 @@ std::vector<Function> functions(const DerivedModel& dm, const CacheHoister& em, 
   std::string prep;
   {
     Block conds(em.params(), "s");
-    for (size_t k = 0; k < dm.conditions.size(); ++k) conds.assign("const double r" + std::to_string(k), dm.conditions[k].expr);
+    for (size_t k = 0; k < dm.conditions.size(); ++k)
+      conds.assign("const double r" + std::to_string(k), dm.conditions[k].expr);
     prep += conds.code("  ");
     for (size_t k = 0; k < dm.conditions.size(); ++k)
       prep += "  if (!(std::isfinite(r" + std::to_string(k) + ") && r" + std::to_string(k) + " != 0.0)) return " +
               std::to_string(k + 1) + ";\n";
     prep += block(em.params(), "cache", em.cache_exprs(), "  ");
     if (hm.n_checked_cache > 0)
-      prep += "  for (int k = 0; k < " + std::to_string(hm.n_checked_cache) + "; ++k)\n    if (!std::isfinite(cache[k])) return " +
-              std::to_string(dm.conditions.size() + 1) + ";\n";
+      prep += "  for (int k = 0; k < " + std::to_string(hm.n_checked_cache) +
+              "; ++k)\n    if (!std::isfinite(cache[k])) return " + std::to_string(dm.conditions.size() + 1) + ";\n";
     prep += "  return 0;\n";
   }
   const std::string hot_args = "const double* cache, const double* x, const double* u, ";
@@ -155,14 +156,17 @@ std::vector<Function> functions(const DerivedModel& dm, const CacheHoister& em, 
        {"p", "cache"},
        block(em.hot(), "A", hm.A, "  ") + block(em.hot(), "B", hm.B, "  ") + block(em.hot(), "C", hm.C, "  ") +
            block(em.hot(), "D", hm.D, "  ")},
-      {"void rhs_batch(size_t count, " + rb + "double* __restrict dxdt)", {"cache", "x", "u"},
-       block(em.batch(), "dxdt", hm.f, "    ", true), true},
-      {"void outputs_batch(size_t count, " + rb + "double* __restrict y)", {"cache", "x", "u"},
-       block(em.batch(), "y", hm.h, "    ", true), true},
+      {"void rhs_batch(size_t count, " + rb + "double* __restrict dxdt)",
+       {"cache", "x", "u"},
+       block(em.batch(), "dxdt", hm.f, "    ", true),
+       true},
+      {"void outputs_batch(size_t count, " + rb + "double* __restrict y)",
+       {"cache", "x", "u"},
+       block(em.batch(), "y", hm.h, "    ", true),
+       true},
       hm.lin_p,
   };
   return fns;
-
 }
 
 /// NAME.h (without the banner).
@@ -172,8 +176,8 @@ std::string header_text(const DerivedModel& dm, size_t n_cache) {
   std::ostringstream hd;
   hd << "#ifndef ISD_GENERATED_" << NAME << "_H\n#define ISD_GENERATED_" << NAME << "_H\n\n"
      << "#include \"isd/model.h\"\n\n"
-     << "#define ISD_" << NAME << "_N_STATES " << ns << "\n#define ISD_" << NAME << "_N_PARAMS " << np << "\n#define ISD_"
-     << NAME << "_N_OUTPUTS " << ny << "\n#define ISD_" << NAME << "_N_CACHE " << n_cache << "\n\n"
+     << "#define ISD_" << NAME << "_N_STATES " << ns << "\n#define ISD_" << NAME << "_N_PARAMS " << np
+     << "\n#define ISD_" << NAME << "_N_OUTPUTS " << ny << "\n#define ISD_" << NAME << "_N_CACHE " << n_cache << "\n\n"
      << "#ifdef __cplusplus\nextern \"C\" {\n#endif\n\n"
      << "/* The model table of network '" << name << "' (see isd/model.h). */\n"
      << "const isd_model* isd_model_" << name << "(void);\n\n"
@@ -202,12 +206,14 @@ std::string source_text(const DerivedModel& dm, const CacheHoister& em, const Ho
 
   std::ostringstream src;
   const std::string name = emit_user_text(dm.name, UserText::Identifier);
-  src << "#include \"" << name << ".h\"\n\n#include <cmath>\n#include <cstddef>\n#include <cstring>\n#include <limits>\n\n"
+  src << "#include \"" << name
+      << ".h\"\n\n#include <cmath>\n#include <cstddef>\n#include <cstring>\n#include <limits>\n\n"
       << "namespace {\n\n";
   if (need_nan) src << "constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();\n\n";
   auto names = [&](const char* var, const std::vector<std::string>& v) {
     if (v.empty()) return;
-    src << "const char* const " << var << "[] = {" << list(v.size(), [&](size_t i) { return emit_user_text(v[i], UserText::StringLiteral); }) << "};\n";
+    src << "const char* const " << var << "[] = {"
+        << list(v.size(), [&](size_t i) { return emit_user_text(v[i], UserText::StringLiteral); }) << "};\n";
   };
   names("kStateNames", dm.state_names);
   names("kParamNames", dm.param_names);
@@ -230,7 +236,8 @@ std::string source_text(const DerivedModel& dm, const CacheHoister& em, const Ho
       << "    ISD_MODEL_ABI_VERSION,\n"
       << "    " << emit_user_text(dm.name, UserText::StringLiteral) << ",\n"
       << "    \"" << kHashPlaceholder << "\",\n"
-      << "    " << ns << ", " << np << ", " << ny << ", " << hm.n_cache << ",  // n_states, n_params, n_outputs, n_cache\n"
+      << "    " << ns << ", " << np << ", " << ny << ", " << hm.n_cache
+      << ",  // n_states, n_params, n_outputs, n_cache\n"
       << "    kStateNames, " << arr(np > 0, "kParamNames") << ", " << arr(ny > 0, "kOutputNames") << ",\n"
       << "    " << arr(np > 0, "kParamDefault") << ", " << arr(np > 0, "kParamLo") << ", " << arr(np > 0, "kParamHi")
       << ",\n"
@@ -251,7 +258,8 @@ std::string source_text(const DerivedModel& dm, const CacheHoister& em, const Ho
 std::string banner(const DerivedModel& dm) {
   const std::string file =
       dm.file.empty() ? std::string("<string>") : emit_user_text(basename_of(dm.file), UserText::Comment);
-  return "// generated by isd-codegen from " + file + " — do not edit.\n"
+  return "// generated by isd-codegen from " + file +
+         " — do not edit.\n"
          "// Regenerate with `isd codegen NETWORK.isd -o DIR` (for generated/: the `regenerate` target).\n";
 }
 
@@ -270,8 +278,9 @@ EmittedCode emit_model(const DerivedModel& dm, const EmitOptions& options) {
   out.n_cache = static_cast<int>(hm.n_cache);
   out.hash = stamp_hash(hd, body);
   if (options.shared_object_entry)
-    body += "\n// Entry point of a run-time compiled shared object (ISD_MODEL_ENTRY_SYMBOL).\n"
-            "extern \"C\" const isd_model* isd_model_entry(void) { return &kModel; }\n";
+    body +=
+        "\n// Entry point of a run-time compiled shared object (ISD_MODEL_ENTRY_SYMBOL).\n"
+        "extern \"C\" const isd_model* isd_model_entry(void) { return &kModel; }\n";
   const std::string top = banner(dm);
   out.header = top + hd;
   out.source = top + body;

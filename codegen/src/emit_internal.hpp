@@ -112,10 +112,10 @@ std::string list(size_t n, Join item) {
 /// for statement (sim/src/road_step.hpp, sim/src/simulation.cpp), so the two agree to rounding.
 struct KernelInputs {
   const DerivedModel* dm;
-  const Bindings* hot;    // cache → cache[k]
+  const Bindings* hot;  // cache → cache[k]
   const std::vector<ex>* f;
   const std::vector<ex>* h;
-  size_t n_hot_cache;     // f and h read cache entries 0 … n_hot_cache − 1 only (hoisted first)
+  size_t n_hot_cache;  // f and h read cache entries 0 … n_hot_cache − 1 only (hoisted first)
 };
 
 std::string road_kernels(const KernelInputs& in);

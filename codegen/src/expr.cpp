@@ -11,7 +11,8 @@
 namespace isd::codegen {
 
 std::string format_double(double v) {
-  if (!std::isfinite(v)) throw std::invalid_argument("codegen: cannot print the non-finite number " + std::to_string(v));
+  if (!std::isfinite(v))
+    throw std::invalid_argument("codegen: cannot print the non-finite number " + std::to_string(v));
   char buf[64];
   for (int digits = 15; digits <= 17; ++digits) {
     std::snprintf(buf, sizeof buf, "%.*g", digits, v);
@@ -29,28 +30,32 @@ enum class Kind { Num, Var, Add, Mul, Neg, Div, Call };
 struct Node {
   explicit Node(Kind k) : kind(k) {}
   Kind kind;
-  double value = 0;      // Num (always ≥ 0: a negative number is Neg(Num))
-  std::string text;      // Var: its C text; Call: the function
-  std::vector<int> ch;   // operands (sorted by key for Add and Mul)
+  double value = 0;     // Num (always ≥ 0: a negative number is Neg(Num))
+  std::string text;     // Var: its C text; Call: the function
+  std::vector<int> ch;  // operands (sorted by key for Add and Mul)
   std::string key;
 };
 
 // Printing precedence: higher binds tighter.
 int precedence(Kind k) {
   switch (k) {
-    case Kind::Add: return 10;
-    case Kind::Neg: return 15;
+    case Kind::Add:
+      return 10;
+    case Kind::Neg:
+      return 15;
     case Kind::Mul:
-    case Kind::Div: return 20;
-    default: return 30;
+    case Kind::Div:
+      return 20;
+    default:
+      return 30;
   }
 }
 
 const char* c_function(const std::string& ginac_name, size_t nargs) {
   static const std::map<std::string, const char*> unary = {
-      {"exp", "std::exp"},     {"log", "std::log"},     {"sin", "std::sin"},     {"cos", "std::cos"},
-      {"tan", "std::tan"},     {"asin", "std::asin"},   {"acos", "std::acos"},   {"atan", "std::atan"},
-      {"sinh", "std::sinh"},   {"cosh", "std::cosh"},   {"tanh", "std::tanh"},   {"asinh", "std::asinh"},
+      {"exp", "std::exp"},     {"log", "std::log"},     {"sin", "std::sin"},   {"cos", "std::cos"},
+      {"tan", "std::tan"},     {"asin", "std::asin"},   {"acos", "std::acos"}, {"atan", "std::atan"},
+      {"sinh", "std::sinh"},   {"cosh", "std::cosh"},   {"tanh", "std::tanh"}, {"asinh", "std::asinh"},
       {"acosh", "std::acosh"}, {"atanh", "std::atanh"}, {"abs", "std::fabs"}};
   if (nargs == 1) {
     auto it = unary.find(ginac_name);
@@ -206,8 +211,12 @@ class Dag {
     if (!names[static_cast<size_t>(id)].empty()) return names[static_cast<size_t>(id)];
     std::string s;
     switch (n.kind) {
-      case Kind::Num: s = format_double(n.value); break;
-      case Kind::Var: s = n.text; break;
+      case Kind::Num:
+        s = format_double(n.value);
+        break;
+      case Kind::Var:
+        s = n.text;
+        break;
       case Kind::Add: {
         // P − N: P the added terms, N the magnitudes of the subtracted ones (reads a - b rather
         // than -b + a), each group in canonical order and summed as a balanced tree. Without
@@ -239,10 +248,15 @@ class Dag {
       case Kind::Mul:
         for (size_t k = 0; k < n.ch.size(); ++k) s += (k == 0 ? "" : " * ") + print(n.ch[k], 20, names);
         break;
-      case Kind::Div: s = print(n.ch[0], 20, names) + " / " + print(n.ch[1], 21, names); break;
-      case Kind::Neg: s = "-" + print(n.ch[0], 20, names); break;
+      case Kind::Div:
+        s = print(n.ch[0], 20, names) + " / " + print(n.ch[1], 21, names);
+        break;
+      case Kind::Neg:
+        s = "-" + print(n.ch[0], 20, names);
+        break;
       case Kind::Call:
-        s = (call_namespace.empty() || n.text.rfind("std::", 0) != 0 ? n.text : call_namespace + n.text.substr(3)) + "(";
+        s = (call_namespace.empty() || n.text.rfind("std::", 0) != 0 ? n.text : call_namespace + n.text.substr(3)) +
+            "(";
         for (size_t k = 0; k < n.ch.size(); ++k) s += (k == 0 ? "" : ", ") + print(n.ch[k], 0, names);
         s += ")";
         break;
@@ -356,8 +370,12 @@ class Dag {
 
   int intern(Node n) {
     switch (n.kind) {
-      case Kind::Num: n.key = "#" + format_double(n.value); break;
-      case Kind::Var: n.key = "$" + n.text; break;
+      case Kind::Num:
+        n.key = "#" + format_double(n.value);
+        break;
+      case Kind::Var:
+        n.key = "$" + n.text;
+        break;
       default: {
         static const char* tag[] = {"", "", "+(", "*(", "-(", "/(", ""};
         n.key = n.kind == Kind::Call ? n.text + "(" : tag[static_cast<int>(n.kind)];

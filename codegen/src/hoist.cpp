@@ -131,7 +131,8 @@ CacheHoister::Terms CacheHoister::terms(const ex& e) {
     HoistArgs h(this);
     return {{1, e.map(h)}};
   }
-  throw std::invalid_argument("codegen: cannot translate the expression kind '" + std::string(GiNaC::ex_to<GiNaC::basic>(e).class_name()) + "'");
+  throw std::invalid_argument("codegen: cannot translate the expression kind '" +
+                              std::string(GiNaC::ex_to<GiNaC::basic>(e).class_name()) + "'");
 }
 
 std::pair<size_t, bool> CacheHoister::cache_index(const ex& coef) {

@@ -36,7 +36,8 @@ Function linear_p_function(const DerivedModel& dm, CacheHoister& em) {
   std::string body;
   for (const auto& [lhs, exprs] : {std::pair{"dA", &dA}, {"dB", &dB}, {"dC", &dC}, {"dD", &dD}}) {
     Block blk(em.hot(), "t");
-    for (size_t i = 0; i < exprs->size(); ++i) blk.assign(std::string(lhs) + "[" + std::to_string(i) + "]", (*exprs)[i]);
+    for (size_t i = 0; i < exprs->size(); ++i)
+      blk.assign(std::string(lhs) + "[" + std::to_string(i) + "]", (*exprs)[i]);
     body += blk.code("  ");
   }
   return {"void linear_p(const double* p, const double* cache, double* dA, double* dB, double* dC, double* dD)",

@@ -92,10 +92,9 @@ Compiled compile(const EmittedCode& code, const std::vector<std::string>& compil
     }
   } cleanup{tmp};
   const fs::path object = tmp / (code.name + ".so");
-  detail::BuildCleanupOnSignal on_signal(
-      {(tmp / "isd" / "model.h").string(), (tmp / code.header_file).string(), (tmp / code.source_file).string(),
-       object.string()},
-      {(tmp / "isd").string(), tmp.string()});
+  detail::BuildCleanupOnSignal on_signal({(tmp / "isd" / "model.h").string(), (tmp / code.header_file).string(),
+                                          (tmp / code.source_file).string(), object.string()},
+                                         {(tmp / "isd").string(), tmp.string()});
   std::error_code ec;
   fs::create_directories(tmp / "isd", ec);
   write_file(tmp / "isd" / "model.h", detail::kModelHeaderText);
@@ -103,7 +102,8 @@ Compiled compile(const EmittedCode& code, const std::vector<std::string>& compil
   write_file(tmp / code.source_file, code.source);
   std::vector<std::string> argv = compiler;
   for (const auto& f : compile_flags()) argv.push_back(f);
-  for (const std::string& a : {std::string("-I"), tmp.string(), std::string("-o"), object.string(), (tmp / code.source_file).string()})
+  for (const std::string& a :
+       {std::string("-I"), tmp.string(), std::string("-o"), object.string(), (tmp / code.source_file).string()})
     argv.push_back(a);
   const auto t0 = std::chrono::steady_clock::now();
   const detail::ProcessResult r = detail::run_process(argv, [&](pid_t pid) { on_signal.set_child(pid); });
@@ -112,14 +112,14 @@ Compiled compile(const EmittedCode& code, const std::vector<std::string>& compil
     throw std::runtime_error("cannot run the C++ compiler '" + reported_as + "' to build network '" + code.name +
                              "': " + std::strerror(r.exec_errno) + " (set ISD_CXX to a working compiler)");
   if (r.exit_code != 0)
-    throw std::runtime_error("the C++ compiler '" + reported_as + "' failed (exit status " + std::to_string(r.exit_code) +
-                             ") compiling network '" + code.name + "':\n" + r.output);
+    throw std::runtime_error("the C++ compiler '" + reported_as + "' failed (exit status " +
+                             std::to_string(r.exit_code) + ") compiling network '" + code.name + "':\n" + r.output);
   // The build directory is ours alone (mkdtemp, 0700); the compiler's own mode bits follow the umask.
   std::string why;
   std::optional<std::string> bytes = detail::read_trusted(object.string(), kMaxObjectBytes, false, why);
   if (!bytes)
-    throw std::runtime_error("the C++ compiler '" + reported_as + "' wrote no usable object for network '" +
-                             code.name + "' (" + why + ")");
+    throw std::runtime_error("the C++ compiler '" + reported_as + "' wrote no usable object for network '" + code.name +
+                             "' (" + why + ")");
   return Compiled{std::move(*bytes), seconds};
 }
 
@@ -184,7 +184,8 @@ std::optional<std::string> read_cached(const fs::path& so, const fs::path& sum, 
 }  // namespace
 
 const std::vector<std::string>& compile_flags() {
-  static const std::vector<std::string> flags{"-std=c++17", "-O3", "-march=native", "-fno-math-errno", "-fPIC", "-shared"};
+  static const std::vector<std::string> flags{"-std=c++17",      "-O3",   "-march=native",
+                                              "-fno-math-errno", "-fPIC", "-shared"};
   return flags;
 }
 
@@ -225,7 +226,8 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
     }
   }
   if (code.source.find(ISD_MODEL_ENTRY_SYMBOL) == std::string::npos)
-    throw std::invalid_argument("load_emitted: the code for '" + code.name + "' was emitted without shared_object_entry");
+    throw std::invalid_argument("load_emitted: the code for '" + code.name +
+                                "' was emitted without shared_object_entry");
   std::string reported_as = options.compiler;
   if (reported_as.empty()) reported_as = env("ISD_CXX");
   if (reported_as.empty()) reported_as = "c++";
@@ -246,8 +248,8 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
   std::string why;
   if (const std::string bad = detail::untrusted_dir_reason(dir.string()); !bad.empty()) {
     // Anyone else who can write here could plant an object: nothing in it is read, nothing written.
-    warn(options, "the model cache " + dir.string() + " is not private: " + bad + "; compiling network '" +
-                      code.name + "' privately without caching (chmod 700 it, or set ISD_CACHE_DIR)");
+    warn(options, "the model cache " + dir.string() + " is not private: " + bad + "; compiling network '" + code.name +
+                      "' privately without caching (chmod 700 it, or set ISD_CACHE_DIR)");
     const Compiled c = compile(code, compiler, fs::temp_directory_path(), reported_as);
     if (options.on_compile) options.on_compile(CompileEvent{code.name, reported_as, "", c.seconds});
     if (auto m = open_checked(c.bytes, code, why)) {

@@ -11,8 +11,8 @@ namespace isd::codegen::detail {
 struct ProcessResult {
   bool started = false;  ///< false when exec failed (see exec_error)
   int exec_errno = 0;
-  int exit_code = -1;    ///< exit status, or 128 + signal
-  std::string output;    ///< stdout and stderr, interleaved
+  int exit_code = -1;  ///< exit status, or 128 + signal
+  std::string output;  ///< stdout and stderr, interleaved
 };
 
 /// Run argv[0] (searched in PATH) with argv; its stdout and stderr are read through a pipe into

@@ -17,7 +17,8 @@ Bindings bind_stage(const DerivedModel& dm, const Bindings& base, const std::str
 }
 
 // The scalar kernel is one dependency chain (latency-bound): balanced sums.
-std::string assign_scalar(const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs, const std::string& ind) {
+std::string assign_scalar(const Bindings& b, const std::string& lhs, const std::vector<ex>& exprs,
+                          const std::string& ind) {
   Block blk(b, "t", true);
   for (size_t i = 0; i < exprs.size(); ++i) blk.assign(lhs + "[" + std::to_string(i) + "]", exprs[i]);
   return blk.code(ind);
@@ -31,12 +32,11 @@ std::string for_states(const std::string& NS, const std::string& ind, const std:
 // The road's stages of one step, exactly road_rk4(): q and q̇ at the four RK4 stages, and q_next.
 // Shared by both kernels (the batch kernel computes them once per step for all members).
 std::string road_stages(const std::string& ind, const std::string& w_k) {
-  return ind + "const double gw = g * " + w_k + ";\n" +
-         ind + "const double q1 = q, qd1 = -a * q1 + gw;\n" +
-         ind + "const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;\n" +
-         ind + "const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;\n" +
-         ind + "const double q4 = q + h * qd3, qd4 = -a * q4 + gw;\n" +
-         ind + "const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);\n";
+  return ind + "const double gw = g * " + w_k + ";\n" + ind + "const double q1 = q, qd1 = -a * q1 + gw;\n" + ind +
+         "const double q2 = q + h2 * qd1, qd2 = -a * q2 + gw;\n" + ind +
+         "const double q3 = q + h2 * qd2, qd3 = -a * q3 + gw;\n" + ind +
+         "const double q4 = q + h * qd3, qd4 = -a * q4 + gw;\n" + ind +
+         "const double q_next = q + h6 * (qd1 + 2.0 * qd2 + 2.0 * qd3 + qd4);\n";
 }
 
 /// simulate_road: one member, the state in locals, the outputs' sums when recording.
@@ -51,8 +51,9 @@ std::string scalar_kernel(const KernelInputs& in) {
   auto assign = assign_scalar;
   // The scalar kernel's stage inputs u1…u4 = (q, q̇, 0).
   auto road = [&](const std::string& ind) {
-    return road_stages(ind, "w[step]") +
-           ind + "const double u1[3] = {q1, qd1, 0.0}, u2[3] = {q2, qd2, 0.0}, u3[3] = {q3, qd3, 0.0}, u4[3] = {q4, qd4, 0.0};\n" +
+    return road_stages(ind, "w[step]") + ind +
+           "const double u1[3] = {q1, qd1, 0.0}, u2[3] = {q2, qd2, 0.0}, u3[3] = {q3, qd3, 0.0}, u4[3] = {q4, qd4, "
+           "0.0};\n" +
            ind + "(void)u1, (void)u2, (void)u3, (void)u4;\n";
   };
   // The four stages and the update of the member state `xv` (local array).
@@ -72,15 +73,18 @@ std::string scalar_kernel(const KernelInputs& in) {
 
   std::string s;
   s += "template <bool Record>\n"
-       "inline size_t simulate_road_t(const double* __restrict cache, double* __restrict z, const double* __restrict w,\n"
+       "inline size_t simulate_road_t(const double* __restrict cache, double* __restrict z, const double* __restrict "
+       "w,\n"
        "                              size_t steps, double dt, double a, double g, double blowup,\n"
        "                              double* __restrict sum_y, double* __restrict sum_y2) {\n"
        "  const double h = dt, h2 = 0.5 * h, h6 = h / 6.0;\n"
-       "  double x[" + NS + "];\n" + loop("  ", "x[j] = z[j];") +
-       "  double q = z[" + NS + "];\n";
+       "  double x[" +
+       NS + "];\n" + loop("  ", "x[j] = z[j];") + "  double q = z[" + NS + "];\n";
   if (ny > 0)
-    s += "  double sy[" + NY + "] = {}, sy2[" + NY + "] = {};\n"
-         "  if (Record)\n    for (int o = 0; o < " + NY + "; ++o) sy[o] = sum_y[o], sy2[o] = sum_y2[o];\n";
+    s += "  double sy[" + NY + "] = {}, sy2[" + NY +
+         "] = {};\n"
+         "  if (Record)\n    for (int o = 0; o < " +
+         NY + "; ++o) sy[o] = sum_y[o], sy2[o] = sum_y2[o];\n";
   else
     s += "  (void)sum_y, (void)sum_y2;\n";
   s += "  size_t step = 0;\n  for (; step < steps; ++step) {\n" + road("    ");
@@ -89,16 +93,20 @@ std::string scalar_kernel(const KernelInputs& in) {
          "      for (int o = 0; o < " + NY + "; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];\n    }\n";
   s += stages(*in.hot, "x", "    ");
   s += "    bool bad = false;\n"
-       "    for (int j = 0; j < " + NS + "; ++j) {\n"
+       "    for (int j = 0; j < " +
+       NS +
+       "; ++j) {\n"
        "      x[j] += h6 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);\n"
        "      bad |= !(std::fabs(x[j]) <= blowup);  // also catches NaN\n"
        "    }\n"
        "    q = q_next;\n"
        "    if (bad || !(std::fabs(q) <= blowup)) break;\n"
-       "  }\n" + loop("  ", "z[j] = x[j];") + "  z[" + NS + "] = q;\n";
+       "  }\n" +
+       loop("  ", "z[j] = x[j];") + "  z[" + NS + "] = q;\n";
   if (ny > 0) s += "  if (Record)\n    for (int o = 0; o < " + NY + "; ++o) sum_y[o] = sy[o], sum_y2[o] = sy2[o];\n";
   s += "  return step;\n}\n\n";
-  s += "size_t simulate_road(const double* cache, double* z, const double* w, size_t steps, double dt, double a, double g,\n"
+  s += "size_t simulate_road(const double* cache, double* z, const double* w, size_t steps, double dt, double a, "
+       "double g,\n"
        "                     double blowup, double* sum_y, double* sum_y2) {\n"
        "  if (sum_y != nullptr && sum_y2 != nullptr)\n"
        "    return simulate_road_t<true>(cache, z, w, steps, dt, a, g, blowup, sum_y, sum_y2);\n"
@@ -116,7 +124,8 @@ std::string batch_driver(const KernelInputs& in) {
   std::string s;
   s += "template <bool Record>\n"
        "inline size_t simulate_road_batch_t(size_t count, const double* __restrict cache, double* __restrict x,\n"
-       "                                    double* __restrict qp, const double* __restrict w, size_t steps, double dt,\n"
+       "                                    double* __restrict qp, const double* __restrict w, size_t steps, double "
+       "dt,\n"
        "                                    double a, double g, double blowup, unsigned char* __restrict alive,\n"
        "                                    size_t* __restrict fail_step, double* __restrict sum_y,\n"
        "                                    double* __restrict sum_y2) {\n"
@@ -131,7 +140,8 @@ std::string batch_driver(const KernelInputs& in) {
        "      double* r = road + 8 * s;\n"
        "      r[0] = q1, r[1] = qd1, r[2] = q2, r[3] = qd2, r[4] = q3, r[5] = qd3, r[6] = q4, r[7] = qd4;\n"
        "      q = q_next;\n"
-       "      if (!(std::fabs(q) <= blowup)) {\n        len = s + 1;\n        road_out = true;\n        break;\n      }\n"
+       "      if (!(std::fabs(q) <= blowup)) {\n        len = s + 1;\n        road_out = true;\n        break;\n      "
+       "}\n"
        "    }\n"
        "    for (size_t i0 = 0; i0 < count; i0 += kLanes) {\n"
        "      const size_t n = count - i0 < kLanes ? count - i0 : kLanes;\n"
@@ -145,39 +155,49 @@ std::string batch_driver(const KernelInputs& in) {
   if (nc > 0) s += "        for (int k = 0; k < " + NC + "; ++k) b.c[k][l] = on ? cache[k * count + i0 + l] : 0.0;\n";
   s += "        for (int j = 0; j < " + NS + "; ++j) b.x[j][l] = on ? x[j * count + i0 + l] : 0.0;\n";
   if (ny > 0)
-    s += "        for (int o = 0; o < " + NY + "; ++o) {\n"
+    s += "        for (int o = 0; o < " + NY +
+         "; ++o) {\n"
          "          b.sy[o][l] = Record && on ? sum_y[o * count + i0 + l] : 0.0;\n"
          "          b.sy2[o][l] = Record && on ? sum_y2[o * count + i0 + l] : 0.0;\n"
          "        }\n";
-  s += "      }\n"
-       "      // Fast: the chunk without a check per step. A member leaving the bounds is rare; then the\n"
-       "      // segment is run again, stopping at the failure, the failed lanes are set aside, and the\n"
-       "      // rest go on from there.\n"
-       "      Lanes failed_x[" + NS + "];\n"
-       "      size_t at = 0;\n"
-       "      while (at < len) {\n"
-       "        const LaneBlock start = b;\n"
-       "        size_t taken = 0;\n"
-       "        unsigned out = block_steps<Record, false>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;\n"
-       "        if (out == 0) break;\n"
-       "        b = start;\n"
-       "        out = block_steps<Record, true>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;\n"
-       "        for (size_t l = 0; l < n; ++l)\n"
-       "          if ((out >> l) & 1u) {\n"
-       "            for (int j = 0; j < " + NS + "; ++j) failed_x[j][l] = b.x[j][l];\n"
-       "            fail_step[i0 + l] = done + at + taken - 1;\n"
-       "          }\n"
-       "        live &= ~out;\n"
-       "        at += taken;\n"
-       "      }\n"
-       "      for (size_t l = 0; l < n; ++l) {\n"
-       "        if (!((entered >> l) & 1u)) continue;\n"
-       "        const bool ok = (live >> l) & 1u;\n"
-       "        for (int j = 0; j < " + NS + "; ++j) x[j * count + i0 + l] = ok ? b.x[j][l] : failed_x[j][l];\n"
-       "        if (!ok) {\n          alive[i0 + l] = 0;\n          continue;\n        }\n";
+  s +=
+      "      }\n"
+      "      // Fast: the chunk without a check per step. A member leaving the bounds is rare; then the\n"
+      "      // segment is run again, stopping at the failure, the failed lanes are set aside, and the\n"
+      "      // rest go on from there.\n"
+      "      Lanes failed_x[" +
+      NS +
+      "];\n"
+      "      size_t at = 0;\n"
+      "      while (at < len) {\n"
+      "        const LaneBlock start = b;\n"
+      "        size_t taken = 0;\n"
+      "        unsigned out = block_steps<Record, false>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;\n"
+      "        if (out == 0) break;\n"
+      "        b = start;\n"
+      "        out = block_steps<Record, true>(b, road + 8 * at, len - at, h, blowup, live, &taken) & live;\n"
+      "        for (size_t l = 0; l < n; ++l)\n"
+      "          if ((out >> l) & 1u) {\n"
+      "            for (int j = 0; j < " +
+      NS +
+      "; ++j) failed_x[j][l] = b.x[j][l];\n"
+      "            fail_step[i0 + l] = done + at + taken - 1;\n"
+      "          }\n"
+      "        live &= ~out;\n"
+      "        at += taken;\n"
+      "      }\n"
+      "      for (size_t l = 0; l < n; ++l) {\n"
+      "        if (!((entered >> l) & 1u)) continue;\n"
+      "        const bool ok = (live >> l) & 1u;\n"
+      "        for (int j = 0; j < " +
+      NS +
+      "; ++j) x[j * count + i0 + l] = ok ? b.x[j][l] : failed_x[j][l];\n"
+      "        if (!ok) {\n          alive[i0 + l] = 0;\n          continue;\n        }\n";
   if (ny > 0)
     s += "        if (Record)\n"
-         "          for (int o = 0; o < " + NY + "; ++o) {\n"
+         "          for (int o = 0; o < " +
+         NY +
+         "; ++o) {\n"
          "            sum_y[o * count + i0 + l] = b.sy[o][l];\n"
          "            sum_y2[o * count + i0 + l] = b.sy2[o][l];\n"
          "          }\n";
@@ -188,13 +208,17 @@ std::string batch_driver(const KernelInputs& in) {
        "  }\n"
        "  *qp = q;\n"
        "  return steps;\n}\n\n";
-  s += "size_t simulate_road_batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps,\n"
-       "                           double dt, double a, double g, double blowup, unsigned char* alive, size_t* fail_step,\n"
+  s += "size_t simulate_road_batch(size_t count, const double* cache, double* x, double* q, const double* w, size_t "
+       "steps,\n"
+       "                           double dt, double a, double g, double blowup, unsigned char* alive, size_t* "
+       "fail_step,\n"
        "                           double* sum_y, double* sum_y2) {\n"
        "  if (sum_y != nullptr && sum_y2 != nullptr)\n"
-       "    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, sum_y,\n"
+       "    return simulate_road_batch_t<true>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, "
+       "sum_y,\n"
        "                                       sum_y2);\n"
-       "  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, nullptr,\n"
+       "  return simulate_road_batch_t<false>(count, cache, x, q, w, steps, dt, a, g, blowup, alive, fail_step, "
+       "nullptr,\n"
        "                                      nullptr);\n"
        "}\n";
   s += "\n";
@@ -244,16 +268,14 @@ std::string batch_kernel(const KernelInputs& in) {
   };
   std::string record;
   if (ny > 0)
-    record = "    if (Record) {\n      Lanes y[" + NY + "];\n" + vassign(bind(lanes_b, "x", "u1"), "y", *in.h, "      ") +
-             "      for (int o = 0; o < " + NY + "; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];\n    }\n";
-  const std::string steps_body = record + "    Lanes k[" + NS + "], acc[" + NS + "], xt[" + NS + "];\n" +
-                                 vstage("x", "u1", "    ") +
-                                 loop("    ", "acc[j] = k[j], xt[j] = x[j] + h2 * k[j];") +
-                                 vstage("xt", "u2", "    ") +
-                                 loop("    ", "acc[j] = acc[j] + 2.0 * k[j], xt[j] = x[j] + h2 * k[j];") +
-                                 vstage("xt", "u3", "    ") +
-                                 loop("    ", "acc[j] = acc[j] + 2.0 * k[j], xt[j] = x[j] + h * k[j];") +
-                                 vstage("xt", "u4", "    ");
+    record = "    if (Record) {\n      Lanes y[" + NY + "];\n" +
+             vassign(bind(lanes_b, "x", "u1"), "y", *in.h, "      ") + "      for (int o = 0; o < " + NY +
+             "; ++o) sy[o] += y[o], sy2[o] += y[o] * y[o];\n    }\n";
+  const std::string steps_body =
+      record + "    Lanes k[" + NS + "], acc[" + NS + "], xt[" + NS + "];\n" + vstage("x", "u1", "    ") +
+      loop("    ", "acc[j] = k[j], xt[j] = x[j] + h2 * k[j];") + vstage("xt", "u2", "    ") +
+      loop("    ", "acc[j] = acc[j] + 2.0 * k[j], xt[j] = x[j] + h2 * k[j];") + vstage("xt", "u3", "    ") +
+      loop("    ", "acc[j] = acc[j] + 2.0 * k[j], xt[j] = x[j] + h * k[j];") + vstage("xt", "u4", "    ");
   // Lane-wise math for force laws that call functions (printed as lanes::f by the block above).
   std::string math;
   for (const char* fn : {"exp", "log", "sin", "cos", "tan", "asin", "acos", "atan", "sinh", "cosh", "tanh", "asinh",
@@ -263,9 +285,10 @@ std::string batch_kernel(const KernelInputs& in) {
               "(v[l]);\n  return v;\n}\n";
   for (const char* fn : {"pow", "atan2"})
     if (steps_body.find("lanes::" + std::string(fn) + "(") != std::string::npos)
-      math += "template <class A, class B>\ninline Lanes " + std::string(fn) +
-              "(A a, B b) {\n  Lanes v = Lanes{} + a, e = Lanes{} + b;\n  for (int l = 0; l < kLanes; ++l) v[l] = std::" +
-              fn + "(v[l], e[l]);\n  return v;\n}\n";
+      math +=
+          "template <class A, class B>\ninline Lanes " + std::string(fn) +
+          "(A a, B b) {\n  Lanes v = Lanes{} + a, e = Lanes{} + b;\n  for (int l = 0; l < kLanes; ++l) v[l] = std::" +
+          fn + "(v[l], e[l]);\n  return v;\n}\n";
 
   s += "constexpr int kLanes = 8;      // one AVX-512 register of doubles (two AVX2, four SSE2 ones)\n"
        "constexpr size_t kChunk = 256;  // steps whose road stages are computed at a time\n"
@@ -288,7 +311,8 @@ std::string batch_kernel(const KernelInputs& in) {
   if (!math.empty())
     s += "#if defined(__GNUC__) && !defined(__clang__)\n"
          "#pragma GCC diagnostic ignored \"-Wpsabi\"\n#endif\n"
-         "namespace lanes {\n" + math + "}  // namespace lanes\n\n";
+         "namespace lanes {\n" +
+         math + "}  // namespace lanes\n\n";
   s += "struct LaneBlock {  // lane l holds member i0 + l\n";
   if (nc > 0) s += "  Lanes c[" + NC + "];\n";
   s += "  Lanes x[" + NS + "];\n";
@@ -298,30 +322,36 @@ std::string batch_kernel(const KernelInputs& in) {
        "/// Returns the lanes (bits) that left the bounds on some step. StopAtBad: stops after the first\n"
        "/// step on which a lane of `live` did. *taken: the steps done.\n"
        "template <bool Record, bool StopAtBad>\n"
-       "inline unsigned block_steps(LaneBlock& b, const double* __restrict road, size_t steps, double h, double blowup,\n"
+       "inline unsigned block_steps(LaneBlock& b, const double* __restrict road, size_t steps, double h, double "
+       "blowup,\n"
        "                            unsigned live, size_t* taken) {\n"
        "  const double h2 = 0.5 * h, h6 = h / 6.0;\n"
        "  const Lanes bound = Lanes{} + blowup;\n";
   if (nc > 0) s += "  Lanes c[" + NC + "];\n  for (int k = 0; k < " + NC + "; ++k) c[k] = b.c[k];\n";
   s += "  Lanes x[" + NS + "];\n" + loop("  ", "x[j] = b.x[j];");
   if (ny > 0)
-    s += "  Lanes sy[" + NY + "], sy2[" + NY + "];\n"
-         "  if (Record)\n    for (int o = 0; o < " + NY + "; ++o) sy[o] = b.sy[o], sy2[o] = b.sy2[o];\n";
+    s += "  Lanes sy[" + NY + "], sy2[" + NY +
+         "];\n"
+         "  if (Record)\n    for (int o = 0; o < " +
+         NY + "; ++o) sy[o] = b.sy[o], sy2[o] = b.sy2[o];\n";
   s += "  LaneMask bad = {};\n"
        "  size_t step = 0;\n"
        "  while (step < steps) {\n"
        "    const double* r = road + 8 * step;\n"
-       "    const Lanes u1[3] = {Lanes{} + r[0], Lanes{} + r[1], Lanes{}}, u2[3] = {Lanes{} + r[2], Lanes{} + r[3], Lanes{}};\n"
-       "    const Lanes u3[3] = {Lanes{} + r[4], Lanes{} + r[5], Lanes{}}, u4[3] = {Lanes{} + r[6], Lanes{} + r[7], Lanes{}};\n"
+       "    const Lanes u1[3] = {Lanes{} + r[0], Lanes{} + r[1], Lanes{}}, u2[3] = {Lanes{} + r[2], Lanes{} + r[3], "
+       "Lanes{}};\n"
+       "    const Lanes u3[3] = {Lanes{} + r[4], Lanes{} + r[5], Lanes{}}, u4[3] = {Lanes{} + r[6], Lanes{} + r[7], "
+       "Lanes{}};\n"
        "    (void)u1, (void)u2, (void)u3, (void)u4;\n" +
-       steps_body +
-       "    for (int j = 0; j < " + NS + "; ++j) {\n"
+       steps_body + "    for (int j = 0; j < " + NS +
+       "; ++j) {\n"
        "      x[j] += h6 * (acc[j] + k[j]);  // h/6 (k1 + 2 k2 + 2 k3 + k4), summed in that order\n"
        "      bad |= ~((x[j] <= bound) & (x[j] >= -bound));  // also catches NaN\n"
        "    }\n"
        "    ++step;\n"
        "    if (StopAtBad && (lane_bits(bad) & live) != 0) break;\n"
-       "  }\n" + loop("  ", "b.x[j] = x[j];");
+       "  }\n" +
+       loop("  ", "b.x[j] = x[j];");
   if (ny > 0) s += "  if (Record)\n    for (int o = 0; o < " + NY + "; ++o) b.sy[o] = sy[o], b.sy2[o] = sy2[o];\n";
   s += "  *taken = step;\n  return lane_bits(bad);\n}\n\n";
 

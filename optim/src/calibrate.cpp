@@ -151,8 +151,8 @@ std::vector<CalibrationCase> paper_calibration_cases(const Model& passive, const
 }
 
 std::vector<CalibrationResidual> calibration_residuals(const std::vector<CalibrationCase>& cases,
-                                                       const sim::RoadSpec& base_road, double k1, double c,
-                                                       double s, double f0, sim::RmsMethod method) {
+                                                       const sim::RoadSpec& base_road, double k1, double c, double s,
+                                                       double f0, sim::RmsMethod method) {
   std::vector<double> rms;
   const bool ok = model_rms(cases, base_road, {k1, c, s, f0}, method, rms);
   std::vector<CalibrationResidual> out;
@@ -261,8 +261,10 @@ CalibrationResult calibrate(const std::vector<CalibrationCase>& cases, const sim
   Eigen::MatrixXd inv = Eigen::MatrixXd::Zero(4, 4);
   bool singular = false;
   for (int k = 0; k < 4; ++k) {
-    if (sv(k) > 1e-14 * sv(0)) inv += svd.matrixV().col(k) * svd.matrixU().col(k).transpose() / sv(k);
-    else singular = true;
+    if (sv(k) > 1e-14 * sv(0))
+      inv += svd.matrixV().col(k) * svd.matrixU().col(k).transpose() / sv(k);
+    else
+      singular = true;
   }
   const Eigen::MatrixXd cov = sigma2 * inv;
   res.correlation.assign(4, std::vector<double>(4, NAN));
@@ -298,11 +300,13 @@ CalibrationResult calibrate(const std::vector<CalibrationCase>& cases, const sim
       const auto a = sim::rms_covariance(cs.model, cs.params, road);
       const auto b = sim::rms_equivalent_linearization(cs.model, cs.params, road);
       if (!a.ok() || !b.ok()) {
-        res.notes.push_back("equivalent linearisation of '" + cs.label + "' failed: " + (a.ok() ? b.message : a.message));
+        res.notes.push_back("equivalent linearisation of '" + cs.label +
+                            "' failed: " + (a.ok() ? b.message : a.message));
         continue;
       }
       for (size_t k = 0; k < a.rms.size(); ++k)
-        res.eql_max_relative_difference = std::max(res.eql_max_relative_difference, std::abs(b.rms[k] / a.rms[k] - 1.0));
+        res.eql_max_relative_difference =
+            std::max(res.eql_max_relative_difference, std::abs(b.rms[k] / a.rms[k] - 1.0));
     }
   }
 

@@ -12,15 +12,32 @@ namespace {
 double unary(ExprOp op, double a, double* d) {
   double v = NAN, dv = NAN;
   switch (op) {
-    case ExprOp::Exp: v = std::exp(a), dv = v; break;
-    case ExprOp::Log: v = std::log(a), dv = 1.0 / a; break;
-    case ExprOp::Sin: v = std::sin(a), dv = std::cos(a); break;
-    case ExprOp::Cos: v = std::cos(a), dv = -std::sin(a); break;
-    case ExprOp::Tanh: v = std::tanh(a), dv = 1.0 - v * v; break;
-    case ExprOp::Atan: v = std::atan(a), dv = 1.0 / (1.0 + a * a); break;
-    case ExprOp::Sqrt: v = std::sqrt(a), dv = 0.5 / v; break;
-    case ExprOp::Abs: v = std::fabs(a), dv = a > 0 ? 1.0 : a < 0 ? -1.0 : 0.0; break;
-    default: break;
+    case ExprOp::Exp:
+      v = std::exp(a), dv = v;
+      break;
+    case ExprOp::Log:
+      v = std::log(a), dv = 1.0 / a;
+      break;
+    case ExprOp::Sin:
+      v = std::sin(a), dv = std::cos(a);
+      break;
+    case ExprOp::Cos:
+      v = std::cos(a), dv = -std::sin(a);
+      break;
+    case ExprOp::Tanh:
+      v = std::tanh(a), dv = 1.0 - v * v;
+      break;
+    case ExprOp::Atan:
+      v = std::atan(a), dv = 1.0 / (1.0 + a * a);
+      break;
+    case ExprOp::Sqrt:
+      v = std::sqrt(a), dv = 0.5 / v;
+      break;
+    case ExprOp::Abs:
+      v = std::fabs(a), dv = a > 0 ? 1.0 : a < 0 ? -1.0 : 0.0;
+      break;
+    default:
+      break;
   }
   if (d != nullptr) *d = dv;
   return v;
@@ -34,7 +51,9 @@ void ExprProgram::validate(int n_slots) const {
   long depth = 0;
   for (const ExprInstr& in : code) {
     switch (in.op) {
-      case ExprOp::Number: ++depth; break;
+      case ExprOp::Number:
+        ++depth;
+        break;
       case ExprOp::Load:
         if (in.arg < 0 || in.arg >= n_slots) throw std::invalid_argument("expression program: slot out of range");
         ++depth;
@@ -61,7 +80,9 @@ double ExprProgram::eval(const double* slots, int n_slots) const {
   st.reserve(code.size());
   for (const ExprInstr& in : code) {
     switch (in.op) {
-      case ExprOp::Number: st.push_back(in.value); break;
+      case ExprOp::Number:
+        st.push_back(in.value);
+        break;
       case ExprOp::Load:
         if (in.arg < 0 || in.arg >= n_slots) return NAN;
         st.push_back(slots[in.arg]);

@@ -123,7 +123,8 @@ struct Bfe {
     if (udp == nullptr) throw std::invalid_argument("isd Bfe used on a foreign problem");
     const size_t n = prob.get_nx();
     std::vector<pagmo::vector_double> xs(dvs.size() / n);
-    for (size_t i = 0; i < xs.size(); ++i) xs[i].assign(dvs.begin() + static_cast<long>(i * n), dvs.begin() + static_cast<long>((i + 1) * n));
+    for (size_t i = 0; i < xs.size(); ++i)
+      xs[i].assign(dvs.begin() + static_cast<long>(i * n), dvs.begin() + static_cast<long>((i + 1) * n));
     const std::vector<Score> scores = udp->shared->score_batch(xs);
     pagmo::vector_double out;
     for (const auto& s : scores) {
@@ -166,8 +167,8 @@ OptimizeResult optimize_paper_ga(const DesignProblem& problem, const GaOptions& 
   shared->scorer = &scorer;
   shared->threads = resolve_threads(o.threads);
   const double n = static_cast<double>(problem.variables.size());
-  const double m = o.per_individual_mutation ? 1.0 - std::pow(1.0 - o.mutation_probability, 1.0 / n)
-                                             : o.mutation_probability;
+  const double m =
+      o.per_individual_mutation ? 1.0 - std::pow(1.0 - o.mutation_probability, 1.0 / n) : o.mutation_probability;
   // One generation per evolve() call, so that progress and interruption happen between generations;
   // the algorithm object keeps its random engine across calls.
   pagmo::sga algo(1u, o.crossover_probability, o.eta_c, m, o.eta_m, o.tournament_size, "sbx", "polynomial",
@@ -333,7 +334,8 @@ std::string pareto_reason(const Score& s, const std::vector<std::string>& output
     std::string w = "worse than the baseline in";
     for (size_t k = 0; k < s.ratios.size(); ++k)
       if (s.ratios[k] > 1.0)
-        w += " " + (k < outputs.size() ? outputs[k] : std::to_string(k)) + " (ratio " + std::to_string(s.ratios[k]) + ")";
+        w += " " + (k < outputs.size() ? outputs[k] : std::to_string(k)) + " (ratio " + std::to_string(s.ratios[k]) +
+             ")";
     return w;
   }
   if (s.constraint_penalty > 0.0) {

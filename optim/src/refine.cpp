@@ -154,7 +154,7 @@ ceres::CostFunction* make_refine_cost(const Scorer& scorer, const RefineOptions&
   ceres::NumericDiffOptions nd;
   nd.relative_step_size = o.relative_step;
   auto* cost = new ceres::DynamicNumericDiffCostFunction<Residuals, ceres::CENTRAL>(new Residuals(res),
-                                                                                   ceres::TAKE_OWNERSHIP, nd);
+                                                                                    ceres::TAKE_OWNERSHIP, nd);
   cost->AddParameterBlock(n);
   cost->SetNumResiduals(res.n_residuals());
   return cost;

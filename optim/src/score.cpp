@@ -14,18 +14,22 @@ namespace isd::optim {
 
 namespace {
 
-
 bool finite_positive(double v) { return std::isfinite(v) && v > 0.0; }
 
 // The status-specific part of an infeasible score: the GA should prefer designs that at least
 // exist and are stable to ones the model refuses outright.
 double infeasible_score(sim::Status s) {
   switch (s) {
-    case sim::Status::Diverged: return kInfeasibleScore + 1.0;
-    case sim::Status::Unstable: return kInfeasibleScore + 2.0;
-    case sim::Status::Unsupported: return kInfeasibleScore + 3.0;
-    case sim::Status::Inadmissible: return kInfeasibleScore + 4.0;
-    case sim::Status::Ok: break;
+    case sim::Status::Diverged:
+      return kInfeasibleScore + 1.0;
+    case sim::Status::Unstable:
+      return kInfeasibleScore + 2.0;
+    case sim::Status::Unsupported:
+      return kInfeasibleScore + 3.0;
+    case sim::Status::Inadmissible:
+      return kInfeasibleScore + 4.0;
+    case sim::Status::Ok:
+      break;
   }
   return kInfeasibleScore + 5.0;
 }
@@ -171,8 +175,9 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
     baseline_ = *P.baseline_rms;
     for (size_t k = 0; k < baseline_.size(); ++k) base_idx.push_back(static_cast<int>(k));
   } else if (P.baseline_model.valid()) {
-    const auto r = sim::rms(P.baseline_model, P.baseline_params.empty() ? P.baseline_model.defaults() : P.baseline_params,
-                            P.road, P.method, P.sim, P.eql);
+    const auto r =
+        sim::rms(P.baseline_model, P.baseline_params.empty() ? P.baseline_model.defaults() : P.baseline_params, P.road,
+                 P.method, P.sim, P.eql);
     if (!r.ok())
       throw std::runtime_error("baseline '" + P.baseline_model.name() + "' cannot be evaluated: " + r.message);
     baseline_values_ = r.rms;
@@ -239,8 +244,9 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
                                              : static_cast<int>(baseline_values_.size());
       if (r.index < 0 || r.index >= n) {
         if (r.kind == ExprRef::Baseline && baseline_values_.empty())
-          throw std::invalid_argument(where + " uses baseline(" + r.name +
-                                      ") but the problem has no baseline (give --baseline NET or a 'baseline FILE' line)");
+          throw std::invalid_argument(
+              where + " uses baseline(" + r.name +
+              ") but the problem has no baseline (give --baseline NET or a 'baseline FILE' line)");
         throw std::invalid_argument(where + ": '" + r.name + "' is not a " +
                                     (r.kind == ExprRef::Param ? "parameter of the model"
                                      : r.kind == ExprRef::Rms ? "output of the model"
@@ -324,7 +330,8 @@ Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r) cons
   }
   if (baseline_.size() == s.rms.size())
     for (size_t k = 0; k < s.rms.size(); ++k) s.ratios.push_back(s.rms[k] / baseline_[k]);
-  if (s.ratios.size() == 3) s.parts = paper_objective_from_ratios(s.ratios[0], s.ratios[1], s.ratios[2], problem_.weights);
+  if (s.ratios.size() == 3)
+    s.parts = paper_objective_from_ratios(s.ratios[0], s.ratios[1], s.ratios[2], problem_.weights);
   // The paper's rule for every constraint: a flat penalty when any is violated.
   s.constraint_penalty = s.constraints_satisfied ? 0.0 : problem_.weights.penalty;
   s.J = s.objectives[0] + s.constraint_penalty;
@@ -553,7 +560,8 @@ void fill_result_from_score(OptimizeResult& res, const Scorer& scorer, const std
   res.rms = s.rms;
   res.ci95 = s.ci95;
   res.decrease_percent.clear();
-  for (size_t k = 0; k < s.rms.size(); ++k) res.decrease_percent.push_back(100.0 * (1.0 - s.rms[k] / res.passive_rms[k]));
+  for (size_t k = 0; k < s.rms.size(); ++k)
+    res.decrease_percent.push_back(100.0 * (1.0 - s.rms[k] / res.passive_rms[k]));
   res.bounds = bound_report(P.variables, x);
 }
 
@@ -567,7 +575,8 @@ bool dominates(const std::vector<double>& a, const std::vector<double>& b) {
   return strictly;
 }
 
-std::vector<bool> dominated_by_front(const std::vector<ParetoPoint>& front, const std::vector<std::vector<double>>& ratios) {
+std::vector<bool> dominated_by_front(const std::vector<ParetoPoint>& front,
+                                     const std::vector<std::vector<double>>& ratios) {
   std::vector<bool> out;
   out.reserve(ratios.size());
   for (const auto& r : ratios) {
@@ -587,11 +596,16 @@ std::vector<BoundReport> bound_report(const std::vector<DesignVariable>& vars, c
     std::ostringstream note;
     note.precision(2);
     note << std::fixed;
-    if (b.value <= b.lo) note << b.name << " at its lower bound";
-    else if (b.value >= b.hi) note << b.name << " at its upper bound";
-    else if (b.position < 0.05) note << b.name << " " << 100.0 * b.position << " % of its range above the lower bound";
-    else if (b.position > 0.95) note << b.name << " " << 100.0 * (1.0 - b.position) << " % of its range below the upper bound";
-    else note << b.name << " interior (" << 100.0 * b.position << " % of its range)";
+    if (b.value <= b.lo)
+      note << b.name << " at its lower bound";
+    else if (b.value >= b.hi)
+      note << b.name << " at its upper bound";
+    else if (b.position < 0.05)
+      note << b.name << " " << 100.0 * b.position << " % of its range above the lower bound";
+    else if (b.position > 0.95)
+      note << b.name << " " << 100.0 * (1.0 - b.position) << " % of its range below the upper bound";
+    else
+      note << b.name << " interior (" << 100.0 * b.position << " % of its range)";
     b.note = note.str();
     out.push_back(b);
   }

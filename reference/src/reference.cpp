@@ -91,7 +91,8 @@ struct RoadKernel {
   }
   static size_t scalar(const double* cache, double* z, const double* w, size_t steps, double h, double a, double g,
                        double blowup, double* sum_y, double* sum_y2) {
-    if (sum_y != nullptr && sum_y2 != nullptr) return scalar_t<true>(cache, z, w, steps, h, a, g, blowup, sum_y, sum_y2);
+    if (sum_y != nullptr && sum_y2 != nullptr)
+      return scalar_t<true>(cache, z, w, steps, h, a, g, blowup, sum_y, sum_y2);
     return scalar_t<false>(cache, z, w, steps, h, a, g, blowup, nullptr, nullptr);
   }
 
@@ -227,7 +228,8 @@ void jac_x(const double*, const double* k, const double* x, const double*, doubl
   const double ks = k[ck1] + 3.0 * k[ek3] * d * d;  // dF_s/dx
   J[0 * NS + 1] = 1;
   J[2 * NS + 3] = 1;
-  J[1 * NS + 0] = -ks * k[im1], J[1 * NS + 1] = -k[cc] * k[im1], J[1 * NS + 2] = ks * k[im1], J[1 * NS + 3] = k[cc] * k[im1];
+  J[1 * NS + 0] = -ks * k[im1], J[1 * NS + 1] = -k[cc] * k[im1], J[1 * NS + 2] = ks * k[im1],
+             J[1 * NS + 3] = k[cc] * k[im1];
   J[3 * NS + 0] = ks * k[im2], J[3 * NS + 1] = k[cc] * k[im2], J[3 * NS + 2] = -(ks + k[ck2]) * k[im2],
              J[3 * NS + 3] = -k[cc] * k[im2];
 }
@@ -258,8 +260,8 @@ void out_jac_x(const double* p, const double* k, const double* x, const double* 
   jac_x(p, k, x, u, Jf);
   zero(J, 3 * NS);
   for (int j = 0; j < NS; ++j) J[0 * NS + j] = Jf[1 * NS + j];  // BA = ẍ1
-  J[1 * NS + 0] = 1, J[1 * NS + 2] = -1;                          // SWS = x1 − x2
-  J[2 * NS + 2] = k[ck2];                                         // DTL = k2 (x2 − q)
+  J[1 * NS + 0] = 1, J[1 * NS + 2] = -1;                        // SWS = x1 − x2
+  J[2 * NS + 2] = k[ck2];                                       // DTL = k2 (x2 − q)
 }
 void out_jac_u(const double*, const double* k, const double*, const double*, double* J) {
   zero(J, 3 * 3);
@@ -273,10 +275,37 @@ void linear(const double* p, const double* k, double* A, double* B, double* C, d
   out_jac_u(p, k, x0, u0, D);
 }
 
-const isd_model model = {ISD_MODEL_ABI_VERSION, "passive", "", NS, NP, 3, NC, states, params, outputs,
-                         defaults, lo, hi, 0, out_order, 1, prepare, 3, reasons, rhs, outs, jac_x, jac_u, jac_p,
-                         out_jac_x, out_jac_u, linear, rhs_batch, outs_batch,
-                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch,
+const isd_model model = {ISD_MODEL_ABI_VERSION,
+                         "passive",
+                         "",
+                         NS,
+                         NP,
+                         3,
+                         NC,
+                         states,
+                         params,
+                         outputs,
+                         defaults,
+                         lo,
+                         hi,
+                         0,
+                         out_order,
+                         1,
+                         prepare,
+                         3,
+                         reasons,
+                         rhs,
+                         outs,
+                         jac_x,
+                         jac_u,
+                         jac_p,
+                         out_jac_x,
+                         out_jac_u,
+                         linear,
+                         rhs_batch,
+                         outs_batch,
+                         RoadKernel<NS, NC, rhs_k, out_k>::scalar,
+                         RoadKernel<NS, NC, rhs_k, out_k>::batch,
                          nullptr};  // linear_p: not hand-written (the covariance gradient needs the generated model)
 }  // namespace passive
 
@@ -408,10 +437,37 @@ void linear(const double* p, const double* k, double* A, double* B, double* C, d
   out_jac_u(p, k, x0, u0, D);
 }
 
-const isd_model model = {ISD_MODEL_ABI_VERSION, "parallel_isd", "", NS, NP, 3, NC, states, params, outputs,
-                         defaults, lo, hi, 0, out_order, 1, prepare, 4, reasons, rhs, outs, jac_x, jac_u, jac_p,
-                         out_jac_x, out_jac_u, linear, rhs_batch, outs_batch,
-                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch,
+const isd_model model = {ISD_MODEL_ABI_VERSION,
+                         "parallel_isd",
+                         "",
+                         NS,
+                         NP,
+                         3,
+                         NC,
+                         states,
+                         params,
+                         outputs,
+                         defaults,
+                         lo,
+                         hi,
+                         0,
+                         out_order,
+                         1,
+                         prepare,
+                         4,
+                         reasons,
+                         rhs,
+                         outs,
+                         jac_x,
+                         jac_u,
+                         jac_p,
+                         out_jac_x,
+                         out_jac_u,
+                         linear,
+                         rhs_batch,
+                         outs_batch,
+                         RoadKernel<NS, NC, rhs_k, out_k>::scalar,
+                         RoadKernel<NS, NC, rhs_k, out_k>::batch,
                          nullptr};  // linear_p: not hand-written (the covariance gradient needs the generated model)
 }  // namespace parallel
 
@@ -550,10 +606,37 @@ void linear(const double* p, const double* k, double* A, double* B, double* C, d
   out_jac_u(p, k, x0, u0, D);
 }
 
-const isd_model model = {ISD_MODEL_ABI_VERSION, "series_isd", "", NS, NP, 3, NC, states, params, outputs,
-                         defaults, lo, hi, 0, out_order, 1, prepare, 4, reasons, rhs, outs, jac_x, jac_u, jac_p,
-                         out_jac_x, out_jac_u, linear, rhs_batch, outs_batch,
-                         RoadKernel<NS, NC, rhs_k, out_k>::scalar, RoadKernel<NS, NC, rhs_k, out_k>::batch,
+const isd_model model = {ISD_MODEL_ABI_VERSION,
+                         "series_isd",
+                         "",
+                         NS,
+                         NP,
+                         3,
+                         NC,
+                         states,
+                         params,
+                         outputs,
+                         defaults,
+                         lo,
+                         hi,
+                         0,
+                         out_order,
+                         1,
+                         prepare,
+                         4,
+                         reasons,
+                         rhs,
+                         outs,
+                         jac_x,
+                         jac_u,
+                         jac_p,
+                         out_jac_x,
+                         out_jac_u,
+                         linear,
+                         rhs_batch,
+                         outs_batch,
+                         RoadKernel<NS, NC, rhs_k, out_k>::scalar,
+                         RoadKernel<NS, NC, rhs_k, out_k>::batch,
                          nullptr};  // linear_p: not hand-written (the covariance gradient needs the generated model)
 }  // namespace series
 

@@ -18,11 +18,11 @@ std::string pct(double v);
 
 /// A table of the report: the same content goes to tables/<name>.csv and into the page.
 struct Table {
-  std::string name;     ///< file stem, e.g. "table4_parallel"
-  std::string title;    ///< caption in the page
+  std::string name;   ///< file stem, e.g. "table4_parallel"
+  std::string title;  ///< caption in the page
   std::vector<std::string> columns;
   std::vector<std::vector<std::string>> rows;
-  std::string note;     ///< sentence under the table (how the numbers were computed)
+  std::string note;  ///< sentence under the table (how the numbers were computed)
 };
 /// RFC 4180 CSV: header row then rows; fields with a comma, quote or newline are quoted.
 void write_csv(const Table& t, const fs::path& file);
@@ -31,9 +31,9 @@ std::string html_escape(const std::string& s);
 
 /// One curve of a panel: a gnuplot `plot` element over one data block of the figure.
 struct Series {
-  int block = 0;             ///< index of the data block (gnuplot `index`)
-  std::string using_spec;    ///< e.g. "1:2"
-  std::string title;         ///< legend entry ("" = notitle)
+  int block = 0;                ///< index of the data block (gnuplot `index`)
+  std::string using_spec;       ///< e.g. "1:2"
+  std::string title;            ///< legend entry ("" = notitle)
   std::string style = "lines";  ///< gnuplot `with …` clause, e.g. "lines lw 2 lc rgb '#1f77b4'"
 };
 
@@ -47,8 +47,8 @@ struct Panel {
 /// A figure: 1 or more panels side by side, written as figures/src/<name>.gp + <name>.dat and drawn
 /// into figures/<name>.png and figures/<name>.svg.
 struct Figure {
-  std::string name;      ///< file stem, e.g. "fig03_BA_parallel"
-  std::string caption;   ///< shown under the figure in the page
+  std::string name;     ///< file stem, e.g. "fig03_BA_parallel"
+  std::string caption;  ///< shown under the figure in the page
   int width = 900, height = 540;
   std::vector<Panel> panels;
   /// Data blocks: each a list of rows of numbers; written separated by two blank lines.

@@ -28,9 +28,9 @@ ReproduceResult run_into(const ReproduceOptions& o, const fs::path& dir, const s
                          const Logger& log) {
   Run run(o, dir, gnuplot_version, log);
   using Step = void (*)(Run&);
-  static const Step kSteps[] = {step_load_models,    step_calibration, step_baseline,  step_designs,
-                                step_tables,         step_time_histories, step_frequency, step_eps_sweeps,
-                                step_pareto,         step_findings,    step_write_artifacts, step_html};
+  static const Step kSteps[] = {step_load_models, step_calibration,    step_baseline,        step_designs,
+                                step_tables,      step_time_histories, step_frequency,       step_eps_sweeps,
+                                step_pareto,      step_findings,       step_write_artifacts, step_html};
   for (const Step step : kSteps) {
     step(run);
     if (o.should_stop && o.should_stop()) throw Interrupted();
@@ -44,14 +44,16 @@ std::string check_gnuplot(const std::string& gnuplot) {
   std::string out;
   const int rc = detail::run_capture(detail::shell_quote(gnuplot) + " --version", out);
   if (rc != 0)
-    throw ReproduceError("gnuplot is needed to draw the figures but '" + gnuplot +
-                         "' could not be run (exit " + std::to_string(rc) + "); install gnuplot (Debian: apt-get install gnuplot-nox)");
+    throw ReproduceError("gnuplot is needed to draw the figures but '" + gnuplot + "' could not be run (exit " +
+                         std::to_string(rc) + "); install gnuplot (Debian: apt-get install gnuplot-nox)");
   while (!out.empty() && (out.back() == '\n' || out.back() == '\r')) out.pop_back();
   std::string terms;
   detail::run_capture(detail::shell_quote(gnuplot) + " -e " + detail::shell_quote("set terminal"), terms);
   for (const char* t : {"pngcairo", "svg"})
-    if (terms.find(std::string(" ") + t + " ") == std::string::npos && terms.find(std::string(" ") + t + "\n") == std::string::npos)
-      throw ReproduceError(out + " has no '" + t + "' terminal; install a gnuplot built with cairo (Debian: gnuplot-nox)");
+    if (terms.find(std::string(" ") + t + " ") == std::string::npos &&
+        terms.find(std::string(" ") + t + "\n") == std::string::npos)
+      throw ReproduceError(out + " has no '" + t +
+                           "' terminal; install a gnuplot built with cairo (Debian: gnuplot-nox)");
   return out;
 }
 

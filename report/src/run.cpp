@@ -18,7 +18,20 @@ RunSizes sizes_for(bool quick) {
   if (quick) return {12, 2, 24, 6, 8, 2, 30.0, 30.0, 20.0, 10.0, 3, 40, 5.0, 10.0, 1e-3};
   // Normal run: the paper's GA exactly; NSGA-II and the calibration large enough to converge; the
   // simulation lengths make the 95 % half-widths ≈ 1 % (final) and keep the run under 2 minutes.
-  return {paper::kGaPopulation, paper::kGaGenerations, 100, 100, 40, 60, 60.0, 60.0, 600.0, 200.0, 21, 400, 5.0, 10.0,
+  return {paper::kGaPopulation,
+          paper::kGaGenerations,
+          100,
+          100,
+          40,
+          60,
+          60.0,
+          60.0,
+          600.0,
+          200.0,
+          21,
+          400,
+          5.0,
+          10.0,
           1e-3};
 }
 
@@ -115,7 +128,8 @@ std::vector<std::vector<double>> batch_sums_of_squares(const Model& m, const std
     const size_t len = y.size() / batches;
     for (size_t i = 0; i < y.size(); ++i) ss[k][std::min(i / len, batches - 1)] += y[i] * y[i];
   }
-  if (eval != nullptr) *eval = {pick3(th.rms.rms, idx), pick3(th.rms.ci95, idx), sim::to_string(sim::RmsMethod::Simulation)};
+  if (eval != nullptr)
+    *eval = {pick3(th.rms.rms, idx), pick3(th.rms.ci95, idx), sim::to_string(sim::RmsMethod::Simulation)};
   return ss;
 }
 
@@ -135,7 +149,8 @@ SimJ simulated_J(const std::vector<std::vector<double>>& d, const std::vector<st
     if (ratios != nullptr) *ratios = r;
     // The half-width is that of the smooth part: the penalty is a step, and a replicate that
     // crosses it would say nothing about the noise of J (out.J carries the penalty if it applies).
-    return optim::paper_objective_from_ratios(r[0], r[1], r[2]).J - (std::max({r[0], r[1], r[2]}) > 1.0 ? optim::Weights{}.penalty : 0.0);
+    return optim::paper_objective_from_ratios(r[0], r[1], r[2]).J -
+           (std::max({r[0], r[1], r[2]}) > 1.0 ? optim::Weights{}.penalty : 0.0);
   };
   SimJ out;
   (void)J_without(B, &out.ratios);

@@ -38,8 +38,8 @@ struct RunSizes {
   unsigned nsga_population, nsga_generations;
   unsigned cal_population, cal_generations;
   double cal_seconds, refine_seconds;
-  double eval_duration_s;    ///< final simulation RMS of nonlinear designs
-  double sweep_duration_s;   ///< ε sweeps (simulation, common road)
+  double eval_duration_s;   ///< final simulation RMS of nonlinear designs
+  double sweep_duration_s;  ///< ε sweeps (simulation, common road)
   int sweep_points;
   int freq_points;
   double window_from_s, window_to_s;  ///< time-history window shown
@@ -63,16 +63,16 @@ struct Eval {
 
 /// One layout's designs and results.
 struct DesignResult {
-  std::string label;                 ///< e.g. "ours, nonlinear"
-  std::vector<double> p;             ///< full parameter vector
-  Eval eval;                         ///< final evaluation (covariance or simulation)
-  Eval cov;                          ///< covariance of the linearisation (for every design)
-  double J = 0;                      ///< paper J of `eval` (simulated designs: common random numbers, see SimJ)
-  double J_ci95 = NAN;               ///< simulated designs: 95 % half-width of J (jackknife over batches)
-  std::vector<double> ratios;        ///< rms / passive rms, as J uses them (simulated: same road for both)
-  double J_ga = NAN;                 ///< ours: J after the GA alone (by the optimisation's method)
-  double J_refined = NAN;            ///< ours: J after Ceres (by the optimisation's method), the better start
-  double J_refine_from_ga = NAN, J_refine_from_paper = NAN;  ///< ours: J after Ceres from each start
+  std::string label;           ///< e.g. "ours, nonlinear"
+  std::vector<double> p;       ///< full parameter vector
+  Eval eval;                   ///< final evaluation (covariance or simulation)
+  Eval cov;                    ///< covariance of the linearisation (for every design)
+  double J = 0;                ///< paper J of `eval` (simulated designs: common random numbers, see SimJ)
+  double J_ci95 = NAN;         ///< simulated designs: 95 % half-width of J (jackknife over batches)
+  std::vector<double> ratios;  ///< rms / passive rms, as J uses them (simulated: same road for both)
+  double J_ga = NAN;           ///< ours: J after the GA alone (by the optimisation's method)
+  double J_refined = NAN;      ///< ours: J after Ceres (by the optimisation's method), the better start
+  double J_refine_from_ga = NAN, J_refine_from_paper = NAN;   ///< ours: J after Ceres from each start
   std::vector<std::pair<std::string, double>> refine_starts;  ///< ours: every start and its refined J
   std::uint64_t evaluations = 0;
   std::string refine_note;
@@ -84,10 +84,10 @@ struct Layout {
   std::string network;  ///< parallel_isd | series_isd
   LoadedModel lm;
   DesignResult paper_lin, paper_nl, ours_lin, ours_nl;
-  std::vector<optim::ParetoPoint> front;  ///< every member the optimiser returned (flagged `feasible`)
+  std::vector<optim::ParetoPoint> front;               ///< every member the optimiser returned (flagged `feasible`)
   std::map<std::string, std::uint64_t> front_dropped;  ///< infeasible members of the final population, by reason
-  unsigned nsga_population = 0;         ///< the final population the front came from
-  std::map<std::string, std::uint64_t> nsga_refused;  ///< scorings of the whole search the analysis refused, by status
+  unsigned nsga_population = 0;                        ///< the final population the front came from
+  std::map<std::string, std::uint64_t> nsga_refused;   ///< scorings of the whole search the analysis refused, by status
   std::vector<bool> dominated;  ///< paper_lin, paper_nl, ours_lin, ours_nl vs the front (covariance ratios)
   unsigned nsga_evaluations = 0;
 };
@@ -97,12 +97,12 @@ struct Run {
   Run(const ReproduceOptions& options, fs::path out, std::string gnuplot_ver, const Logger& logger);
 
   const ReproduceOptions& o;
-  fs::path dir;                 ///< where the files go (the temporary directory of run_reproduce)
+  fs::path dir;  ///< where the files go (the temporary directory of run_reproduce)
   std::string gnuplot_version;
   const Logger& log;
   RunSizes z;
-  unsigned threads;             ///< resolved: never 0
-  unsigned seed;                ///< o.seed as the optimisers take it
+  unsigned threads;  ///< resolved: never 0
+  unsigned seed;     ///< o.seed as the optimisers take it
 
   json summary;
   std::vector<Table> tables;
@@ -113,7 +113,7 @@ struct Run {
   std::vector<Layout> layouts;  ///< parallel, series
   sim::RoadSpec road;           ///< the run's road (after calibration)
   std::vector<double> p_passive;
-  sim::SimOptions eval_so;      ///< final evaluations (and the base of the other simulations)
+  sim::SimOptions eval_so;       ///< final evaluations (and the base of the other simulations)
   std::vector<double> rms_pass;  ///< passive covariance RMS: the baseline of every J of a covariance design
   /// Passive simulation under eval_so: per output (BA SWS DTL) the sum of squares of each batch.
   /// A simulated design's J divides by these, not by rms_pass (common random numbers, see SimJ).
@@ -164,20 +164,20 @@ inline const char* const kHbStyle = "points pt 6 ps 0.7 lc rgb '#ff7f0e'";
 inline const char* const kPaperStyle = "lines lw 1.6 dt 4 lc rgb '#2ca02c'";
 
 // ---- the steps, in run order ------------------------------------------------------------------
-void step_load_models(Run& r);        ///< step_calibration.cpp: passive, parallel_isd, series_isd
-void step_calibration(Run& r);        ///< step_calibration.cpp: road, calibration tables, ISO 8608 findings
-void step_baseline(Run& r);           ///< step_baseline.cpp: passive RMS (covariance + simulation)
-void step_designs(Run& r);            ///< step_designs.cpp: paper's designs, GA + Ceres, NSGA-II fronts
-void step_tables(Run& r);             ///< step_tables.cpp: Tables 3, 4, 5
-void step_time_histories(Run& r);     ///< step_time.cpp: Figs. 3–8, the cubic term, Fig. 2 (road)
-void step_frequency(Run& r);          ///< step_frequency.cpp: Figs. 9–11 and resonance peaks
-void step_eps_sweeps(Run& r);         ///< step_eps.cpp: Figs. 12–17 and the ε sweep table
-void step_pareto(Run& r);             ///< step_pareto.cpp: Pareto table and figures
+void step_load_models(Run& r);     ///< step_calibration.cpp: passive, parallel_isd, series_isd
+void step_calibration(Run& r);     ///< step_calibration.cpp: road, calibration tables, ISO 8608 findings
+void step_baseline(Run& r);        ///< step_baseline.cpp: passive RMS (covariance + simulation)
+void step_designs(Run& r);         ///< step_designs.cpp: paper's designs, GA + Ceres, NSGA-II fronts
+void step_tables(Run& r);          ///< step_tables.cpp: Tables 3, 4, 5
+void step_time_histories(Run& r);  ///< step_time.cpp: Figs. 3–8, the cubic term, Fig. 2 (road)
+void step_frequency(Run& r);       ///< step_frequency.cpp: Figs. 9–11 and resonance peaks
+void step_eps_sweeps(Run& r);      ///< step_eps.cpp: Figs. 12–17 and the ε sweep table
+void step_pareto(Run& r);          ///< step_pareto.cpp: Pareto table and figures
 /// step_pareto.cpp: "Dropped (LAYOUT): N infeasible of the final population of P (counts by reason)."
 std::string dropped_note(const Layout& L);
-void step_findings(Run& r);           ///< step_findings.cpp: per-layout findings, designs into summary
-void step_write_artifacts(Run& r);    ///< step_html.cpp: tables/*.csv, figures (gnuplot)
-void step_html(Run& r);               ///< step_html.cpp: report.html (needs the drawn PNGs)
+void step_findings(Run& r);            ///< step_findings.cpp: per-layout findings, designs into summary
+void step_write_artifacts(Run& r);     ///< step_html.cpp: tables/*.csv, figures (gnuplot)
+void step_html(Run& r);                ///< step_html.cpp: report.html (needs the drawn PNGs)
 ReproduceResult step_summary(Run& r);  ///< step_html.cpp: summary.json and the result
 
 /// The head of report.html (DOCTYPE to <body>: CSS and the headless-browser self-check script).

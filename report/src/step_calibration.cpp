@@ -20,9 +20,8 @@ void step_load_models(Run& r) {
   r.layouts[1].key = "series";
   r.layouts[1].network = "series_isd";
   for (auto& L : r.layouts) L.lm = load_model(L.network);
-  r.summary["models"] = {{"passive", r.passive.source},
-                         {"parallel_isd", r.layouts[0].lm.source},
-                         {"series_isd", r.layouts[1].lm.source}};
+  r.summary["models"] = {
+      {"passive", r.passive.source}, {"parallel_isd", r.layouts[0].lm.source}, {"series_isd", r.layouts[1].lm.source}};
 }
 
 namespace {
@@ -47,17 +46,21 @@ json calibrate_from_paper(Run& r, Table& cal_table) {
   for (const auto& [name, v] : cr.estimates) {
     const auto it = cr.relative_standard_errors.find(name);
     cal_table.rows.push_back({name, fmt(v, 6), it == cr.relative_standard_errors.end() ? "" : fmt(it->second, 3),
-                              name == "intensity_scale" && o.intensity_scale   ? "overridden by the user"
-                              : name == "f0" && o.f0_hz                        ? "overridden by the user"
-                                                                               : "estimate"});
+                              name == "intensity_scale" && o.intensity_scale ? "overridden by the user"
+                              : name == "f0" && o.f0_hz                      ? "overridden by the user"
+                                                                             : "estimate"});
   }
   cal_table.rows.push_back({"max_relative_residual", fmt(cr.max_relative_residual, 4), "", "max |model/paper − 1|"});
   cal_table.rows.push_back({"rms_relative_residual", fmt(cr.rms_relative_residual, 4), "", ""});
-  cal_table.note = "Residuals model/paper − 1 over the paper's passive RMS and its four Table 3 designs (Tables 4, 5), "
-                   "minimised globally (pagmo2) then by Ceres; " +
-                   std::to_string(cr.evaluations) + " model evaluations. " + cr.termination;
-  Table resid{"calibration_residuals", "Calibration residuals at the estimate",
-              {"quantity", "paper", "model", "relative_residual_pct", "printed_precision_pct"}, {}, ""};
+  cal_table.note =
+      "Residuals model/paper − 1 over the paper's passive RMS and its four Table 3 designs (Tables 4, 5), "
+      "minimised globally (pagmo2) then by Ceres; " +
+      std::to_string(cr.evaluations) + " model evaluations. " + cr.termination;
+  Table resid{"calibration_residuals",
+              "Calibration residuals at the estimate",
+              {"quantity", "paper", "model", "relative_residual_pct", "printed_precision_pct"},
+              {},
+              ""};
   for (const auto& res : cr.residuals)
     resid.rows.push_back({res.quantity, fmt(res.paper, 5), fmt(res.model, 5), pct(100 * res.relative),
                           fmt(100 * res.precision_relative, 2)});
@@ -69,7 +72,9 @@ json calibrate_from_paper(Run& r, Table& cal_table) {
   cal_json["max_relative_residual"] = cr.max_relative_residual;
   cal_json["notes"] = cr.notes;
   cal_json["evaluations"] = cr.evaluations;
-  cal_json["settings"] = {{"population", co.population}, {"generations", co.generations}, {"seed", co.seed},
+  cal_json["settings"] = {{"population", co.population},
+                          {"generations", co.generations},
+                          {"seed", co.seed},
                           {"max_solver_time_s", co.max_solver_time_s}};
   std::ostringstream f;
   f << "Calibration: the paper's 15 published RMS values are matched with passive k1 = " << fmt(k1, 5)
@@ -129,8 +134,11 @@ void step_calibration(Run& r) {
   r.road.validate();
 
   r.p_passive = r.passive.model.defaults();
-  Table cal_table{"calibration", "Calibration: what the paper leaves unstated, identified from its own RMS tables",
-                  {"quantity", "value", "relative_standard_error", "note"}, {}, ""};
+  Table cal_table{"calibration",
+                  "Calibration: what the paper leaves unstated, identified from its own RMS tables",
+                  {"quantity", "value", "relative_standard_error", "note"},
+                  {},
+                  ""};
   json cal_json;
   if (!o.skip_calibration) {
     cal_json = calibrate_from_paper(r, cal_table);

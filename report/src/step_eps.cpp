@@ -56,8 +56,8 @@ std::string trend_finding(const std::vector<Block> (&blocks_per_k)[3]) {
   sg << "ε trends of the paper's parallel nonlinear design (equivalent linearisation, ε 0 → 1): ";
   for (int k = 0; k < 3; ++k) {
     const double ppm = blocks_per_k[k][0].back()[4];
-    sg << (k ? "; " : "") << paper::kOutputs[k] << " " << (ppm > 0 ? "rises" : "falls") << " by " << fmt(std::fabs(ppm), 3)
-       << " ppm (paper: " << claimed[k] << ")";
+    sg << (k ? "; " : "") << paper::kOutputs[k] << " " << (ppm > 0 ? "rises" : "falls") << " by "
+       << fmt(std::fabs(ppm), 3) << " ppm (paper: " << claimed[k] << ")";
   }
   sg << ". Whatever their signs, changes below a part per million cannot be what the paper's figures show.";
   return sg.str();
@@ -66,8 +66,9 @@ std::string trend_finding(const std::vector<Block> (&blocks_per_k)[3]) {
 Figure sweep_figure(const Layout& L, int k, int no, const std::vector<Block>& blocks) {
   Figure f;
   f.name = "fig" + std::to_string(no) + "_" + paper::kOutputs[k] + "_eps_" + L.key;
-  f.caption = std::string("Fig. ") + std::to_string(no) + ": RMS of " + paper::kLongNames[k] + " against ε (0…1) for the " +
-              L.key + " ISD, other parameters fixed at the paper's and at our nonlinear design; right: change from ε = 0 in "
+  f.caption = std::string("Fig. ") + std::to_string(no) + ": RMS of " + paper::kLongNames[k] +
+              " against ε (0…1) for the " + L.key +
+              " ISD, other parameters fixed at the paper's and at our nonlinear design; right: change from ε = 0 in "
               "parts per million.";
   f.width = 1200;
   f.height = 640;
@@ -82,12 +83,13 @@ Figure sweep_figure(const Layout& L, int k, int no, const std::vector<Block>& bl
   const std::string lo = "1:(($2-$3)" + sc + "):(($2+$3)" + sc + ")";
   a.extra.push_back("set key below maxrows 3 box");
   a.extra.push_back("set bmargin 10");
-  a.series = {{0, lo, "paper design, simulation 95 % band", "filledcurves fc rgb '#2ca02c' fs transparent solid 0.15 noborder"},
-              {0, "1:($2" + sc + ")", "paper design, simulation", "points pt 7 ps 0.6 lc rgb '#2ca02c'"},
-              {0, "1:($4" + sc + ")", "paper design, equivalent linearisation", "lines lw 1.5 lc rgb '#2ca02c'"},
-              {1, lo, "our design, simulation 95 % band", "filledcurves fc rgb '#d62728' fs transparent solid 0.15 noborder"},
-              {1, "1:($2" + sc + ")", "our design, simulation", "points pt 5 ps 0.6 lc rgb '#d62728'"},
-              {1, "1:($4" + sc + ")", "our design, equivalent linearisation", "lines lw 1.5 dt 2 lc rgb '#d62728'"}};
+  a.series = {
+      {0, lo, "paper design, simulation 95 % band", "filledcurves fc rgb '#2ca02c' fs transparent solid 0.15 noborder"},
+      {0, "1:($2" + sc + ")", "paper design, simulation", "points pt 7 ps 0.6 lc rgb '#2ca02c'"},
+      {0, "1:($4" + sc + ")", "paper design, equivalent linearisation", "lines lw 1.5 lc rgb '#2ca02c'"},
+      {1, lo, "our design, simulation 95 % band", "filledcurves fc rgb '#d62728' fs transparent solid 0.15 noborder"},
+      {1, "1:($2" + sc + ")", "our design, simulation", "points pt 5 ps 0.6 lc rgb '#d62728'"},
+      {1, "1:($4" + sc + ")", "our design, equivalent linearisation", "lines lw 1.5 dt 2 lc rgb '#d62728'"}};
   Panel b;
   b.title = "relative change from ε = 0";
   b.xlabel = "degree of nonlinearity ε (-)";
@@ -111,10 +113,12 @@ void step_eps_sweeps(Run& r) {
   for (int i = 0; i < r.z.sweep_points; ++i) eps.push_back(static_cast<double>(i) / (r.z.sweep_points - 1));
   sim::SimOptions sw_so = r.eval_so;
   sw_so.duration_s = r.z.sweep_duration_s;
-  Table sweep{"eps_sweep", "ε sweeps with the other parameters fixed",
+  Table sweep{"eps_sweep",
+              "ε sweeps with the other parameters fixed",
               {"layout", "design", "eps", "BA_sim", "BA_ci95", "SWS_sim", "SWS_ci95", "DTL_sim", "DTL_ci95", "BA_eql",
                "SWS_eql", "DTL_eql"},
-              {}, ""};
+              {},
+              ""};
   const int fig_of[3][2] = {{12, 13}, {14, 15}, {16, 17}};
   for (size_t li = 0; li < r.layouts.size(); ++li) {
     const auto& L = r.layouts[li];
@@ -126,8 +130,9 @@ void step_eps_sweeps(Run& r) {
     if (L.key == "parallel" && eps.size() > 1) r.findings.push_back(html_escape(trend_finding(blocks_per_k)));
     for (int k = 0; k < 3; ++k) r.figs.push_back(sweep_figure(L, k, fig_of[k][li], blocks_per_k[k]));
   }
-  sweep.note = "Simulation: rms_simulation_batch over all ε on one road realisation (seed " + std::to_string(r.o.seed) + ", " +
-               fmt(sw_so.duration_s, 3) + " s), so differences between ε values are not road noise. EqL: Gaussian "
+  sweep.note = "Simulation: rms_simulation_batch over all ε on one road realisation (seed " + std::to_string(r.o.seed) +
+               ", " + fmt(sw_so.duration_s, 3) +
+               " s), so differences between ε values are not road noise. EqL: Gaussian "
                "equivalent linearisation.";
   r.tables.push_back(sweep);
   // The largest effect of ε on any output, for the findings.

@@ -15,14 +15,17 @@ std::string linear_vs_nonlinear(const Layout& L) {
   std::ostringstream s;
   const double dJ = L.ours_nl.J_refined - L.ours_lin.J_refined;
   const bool infeasible = L.ours_nl.J_refined >= 100 || L.ours_lin.J_refined >= 100;
-  s << "Linear vs nonlinear (" << L.key << "): after GA and Ceres our best linear design has J = "
-    << fmt(L.ours_lin.J_refined, 7) << " (covariance) and our best nonlinear design J = " << fmt(L.ours_nl.J_refined, 7)
+  s << "Linear vs nonlinear (" << L.key
+    << "): after GA and Ceres our best linear design has J = " << fmt(L.ours_lin.J_refined, 7)
+    << " (covariance) and our best nonlinear design J = " << fmt(L.ours_nl.J_refined, 7)
     << " (equivalent linearisation), a difference of " << fmt(dJ, 3) << "; "
     << (infeasible ? "one optimum still carries the penalty, so this comparison is not meaningful."
         : std::fabs(dJ) < 1e-3 * L.ours_lin.J_refined
             ? "less than 0.1 % of J: the nonlinear spring brings no meaningful gain once both optimisations converge."
-        : dJ < 0 ? "the nonlinear optimum is lower by more than 0.1 % — compare the size of its cubic term before crediting ε."
-                 : "the linear optimum is lower by more than 0.1 %: the nonlinear optimisation did not converge as far.");
+        : dJ < 0
+            ? "the nonlinear optimum is lower by more than 0.1 % — compare the size of its cubic term before crediting "
+              "ε."
+            : "the linear optimum is lower by more than 0.1 %: the nonlinear optimisation did not converge as far.");
   return s.str();
 }
 
@@ -31,11 +34,15 @@ std::string convergence(const Layout& L) {
   g << "Convergence (" << L.key << "): the paper's GA budget (" << L.ours_lin.evaluations
     << " evaluations) reached J = " << fmt(L.ours_lin.J_ga, 6) << " (linear) and " << fmt(L.ours_nl.J_ga, 6)
     << " (nonlinear); Ceres from the GA's best reached " << fmt(L.ours_lin.J_refine_from_ga, 6) << " and "
-    << fmt(L.ours_nl.J_refine_from_ga, 6) << ", Ceres from the paper's designs " << fmt(L.ours_lin.J_refine_from_paper, 6)
-    << " and " << fmt(L.ours_nl.J_refine_from_paper, 6) << (L.ours_lin.refine_starts.size() > 2 ? ", the linear one from our nonlinear optimum's k1, b, c " + fmt(L.ours_lin.refine_starts[2].second, 6) : std::string())
-    << "; the lowest of each is our design. The paper's own designs score J = " << fmt(L.paper_lin.J, 6) << " (linear, exact) and "
-    << fmt(L.paper_nl.J, 6) << " ± " << fmt(L.paper_nl.J_ci95, 2)
-    << " (nonlinear, simulated with the passive design on the same road, 95 %) under our models; our nonlinear design simulated so scores "
+    << fmt(L.ours_nl.J_refine_from_ga, 6) << ", Ceres from the paper's designs "
+    << fmt(L.ours_lin.J_refine_from_paper, 6) << " and " << fmt(L.ours_nl.J_refine_from_paper, 6)
+    << (L.ours_lin.refine_starts.size() > 2
+            ? ", the linear one from our nonlinear optimum's k1, b, c " + fmt(L.ours_lin.refine_starts[2].second, 6)
+            : std::string())
+    << "; the lowest of each is our design. The paper's own designs score J = " << fmt(L.paper_lin.J, 6)
+    << " (linear, exact) and " << fmt(L.paper_nl.J, 6) << " ± " << fmt(L.paper_nl.J_ci95, 2)
+    << " (nonlinear, simulated with the passive design on the same road, 95 %) under our models; our nonlinear design "
+       "simulated so scores "
     << fmt(L.ours_nl.J, 6) << " ± " << fmt(L.ours_nl.J_ci95, 2) << ".";
   if (L.ours_lin.J_ga >= optim::Weights{}.penalty || L.ours_nl.J_ga >= optim::Weights{}.penalty)
     g << " With the paper's budget the GA's best " << (L.ours_lin.J_ga >= 100 ? "linear " : "")
@@ -78,10 +85,9 @@ std::string paper_designs_vs_ours(const Layout& L) {
   for (const auto& p : L.front) feasible += p.feasible ? 1 : 0;
   std::ostringstream d;
   d << "Paper's designs under our models (" << L.key << "): the largest difference from the paper's printed RMS is "
-    << pct(worst) << " % (" << worst_what << "). On the NSGA-II front (" << feasible << " feasible points; " << dropped_note(L)
-    << "), the paper's linear design is "
-    << (L.dominated[0] ? "dominated" : "not dominated") << ", its nonlinear design "
-    << (L.dominated[1] ? "dominated" : "not dominated") << "; our linear design is "
+    << pct(worst) << " % (" << worst_what << "). On the NSGA-II front (" << feasible << " feasible points; "
+    << dropped_note(L) << "), the paper's linear design is " << (L.dominated[0] ? "dominated" : "not dominated")
+    << ", its nonlinear design " << (L.dominated[1] ? "dominated" : "not dominated") << "; our linear design is "
     << (L.dominated[2] ? "dominated" : "not dominated") << ", our nonlinear design "
     << (L.dominated[3] ? "dominated" : "not dominated") << ".";
   return d.str();

@@ -51,9 +51,12 @@ void layout_panel(const Run& r, size_t li, int k, const Curves& c, const FreqGri
     for (const auto& p : found) {
       std::string paper_f;
       if (design == "paper, nonlinear")
-        paper_f = fmt(std::fabs(p.frequency_hz - pp.f_hz[k][0]) < std::fabs(p.frequency_hz - pp.f_hz[k][1])
-                          ? pp.f_hz[k][0] : pp.f_hz[k][1], 4);
-      peaks.rows.push_back({L.key, design, method, paper::kOutputs[k], fmt(p.frequency_hz, 4), fmt(p.magnitude, 4), paper_f});
+        paper_f =
+            fmt(std::fabs(p.frequency_hz - pp.f_hz[k][0]) < std::fabs(p.frequency_hz - pp.f_hz[k][1]) ? pp.f_hz[k][0]
+                                                                                                      : pp.f_hz[k][1],
+                4);
+      peaks.rows.push_back(
+          {L.key, design, method, paper::kOutputs[k], fmt(p.frequency_hz, 4), fmt(p.magnitude, 4), paper_f});
       if (mark) pk.push_back({p.frequency_hz, p.magnitude});
     }
   };
@@ -87,8 +90,11 @@ void layout_panel(const Run& r, size_t li, int k, const Curves& c, const FreqGri
 
 void step_frequency(Run& r) {
   r.log("frequency responses (linear and harmonic balance) and resonance peaks");
-  Table peaks{"resonance_peaks", "Resonance peaks of the frequency responses",
-              {"layout", "design", "method", "output", "peak_hz", "magnitude", "paper_peak_hz"}, {}, ""};
+  Table peaks{"resonance_peaks",
+              "Resonance peaks of the frequency responses",
+              {"layout", "design", "method", "output", "peak_hz", "magnitude", "paper_peak_hz"},
+              {},
+              ""};
   FreqGrid g;
   g.fr = sim::log_space(0.1, 30.0, r.z.freq_points);
   g.fr_hb = sim::log_space(0.1, 30.0, std::max(10, r.z.freq_points / 8));
@@ -101,7 +107,8 @@ void step_frequency(Run& r) {
     f.height = 640;
     f.caption = std::string("Fig. ") + std::to_string(9 + k) + ": frequency response of " + paper::kLongNames[k] +
                 " per unit road amplitude, (a) parallel, (b) series ISD; linear method for every design, harmonic "
-                "balance (road amplitude " + fmt(g.fo.amplitude_m, 2) + " m) for our nonlinear design; ▲ resonance peaks.";
+                "balance (road amplitude " +
+                fmt(g.fo.amplitude_m, 2) + " m) for our nonlinear design; ▲ resonance peaks.";
     f.width = 1200;
     for (size_t li = 0; li < r.layouts.size(); ++li) layout_panel(r, li, k, cs[li], g, f, peaks);
     r.figs.push_back(f);

@@ -21,10 +21,12 @@ namespace {
 
 std::string figure_html(const Run& r, const Figure& f) {
   std::ostringstream h;
-  h << "<figure id=\"" << f.name << "\"><img alt=\"" << html_escape(f.caption) << "\" width=\"" << f.width << "\" height=\""
-    << f.height << "\" src=\"data:image/png;base64," << base64_file(r.dir / "figures" / (f.name + ".png")) << "\">"
-    << "<figcaption>" << html_escape(f.caption) << " <a href=\"figures/" << f.name << ".svg\">SVG</a> · <a href=\"figures/"
-    << f.name << ".png\">PNG</a> · <a href=\"figures/src/" << f.name << ".gp\">gnuplot script</a></figcaption></figure>\n";
+  h << "<figure id=\"" << f.name << "\"><img alt=\"" << html_escape(f.caption) << "\" width=\"" << f.width
+    << "\" height=\"" << f.height << "\" src=\"data:image/png;base64,"
+    << base64_file(r.dir / "figures" / (f.name + ".png")) << "\">"
+    << "<figcaption>" << html_escape(f.caption) << " <a href=\"figures/" << f.name
+    << ".svg\">SVG</a> · <a href=\"figures/" << f.name << ".png\">PNG</a> · <a href=\"figures/src/" << f.name
+    << ".gp\">gnuplot script</a></figcaption></figure>\n";
   return h.str();
 }
 
@@ -43,9 +45,9 @@ void sections(const Run& r, std::ostringstream& h) {
     if (t.name.rfind("calibration", 0) == 0) h << table_html(t);
   h << figures_with(r, "fig02_");
   h << "<h2 id=\"baseline\">2. Passive baseline</h2>\n" << table_html(r.table("passive"));
-  h << "<h2 id=\"tables\">3. Tables 3, 4 and 5</h2>\n" << table_html(r.table("table3_designs"))
-    << table_html(r.table("table4_parallel")) << table_html(r.table("table5_series"))
-    << table_html(r.table("cubic_term"));
+  h << "<h2 id=\"tables\">3. Tables 3, 4 and 5</h2>\n"
+    << table_html(r.table("table3_designs")) << table_html(r.table("table4_parallel"))
+    << table_html(r.table("table5_series")) << table_html(r.table("cubic_term"));
   h << "<h2 id=\"time\">4. Time histories (Figs. 3–8)</h2>\n";
   for (int n = 3; n <= 8; ++n) h << figures_with(r, "fig0" + std::to_string(n) + "_");
   h << "<h2 id=\"frequency\">5. Frequency responses (Figs. 9–11)</h2>\n";
@@ -78,8 +80,8 @@ void step_html(Run& r) {
   h << "</ul>\n";
   sections(r, h);
   h << "<h2 id=\"settings\">8. Settings</h2>\n<p class=\"meta\">Models: passive — " << html_escape(r.passive.source)
-    << "; parallel_isd — " << html_escape(r.layouts[0].lm.source) << "; series_isd — " << html_escape(r.layouts[1].lm.source)
-    << ". Tools: " << html_escape(r.gnuplot_version) << "; ";
+    << "; parallel_isd — " << html_escape(r.layouts[0].lm.source) << "; series_isd — "
+    << html_escape(r.layouts[1].lm.source) << ". Tools: " << html_escape(r.gnuplot_version) << "; ";
   for (const auto& [k, v] : build_versions()) h << html_escape(k) << " " << html_escape(v) << "; ";
   h << "threads " << r.threads << ".</p>\n</body></html>\n";
   std::ofstream os(r.dir / "report.html");
@@ -96,11 +98,17 @@ ReproduceResult step_summary(Run& r) {
   result.elapsed_s = r.log.elapsed();
   summary["versions"] = build_versions();
   summary["versions"]["gnuplot"] = r.gnuplot_version;
-  summary["sizes"] = {{"ga_population", z.ga_population}, {"ga_generations", z.ga_generations},
-                      {"nsga2_population", z.nsga_population}, {"nsga2_generations", z.nsga_generations},
-                      {"calibration_population", z.cal_population}, {"calibration_generations", z.cal_generations},
-                      {"eval_duration_s", z.eval_duration_s}, {"sweep_duration_s", z.sweep_duration_s},
-                      {"sweep_points", z.sweep_points}, {"freq_points", z.freq_points}, {"dt_s", z.dt_s}};
+  summary["sizes"] = {{"ga_population", z.ga_population},
+                      {"ga_generations", z.ga_generations},
+                      {"nsga2_population", z.nsga_population},
+                      {"nsga2_generations", z.nsga_generations},
+                      {"calibration_population", z.cal_population},
+                      {"calibration_generations", z.cal_generations},
+                      {"eval_duration_s", z.eval_duration_s},
+                      {"sweep_duration_s", z.sweep_duration_s},
+                      {"sweep_points", z.sweep_points},
+                      {"freq_points", z.freq_points},
+                      {"dt_s", z.dt_s}};
   summary["figures"] = json::array();
   for (const auto& f : r.figs) summary["figures"].push_back(f.name);
   summary["tables"] = json::array();

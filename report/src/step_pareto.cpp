@@ -13,12 +13,14 @@ std::string dropped_note(const Layout& L) {
     if (!p.feasible) ++infeasible_front;
   std::uint64_t n = 0;
   for (const auto& [reason, count] : why) n += count;
-  std::string s = "Dropped (" + L.key + "): " + std::to_string(n + infeasible_front) + " infeasible of the final population of " +
-                  std::to_string(L.nsga_population);
+  std::string s = "Dropped (" + L.key + "): " + std::to_string(n + infeasible_front) +
+                  " infeasible of the final population of " + std::to_string(L.nsga_population);
   // The whole search's refusals (unstable, untrustworthy…), which never reach the final population.
   std::string refused;
-  for (const auto& [reason, count] : L.nsga_refused) refused += (refused.empty() ? "" : ", ") + std::to_string(count) + " " + reason;
-  if (!refused.empty()) refused = "; of the search's " + std::to_string(L.nsga_evaluations) + " scorings the analysis refused " + refused;
+  for (const auto& [reason, count] : L.nsga_refused)
+    refused += (refused.empty() ? "" : ", ") + std::to_string(count) + " " + reason;
+  if (!refused.empty())
+    refused = "; of the search's " + std::to_string(L.nsga_evaluations) + " scorings the analysis refused " + refused;
   if (n + infeasible_front == 0) return s + refused + ".";
   s += " (";
   bool first = true;
@@ -26,7 +28,8 @@ std::string dropped_note(const Layout& L) {
     s += (first ? "" : ", ") + std::to_string(count) + " " + reason;
     first = false;
   }
-  if (infeasible_front) s += std::string(first ? "" : ", ") + std::to_string(infeasible_front) + " non-dominated but infeasible";
+  if (infeasible_front)
+    s += std::string(first ? "" : ", ") + std::to_string(infeasible_front) + " non-dominated but infeasible";
   return s + ")" + refused + ".";
 }
 
@@ -54,8 +57,12 @@ Figure pareto_figure(const Run& r, const Layout& L, int no, Table& pt) {
       front.push_back({p.rms[0], p.rms[1] * 1000, p.rms[2]});
       ++shown;
     }
-    const auto get = [&](const char* n) { const auto it = p.params.find(n); return it == p.params.end() ? NAN : it->second; };
-    pt.rows.push_back({L.key, fmt(get("k1")), fmt(get("b")), fmt(get("c")), fmt(p.rms[0]), fmt(p.rms[1]), fmt(p.rms[2]), fmt(p.J)});
+    const auto get = [&](const char* n) {
+      const auto it = p.params.find(n);
+      return it == p.params.end() ? NAN : it->second;
+    };
+    pt.rows.push_back(
+        {L.key, fmt(get("k1")), fmt(get("b")), fmt(get("c")), fmt(p.rms[0]), fmt(p.rms[1]), fmt(p.rms[2]), fmt(p.J)});
   }
   f.caption += " Shown: the " + std::to_string(shown) + " of " + std::to_string(feasible) +
                " feasible front members within 25 % of passive in every output (all are in pareto.csv). " +
@@ -86,12 +93,18 @@ Figure pareto_figure(const Run& r, const Layout& L, int no, Table& pt) {
 }  // namespace
 
 void step_pareto(Run& r) {
-  Table pt{"pareto", "NSGA-II Pareto fronts (linear spring, covariance)", {"layout", "k1", "b", "c", "BA", "SWS", "DTL", "J"}, {}, ""};
+  Table pt{"pareto",
+           "NSGA-II Pareto fronts (linear spring, covariance)",
+           {"layout", "k1", "b", "c", "BA", "SWS", "DTL", "J"},
+           {},
+           ""};
   int no = 18;
   for (const auto& L : r.layouts) r.figs.push_back(pareto_figure(r, L, no++, pt));
-  pt.note = "pagmo2 NSGA-II, population " + std::to_string(r.z.nsga_population) + ", " + std::to_string(r.z.nsga_generations) +
-            " generations, seeded; objectives the three RMS ratios to the passive design, each + 100 for a design worse "
-            "than passive in any output (so any feasible design dominates it). Feasible members only.";
+  pt.note =
+      "pagmo2 NSGA-II, population " + std::to_string(r.z.nsga_population) + ", " +
+      std::to_string(r.z.nsga_generations) +
+      " generations, seeded; objectives the three RMS ratios to the passive design, each + 100 for a design worse "
+      "than passive in any output (so any feasible design dominates it). Feasible members only.";
   for (const auto& L : r.layouts) pt.note += " " + dropped_note(L);
   r.tables.push_back(pt);
 }

@@ -54,14 +54,16 @@ void layout_time_figures(Run& r, const Layout& L, const sim::SimOptions& th_so, 
     Panel p;
     p.title = std::string(paper::kOutputs[k]) + ", " + L.key + " ISD";
     p.xlabel = "time t (s)";
-    p.ylabel = k == 0 ? "body acceleration (m/s^2)" : k == 1 ? "suspension working space (mm)" : "dynamic tyre load (N)";
+    p.ylabel = k == 0   ? "body acceleration (m/s^2)"
+               : k == 1 ? "suspension working space (mm)"
+                        : "dynamic tyre load (N)";
     p.extra.push_back("set xrange [" + fmt(r.z.window_from_s) + ":" + fmt(r.z.window_to_s) + "]");
     f.blocks.resize(1);
     const size_t n = std::min({th_pass.t.size(), th_lin.t.size(), th_nl.t.size()});
     for (size_t i = 0; i < n; ++i) {
       if (th_pass.t[i] < r.z.window_from_s - 1e-9 || th_pass.t[i] > r.z.window_to_s + 1e-9) continue;
-      f.blocks[0].push_back({th_pass.t[i], scale * th_pass.y[pidx[k]][i], scale * th_lin.y[idx[k]][i],
-                             scale * th_nl.y[idx[k]][i]});
+      f.blocks[0].push_back(
+          {th_pass.t[i], scale * th_pass.y[pidx[k]][i], scale * th_lin.y[idx[k]][i], scale * th_nl.y[idx[k]][i]});
     }
     p.series = {{0, "1:2", "passive", kPassiveStyle},
                 {0, "1:3", "linear ISD (ours)", kLinearStyle},
@@ -73,10 +75,12 @@ void layout_time_figures(Run& r, const Layout& L, const sim::SimOptions& th_so, 
 
 /// The cubic-term table and its finding (rows: parallel paper, parallel ours, series paper, series ours).
 void cubic_term(Run& r) {
-  Table cubic{"cubic_term", "Size of the cubic spring term against the linear one",
+  Table cubic{"cubic_term",
+              "Size of the cubic spring term against the linear one",
               {"layout", "design", "k1", "eps", "k3", "sws_rms_m", "max_abs_sws_m", "rms_cubic_over_rms_linear",
                "gaussian_prediction"},
-              {}, ""};
+              {},
+              ""};
   const sim::SimOptions cubic_so = r.eval_so;  // long history: the ratio is a sixth-moment statistic
   for (const auto& L : r.layouts) {
     const Model& m = L.lm.model;
@@ -88,7 +92,8 @@ void cubic_term(Run& r) {
       const CubicSize c = cubic_size(th, sws, k1, eps, k3);
       cubic.rows.push_back({L.key, d->label, fmt(k1), fmt(eps, 4), fmt(k3, 4), fmt(c.sws_rms, 4), fmt(c.max_abs_x, 4),
                             fmt(c.measured, 3), fmt(c.gaussian, 3)});
-      r.summary["cubic_term"][L.key][d->label] = {{"ratio", c.measured}, {"gaussian", c.gaussian}, {"sws_rms", c.sws_rms}};
+      r.summary["cubic_term"][L.key][d->label] = {
+          {"ratio", c.measured}, {"gaussian", c.gaussian}, {"sws_rms", c.sws_rms}};
     }
   }
   cubic.note = "RMS(eps·k3·x³)/RMS(k1·x) along a simulated deflection history x(t) (" + fmt(cubic_so.duration_s, 3) +
@@ -116,8 +121,9 @@ void road_figure(Run& r) {
   const std::vector<double> q = sim::road_profile(road, static_cast<size_t>(T / dt) + 1, dt, r.o.seed);
   Figure f;
   f.name = "fig02_road";
-  f.caption = "Fig. 2: road input — a realisation of the filtered white-noise road (seed " + std::to_string(r.o.seed) +
-              ") and its one-sided PSD against ISO 8608's Gd(n) = G0 (n/n0)^−2 (converted to time frequency, divided by v).";
+  f.caption =
+      "Fig. 2: road input — a realisation of the filtered white-noise road (seed " + std::to_string(r.o.seed) +
+      ") and its one-sided PSD against ISO 8608's Gd(n) = G0 (n/n0)^−2 (converted to time frequency, divided by v).";
   f.width = 1200;
   f.blocks.resize(2);
   for (size_t i = 0; i < q.size(); i += 5) f.blocks[0].push_back({static_cast<double>(i) * dt, 1000.0 * q[i]});

@@ -22,11 +22,16 @@ namespace isd::sim {
 // ------------------------------------------------------------------------------------------------
 const char* to_string(Status s) {
   switch (s) {
-    case Status::Ok: return "ok";
-    case Status::Inadmissible: return "inadmissible";
-    case Status::Unstable: return "unstable";
-    case Status::Diverged: return "diverged";
-    case Status::Unsupported: return "unsupported";
+    case Status::Ok:
+      return "ok";
+    case Status::Inadmissible:
+      return "inadmissible";
+    case Status::Unstable:
+      return "unstable";
+    case Status::Diverged:
+      return "diverged";
+    case Status::Unsupported:
+      return "unsupported";
   }
   return "unknown";
 }
@@ -42,9 +47,12 @@ RmsMethod parse_rms_method(const std::string& name) {
 
 const char* to_string(RmsMethod m) {
   switch (m) {
-    case RmsMethod::Covariance: return "covariance";
-    case RmsMethod::Simulation: return "simulation";
-    case RmsMethod::EquivalentLinearization: return "equivalent-linearization";
+    case RmsMethod::Covariance:
+      return "covariance";
+    case RmsMethod::Simulation:
+      return "simulation";
+    case RmsMethod::EquivalentLinearization:
+      return "equivalent-linearization";
   }
   return "unknown";
 }
@@ -52,9 +60,12 @@ const char* to_string(RmsMethod m) {
 RmsResult rms(const Model& model, const std::vector<double>& p, const RoadSpec& road, RmsMethod method,
               const SimOptions& sim, const EqlOptions& eql) {
   switch (method) {
-    case RmsMethod::Covariance: return rms_covariance(model, p, road);
-    case RmsMethod::Simulation: return rms_simulation(model, p, road, sim);
-    case RmsMethod::EquivalentLinearization: return rms_equivalent_linearization(model, p, road, eql);
+    case RmsMethod::Covariance:
+      return rms_covariance(model, p, road);
+    case RmsMethod::Simulation:
+      return rms_simulation(model, p, road, sim);
+    case RmsMethod::EquivalentLinearization:
+      return rms_equivalent_linearization(model, p, road, eql);
   }
   throw std::invalid_argument("rms: unknown method");
 }
@@ -105,7 +116,8 @@ bool prepare_into(const Model& model, const double* p, double* cache, RmsMethod 
 
 void mark_white_outputs(const Model& model, const double* D, RmsResult& r) {
   for (int o = 0; o < model.n_outputs(); ++o) {
-    const bool uses_rate = model->output_input_order[o] >= 1 || (D != nullptr && (D[o * 3 + 1] != 0 || D[o * 3 + 2] != 0));
+    const bool uses_rate =
+        model->output_input_order[o] >= 1 || (D != nullptr && (D[o * 3 + 1] != 0 || D[o * 3 + 2] != 0));
     if (!uses_rate) continue;
     r.rms[o] = std::numeric_limits<double>::infinity();
     if (!r.ci95.empty()) r.ci95[o] = std::numeric_limits<double>::infinity();

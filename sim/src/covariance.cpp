@@ -22,13 +22,13 @@ namespace {
 template <int MaxN>
 struct Covariance : LA<MaxN> {
   using Base = LA<MaxN>;
-  using typename Base::Aug;
-  using typename Base::LyapunovFactor;
-  using typename Base::Mat;
   using Base::augment;
   using Base::output_rms;
   using Base::solve_stationary;
   using Base::stationary;
+  using typename Base::Aug;
+  using typename Base::LyapunovFactor;
+  using typename Base::Mat;
 
   static RmsResult covariance(const Model& model, const double* p, const double* cache, const RoadSpec& road) {
     Aug aug;
@@ -43,8 +43,8 @@ struct Covariance : LA<MaxN> {
   ///   A dP + dP Aᵀ + (dA P + P dAᵀ + db bᵀ + b dbᵀ) = 0,
   /// one more solve with the factorisation of the first; then d var_o = 2 dc_o P c_oᵀ + c_o dP c_oᵀ
   /// and d rms_o = d var_o / (2 rms_o). The RMS values are covariance()'s, bit for bit (same calls).
-  static RmsGradient covariance_gradient(const Model& model, const double* p, const double* cache,
-                                         const RoadSpec& road, const std::vector<int>& wrt) {
+  static RmsGradient covariance_gradient(const Model& model, const double* p, const double* cache, const RoadSpec& road,
+                                         const std::vector<int>& wrt) {
     const int n = model.n_states(), ny = model.n_outputs(), np = model.n_params();
     const int nw = static_cast<int>(wrt.size());
     RmsGradient out;
@@ -126,8 +126,9 @@ struct Covariance : LA<MaxN> {
       for (int j = 0; j < m; ++j) DP[static_cast<size_t>(n * m + j)] = 0.0;
       for (int i = 0, q = 0; i < m; ++i)
         for (int j = i; j < m; ++j, ++q)
-          rhs[static_cast<size_t>(q)] = -(DP[static_cast<size_t>(i * m + j)] + DP[static_cast<size_t>(j * m + i)] +
-                                          db[static_cast<size_t>(i)] * aug.b(j) + aug.b(i) * db[static_cast<size_t>(j)]);
+          rhs[static_cast<size_t>(q)] =
+              -(DP[static_cast<size_t>(i * m + j)] + DP[static_cast<size_t>(j * m + i)] +
+                db[static_cast<size_t>(i)] * aug.b(j) + aug.b(i) * db[static_cast<size_t>(j)]);
       if (!F.solve_packed(rhs.data())) {
         r = failure(r.method, Status::Unstable,
                     "the covariance sensitivity of '" + model.name() + "' by " + model->param_names[k] +
@@ -196,10 +197,9 @@ RmsGradient rms_covariance_gradient(const Model& model, const std::vector<double
   if (!prepare_into(model, p.data(), s.cache.data(), RmsMethod::Covariance, out.value)) return out;
   const double* cache = s.cache.data();
   if (road.white_velocity()) return white_velocity_covariance_gradient(model, p.data(), cache, road, ks);  // f0 = 0
-  return with_linear_algebra(
-      model, [&](auto la) {
-        return Covariance<decltype(la)::kMaxN>::covariance_gradient(model, p.data(), cache, road, ks);
-      });
+  return with_linear_algebra(model, [&](auto la) {
+    return Covariance<decltype(la)::kMaxN>::covariance_gradient(model, p.data(), cache, road, ks);
+  });
 }
 
 }  // namespace isd::sim

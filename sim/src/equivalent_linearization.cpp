@@ -22,13 +22,13 @@ namespace {
 template <int MaxN>
 struct EquivalentLinearization : LA<MaxN> {
   using Base = LA<MaxN>;
-  using typename Base::Aug;
-  using typename Base::LyapunovFactor;
-  using typename Base::Mat;
   using Base::augment;
   using Base::output_rms;
   using Base::solve_stationary;
   using Base::stationary;
+  using typename Base::Aug;
+  using typename Base::LyapunovFactor;
+  using typename Base::Mat;
 
   /// Gaussian statistical linearisation: with z ~ N(0, P), A_eq = E[∂f/∂x], B_eq = E[∂f/∂u],
   /// C_eq = E[∂h/∂x], D_eq = E[∂h/∂u], by the 2m-point rule z = ±√m S e_i (S Sᵀ = P): it matches the
@@ -124,10 +124,9 @@ RmsResult rms_equivalent_linearization(const Model& model, const std::vector<dou
   if (!road_order_supported(model, method, out)) return out;
   std::vector<double> cache(static_cast<size_t>(std::max(model->n_cache, 1)));
   if (!prepare_into(model, p.data(), cache.data(), method, out)) return out;
-  return with_linear_algebra(
-      model, [&](auto la) {
-        return EquivalentLinearization<decltype(la)::kMaxN>::equivalent(model, p.data(), cache.data(), road, options);
-      });
+  return with_linear_algebra(model, [&](auto la) {
+    return EquivalentLinearization<decltype(la)::kMaxN>::equivalent(model, p.data(), cache.data(), road, options);
+  });
 }
 
 }  // namespace isd::sim

@@ -170,9 +170,7 @@ Spectrum spectrum(const Linearisation& lin) {
   return s;
 }
 
-std::string eigen_text(cd l) {
-  return fmt(l.real()) + (l.imag() < 0 ? " - " : " + ") + fmt(std::abs(l.imag())) + "j";
-}
+std::string eigen_text(cd l) { return fmt(l.real()) + (l.imag() < 0 ? " - " : " + ") + fmt(std::abs(l.imag())) + "j"; }
 
 void validate_frequencies(const std::vector<double>& f_hz) {
   if (f_hz.empty()) throw std::invalid_argument("frequency response: no frequencies given");
@@ -187,10 +185,12 @@ void validate_options(const FreqOptions& o) {
     throw std::invalid_argument("frequency response: amplitude must be finite and > 0, got " + fmt(o.amplitude_m));
   if (o.dwell_settle_periods < 0)
     throw std::invalid_argument("frequency response: dwell_settle_periods must be >= 0 (0: automatic)");
-  if (o.dwell_measure_periods < 1) throw std::invalid_argument("frequency response: dwell_measure_periods must be >= 1");
+  if (o.dwell_measure_periods < 1)
+    throw std::invalid_argument("frequency response: dwell_measure_periods must be >= 1");
   if (o.steps_per_period < 8) throw std::invalid_argument("frequency response: steps_per_period must be >= 8");
   if (o.harmonic_samples < 8)
-    throw std::invalid_argument("frequency response: harmonic_samples must be >= 8 (fewer alias the cubic's third harmonic)");
+    throw std::invalid_argument(
+        "frequency response: harmonic_samples must be >= 8 (fewer alias the cubic's third harmonic)");
 }
 
 // Summarises the frequencies at which a nonlinear method failed: the status is not Ok, the
@@ -349,7 +349,8 @@ class HarmonicBalance {
 };
 
 FreqResult run_harmonic_balance(const Model& model, const Prepared& prep, const Linearisation& lin,
-                                const Spectrum& spec, const std::vector<double>& f_hz, const FreqOptions& opt, FreqResult r) {
+                                const Spectrum& spec, const std::vector<double>& f_hz, const FreqOptions& opt,
+                                FreqResult r) {
   const int n = lin.n, ny = lin.ny;
   HessenbergSolver lsolve(lin);
   HarmonicBalance hb(model, prep, opt.amplitude_m, opt.harmonic_samples);
@@ -470,14 +471,14 @@ FreqResult run_sine_dwell(const Model& model, const Prepared& prep, const Linear
     const double period = 1.0 / f;
     // Integer steps per period keep the projection over whole periods exact (rectangle rule on a
     // periodic integrand), and the step is small enough for the fastest mode.
-    const int steps = static_cast<int>(std::max<double>(
-        opt.steps_per_period, std::ceil(period * spec.max_abs / kDwellMaxStepTimesLambda)));
+    const int steps = static_cast<int>(
+        std::max<double>(opt.steps_per_period, std::ceil(period * spec.max_abs / kDwellMaxStepTimesLambda)));
     const double h = period / steps;
     int settle = opt.dwell_settle_periods;
     if (settle == 0) {
       const double t_settle = kDwellDecayTimeConstants / std::max(spec.slowest_decay, 1e-12);
-      settle = static_cast<int>(std::clamp(std::ceil(t_settle / period), double(kDwellMinSettlePeriods),
-                                           double(kDwellMaxSettlePeriods)));
+      settle = static_cast<int>(
+          std::clamp(std::ceil(t_settle / period), double(kDwellMinSettlePeriods), double(kDwellMaxSettlePeriods)));
     }
     const long total = static_cast<long>(settle + opt.dwell_measure_periods) * steps;
     const long measure_from = static_cast<long>(settle) * steps;
@@ -566,9 +567,12 @@ FreqMethod parse_freq_method(const std::string& name) {
 
 const char* to_string(FreqMethod m) {
   switch (m) {
-    case FreqMethod::Linear: return "linear";
-    case FreqMethod::HarmonicBalance: return "harmonic-balance";
-    case FreqMethod::SineDwell: return "sine-dwell";
+    case FreqMethod::Linear:
+      return "linear";
+    case FreqMethod::HarmonicBalance:
+      return "harmonic-balance";
+    case FreqMethod::SineDwell:
+      return "sine-dwell";
   }
   return "unknown";
 }
@@ -655,8 +659,10 @@ FreqResult freq_response(const Model& model, const std::vector<double>& p, const
       }
       return r;
     }
-    case FreqMethod::HarmonicBalance: return run_harmonic_balance(model, prep, lin, spec, f_hz, options, std::move(r));
-    case FreqMethod::SineDwell: return run_sine_dwell(model, prep, lin, spec, f_hz, options, std::move(r));
+    case FreqMethod::HarmonicBalance:
+      return run_harmonic_balance(model, prep, lin, spec, f_hz, options, std::move(r));
+    case FreqMethod::SineDwell:
+      return run_sine_dwell(model, prep, lin, spec, f_hz, options, std::move(r));
   }
   throw std::invalid_argument("frequency response: unknown method");
 }

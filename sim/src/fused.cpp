@@ -112,9 +112,9 @@ void run_batch_fused(const Model& model, const double* cache, std::size_t cnt, c
         [&](std::uint64_t off, std::uint64_t seg, long rec) {
           // The kernel sets members that leave the bounds aside itself (alive, fail_step).
           std::copy(alive.begin(), alive.end(), alive_before.begin());
-          const std::uint64_t r = kernel(cnt, cache, x.data(), &q, noise.data() + off, static_cast<size_t>(seg), P.h, P.a,
-                                         P.g, blowup, alive.data(), fail.data(), rec >= 0 ? sy.data() : nullptr,
-                                         rec >= 0 ? sy2.data() : nullptr);
+          const std::uint64_t r =
+              kernel(cnt, cache, x.data(), &q, noise.data() + off, static_cast<size_t>(seg), P.h, P.a, P.g, blowup,
+                     alive.data(), fail.data(), rec >= 0 ? sy.data() : nullptr, rec >= 0 ? sy2.data() : nullptr);
           const double tr = static_cast<double>(P.transient) * P.h;
           for (size_t m = 0; m < cnt; ++m) {
             if (!alive_before[m] || alive[m]) continue;

@@ -33,8 +33,10 @@ struct TrustedSolve {
   PreciseLyapunov<long double> ld;
   PreciseLyapunov<__float128> qd;
   void dvar(const double* dA, const double* db, const double* dC, double* out) const {
-    if (level == 1) ld.dvar(dA, db, dC, out);
-    else qd.dvar(dA, db, dC, out);
+    if (level == 1)
+      ld.dvar(dA, db, dC, out);
+    else
+      qd.dvar(dA, db, dC, out);
   }
 };
 
@@ -178,8 +180,8 @@ struct LA {
     Mat A, C;
     Vec b;
   };
-  static void augment(int n, int ny, const double* A, const double* B, const double* C, const double* D,
-                      double a, double g, int input_order, Aug& out) {
+  static void augment(int n, int ny, const double* A, const double* B, const double* C, const double* D, double a,
+                      double g, int input_order, Aug& out) {
     const int m = n + 1;
     out.A.setZero(m, m);
     out.b.setZero(m);
@@ -208,9 +210,11 @@ struct LA {
     const std::complex<double> bad = rightmost_eigenvalue(aug.A);
     std::string msg = std::string(what) + " of '" + model.name() + "' is not asymptotically stable: eigenvalue " +
                       format_complex(bad) + " has Re >= 0";
-    if (bad.real() < 0) msg = std::string(what) + " of '" + model.name() +
-                              "' is numerically marginal: the Lyapunov equation has no positive definite solution "
-                              "(rightmost eigenvalue " + format_complex(bad) + ")";
+    if (bad.real() < 0)
+      msg = std::string(what) + " of '" + model.name() +
+            "' is numerically marginal: the Lyapunov equation has no positive definite solution "
+            "(rightmost eigenvalue " +
+            format_complex(bad) + ")";
     out = failure(method, Status::Unstable, msg);
     return false;
   }
@@ -272,7 +276,8 @@ struct LA {
                                 KronView<double>{f.N, f.LU.data(), f.piv.data()}, skip, var, err, kappa);
         bool all = true;
         for (int o = 0; o < ny; ++o)
-          all = all && (skip[static_cast<size_t>(o)] || variance_trusted(var[static_cast<size_t>(o)], err[static_cast<size_t>(o)]));
+          all = all && (skip[static_cast<size_t>(o)] ||
+                        variance_trusted(var[static_cast<size_t>(o)], err[static_cast<size_t>(o)]));
         if (all) return finish(model, cache, P, r);
       }
     }
@@ -302,7 +307,8 @@ struct LA {
         for (int j = 0; j < m; ++j) P(i, j) = static_cast<double>(pl.P[static_cast<size_t>(i * m + j)]);
       bool all = true;
       for (int o = 0; o < ny; ++o)
-        all = all && (skip[static_cast<size_t>(o)] || variance_trusted(pl.var[static_cast<size_t>(o)], pl.err[static_cast<size_t>(o)]));
+        all = all && (skip[static_cast<size_t>(o)] ||
+                      variance_trusted(pl.var[static_cast<size_t>(o)], pl.err[static_cast<size_t>(o)]));
       return all;
     };
     bool stable = false;
@@ -321,8 +327,8 @@ struct LA {
       std::ostringstream os;
       os << "the linearisation of '" << model.name()
          << "' is numerically marginal: the Lyapunov equation has no positive definite solution even in quadruple "
-            "precision (rightmost eigenvalue " << format_complex(bad) << ", stability margin |Re λ_slow|/|λ_fast| = "
-         << margin << ")";
+            "precision (rightmost eigenvalue "
+         << format_complex(bad) << ", stability margin |Re λ_slow|/|λ_fast| = " << margin << ")";
       r = failure(r.method, Status::Unstable, os.str());
       return false;
     }
@@ -349,11 +355,12 @@ struct LA {
     if (!r.ok()) {
       std::ostringstream os;
       os.precision(3);
-      os << "the covariance of '" << model.name() << "' is ill-conditioned (stability margin |Re λ_slow|/|λ_fast| = "
-         << margin << "): ";
+      os << "the covariance of '" << model.name()
+         << "' is ill-conditioned (stability margin |Re λ_slow|/|λ_fast| = " << margin << "): ";
       bool first = true;
       for (int o = 0; o < ny; ++o)
-        if (std::isnan(r.rms[static_cast<size_t>(o)])) os << (first ? "" : ", ") << model->output_names[o], first = false;
+        if (std::isnan(r.rms[static_cast<size_t>(o)]))
+          os << (first ? "" : ", ") << model->output_names[o], first = false;
       os << " cannot be computed to " << kVarianceTolerance / 2 << " relative; use --method simulation";
       r.message = os.str();
     }

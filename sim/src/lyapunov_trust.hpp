@@ -133,7 +133,8 @@ void variance_errors(int m, const T* A, const T* b, const T* C, int ny, const T*
   F.lu_abs(x.data(), rho.data());
   const T gamma = T(2 * N + 4) * u;  // γ_N with room for the two right-hand sides' forming
   for (int i = 0, k = 0; i < m; ++i)
-    for (int j = i; j < m; ++j, ++k) rho[static_cast<size_t>(k)] = gamma * rho[static_cast<size_t>(k)] + u * tabs(b[i] * b[j]);
+    for (int j = i; j < m; ++j, ++k)
+      rho[static_cast<size_t>(k)] = gamma * rho[static_cast<size_t>(k)] + u * tabs(b[i] * b[j]);
   // ‖M‖₁ ≤ ‖|L||U|‖₁ and Hager's ‖M⁻¹‖₁: κ₁ decides whether z (and the bound) means anything.
   std::vector<T> lsum(static_cast<size_t>(N), T(0));
   for (int k = 0; k < N; ++k) {

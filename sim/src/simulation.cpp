@@ -34,8 +34,8 @@ bool plan_simulation(const Model& model, const RoadSpec& road, const SimOptions&
   if (steps + steps_transient > static_cast<double>(o.max_steps)) {
     std::ostringstream os;
     os << "simulation of '" << model.name() << "' needs " << steps + steps_transient
-       << " RK4 steps (transient + duration at dt = " << o.dt_s << " s), over the step budget max_steps = "
-       << o.max_steps;
+       << " RK4 steps (transient + duration at dt = " << o.dt_s
+       << " s), over the step budget max_steps = " << o.max_steps;
     out = failure(RmsMethod::Simulation, Status::Unsupported, os.str());
     return false;
   }
@@ -183,15 +183,33 @@ RmsResult run_scalar_dispatch(const Model& model, const double* cache, const Sim
   std::string msg;
   bool ok;
   switch (model.n_states()) {
-    case 1: ok = run_scalar<1>(model, cache, P, o.blowup, o.seed, bsum, msg, rec); break;
-    case 2: ok = run_scalar<2>(model, cache, P, o.blowup, o.seed, bsum, msg, rec); break;
-    case 3: ok = run_scalar<3>(model, cache, P, o.blowup, o.seed, bsum, msg, rec); break;
-    case 4: ok = run_scalar<4>(model, cache, P, o.blowup, o.seed, bsum, msg, rec); break;
-    case 5: ok = run_scalar<5>(model, cache, P, o.blowup, o.seed, bsum, msg, rec); break;
-    case 6: ok = run_scalar<6>(model, cache, P, o.blowup, o.seed, bsum, msg, rec); break;
-    case 7: ok = run_scalar<7>(model, cache, P, o.blowup, o.seed, bsum, msg, rec); break;
-    case 8: ok = run_scalar<8>(model, cache, P, o.blowup, o.seed, bsum, msg, rec); break;
-    default: ok = run_scalar<0>(model, cache, P, o.blowup, o.seed, bsum, msg, rec); break;
+    case 1:
+      ok = run_scalar<1>(model, cache, P, o.blowup, o.seed, bsum, msg, rec);
+      break;
+    case 2:
+      ok = run_scalar<2>(model, cache, P, o.blowup, o.seed, bsum, msg, rec);
+      break;
+    case 3:
+      ok = run_scalar<3>(model, cache, P, o.blowup, o.seed, bsum, msg, rec);
+      break;
+    case 4:
+      ok = run_scalar<4>(model, cache, P, o.blowup, o.seed, bsum, msg, rec);
+      break;
+    case 5:
+      ok = run_scalar<5>(model, cache, P, o.blowup, o.seed, bsum, msg, rec);
+      break;
+    case 6:
+      ok = run_scalar<6>(model, cache, P, o.blowup, o.seed, bsum, msg, rec);
+      break;
+    case 7:
+      ok = run_scalar<7>(model, cache, P, o.blowup, o.seed, bsum, msg, rec);
+      break;
+    case 8:
+      ok = run_scalar<8>(model, cache, P, o.blowup, o.seed, bsum, msg, rec);
+      break;
+    default:
+      ok = run_scalar<0>(model, cache, P, o.blowup, o.seed, bsum, msg, rec);
+      break;
   }
   if (!ok) return failure(RmsMethod::Simulation, Status::Diverged, msg);
   return finish_scalar(model, P, bsum);
@@ -245,7 +263,8 @@ void run_batch(const Model& model, const double* cache, std::size_t cnt, const S
       for (size_t m = 0; m < cnt; ++m) {
         if (!alive[m]) continue;
         double* bs = bsum.data() + m * static_cast<size_t>(ny) * B + batch;
-        for (int o = 0; o < ny; ++o) bs[o * P.batches] += y[static_cast<size_t>(o) * cnt + m] * y[static_cast<size_t>(o) * cnt + m];
+        for (int o = 0; o < ny; ++o)
+          bs[o * P.batches] += y[static_cast<size_t>(o) * cnt + m] * y[static_cast<size_t>(o) * cnt + m];
       }
     }
     rhs(cnt, cache, x, u, k1);
@@ -268,7 +287,8 @@ void run_batch(const Model& model, const double* cache, std::size_t cnt, const S
       for (size_t m = 0; m < cnt; ++m)
         if (alive[m]) {
           alive[m] = 0;
-          message[m] = divergence_message(model, n, q, static_cast<double>(i + 1) * h, static_cast<double>(P.transient) * h);
+          message[m] =
+              divergence_message(model, n, q, static_cast<double>(i + 1) * h, static_cast<double>(P.transient) * h);
         }
       return;
     }
@@ -347,9 +367,15 @@ std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vecto
       run_batch_fused(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive);
     } else {
       switch (n) {
-        case 4: run_batch<4>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive); break;
-        case 5: run_batch<5>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive); break;
-        default: run_batch<0>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive); break;
+        case 4:
+          run_batch<4>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive);
+          break;
+        case 5:
+          run_batch<5>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive);
+          break;
+        default:
+          run_batch<0>(model, cache.data(), cnt, plan, options.blowup, options.seed, bsum, msg, alive);
+          break;
       }
     }
     for (size_t m = 0; m < cnt; ++m) {
@@ -363,16 +389,17 @@ std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vecto
       r.rms.resize(static_cast<size_t>(ny));
       r.ci95.resize(static_cast<size_t>(ny));
       for (int o = 0; o < ny; ++o)
-        finish_rms(bsum.data() + (m * static_cast<size_t>(ny) + static_cast<size_t>(o)) * static_cast<size_t>(plan.batches),
-                   plan.samples, plan.batches, tq, r.rms[static_cast<size_t>(o)], r.ci95[static_cast<size_t>(o)]);
+        finish_rms(
+            bsum.data() + (m * static_cast<size_t>(ny) + static_cast<size_t>(o)) * static_cast<size_t>(plan.batches),
+            plan.samples, plan.batches, tq, r.rms[static_cast<size_t>(o)], r.ci95[static_cast<size_t>(o)]);
       mark_white_outputs(model, nullptr, r);
     }
   }
   return results;
 }
 
-TimeHistory simulate(const Model& model, const std::vector<double>& p, const RoadSpec& road,
-                     const SimOptions& options, int decimate) {
+TimeHistory simulate(const Model& model, const std::vector<double>& p, const RoadSpec& road, const SimOptions& options,
+                     int decimate) {
   if (decimate < 1) throw std::invalid_argument("simulate: decimate must be >= 1");
   check_sizes(model, p);
   road.validate();

@@ -58,8 +58,8 @@ struct WhiteVelocity : LA<MaxN> {
 
   /// The system of the header comment in `out`; false with `r` the failure when A is singular or an
   /// output is not stationary.
-  static bool augment(const Model& model, const double* A, const double* B, const double* C, const double* D,
-                      double g, RmsMethod method, Aug& out, RmsResult& r) {
+  static bool augment(const Model& model, const double* A, const double* B, const double* C, const double* D, double g,
+                      RmsMethod method, Aug& out, RmsResult& r) {
     const int n = model.n_states(), ny = model.n_outputs(), m = n + 1;
     std::vector<double> v;
     int bad = -1;
@@ -104,8 +104,7 @@ template <int MaxN>
 bool augment_road(const Model& model, const double* A, const double* B, const double* C, const double* D,
                   const RoadSpec& road, RmsMethod method, typename LA<MaxN>::Aug& aug, RmsResult& r) {
   if (road.white_velocity()) return WhiteVelocity<MaxN>::augment(model, A, B, C, D, road.gain(), method, aug, r);
-  LA<MaxN>::augment(model.n_states(), model.n_outputs(), A, B, C, D, road.pole(), road.gain(), model->input_order,
-                    aug);
+  LA<MaxN>::augment(model.n_states(), model.n_outputs(), A, B, C, D, road.pole(), road.gain(), model->input_order, aug);
   return true;
 }
 

@@ -62,8 +62,8 @@ fs::path normalised(const fs::path& p) {
 
 // "DIR/.NAME.isd-KIND.PID.XXXXXX": unique (mkstemp/mkdtemp), hidden, and recognisable as ours.
 std::string temp_template(const fs::path& target, const char* kind) {
-  return (target.parent_path() / ("." + target.filename().string() + ".isd-" + kind + "." + std::to_string(::getpid()) +
-                                  ".XXXXXX"))
+  return (target.parent_path() /
+          ("." + target.filename().string() + ".isd-" + kind + "." + std::to_string(::getpid()) + ".XXXXXX"))
       .string();
 }
 
@@ -126,7 +126,8 @@ std::string read_input_file(const std::string& path, std::uintmax_t limit) {
   struct stat st {};
   if (::fstat(fd, &st) != 0 || !S_ISREG(st.st_mode)) {
     ::close(fd);
-    throw BadInputFile("'" + path + "' is not a regular file (isd reads only regular files, not devices, pipes or directories)");
+    throw BadInputFile("'" + path +
+                       "' is not a regular file (isd reads only regular files, not devices, pipes or directories)");
   }
   auto too_large = [&] {
     return BadInputFile("'" + path + "' is larger than " + std::to_string(limit / (1024 * 1024)) +
@@ -165,7 +166,9 @@ void check_replaceable_file(const fs::path& path) {
   }
   if (!S_ISREG(st.st_mode))
     throw RefusedOutput("'" + path.string() + "' exists and is not a regular file (" +
-                        (S_ISDIR(st.st_mode) ? "a directory" : S_ISLNK(st.st_mode) ? "a symbolic link" : "a device or pipe") +
+                        (S_ISDIR(st.st_mode)   ? "a directory"
+                         : S_ISLNK(st.st_mode) ? "a symbolic link"
+                                               : "a device or pipe") +
                         "); isd replaces only regular files");
 }
 
@@ -181,8 +184,9 @@ void check_replaceable_dir(const fs::path& path) {
   struct stat marker {};
   if (::lstat((path / kOutputMarker).c_str(), &marker) == 0 && S_ISREG(marker.st_mode)) return;
   if (dir_is_empty(path)) return;
-  throw RefusedOutput("'" + path.string() + "' exists and was not made by isd (it has no " + kOutputMarker +
-                      " file); isd replaces only its own output directories: choose a new directory or remove it yourself");
+  throw RefusedOutput(
+      "'" + path.string() + "' exists and was not made by isd (it has no " + kOutputMarker +
+      " file); isd replaces only its own output directories: choose a new directory or remove it yourself");
 }
 
 // ---- OutputFile -------------------------------------------------------------------------------
@@ -280,7 +284,8 @@ OutputDir::OutputDir(const fs::path& final_dir) : final_(normalised(final_dir)) 
   if (ec) throw std::runtime_error("cannot create '" + parent.string() + "': " + ec.message());
   remove_stale_temporaries(parent);
   std::string t = temp_template(final_, "tmp");
-  if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("cannot create a directory in '" + parent.string() + "': " + why());
+  if (::mkdtemp(t.data()) == nullptr)
+    throw std::runtime_error("cannot create a directory in '" + parent.string() + "': " + why());
   tmp_ = t;
   enroll(t);
   (void)::chmod(tmp_.c_str(), static_cast<mode_t>(0777 & ~process_umask()));
@@ -303,7 +308,8 @@ void OutputDir::commit() {
     if (::lstat(final_.c_str(), &st) == 0 && !dir_is_empty(final_)) {
       // Move the old output aside onto a fresh empty directory (rename replaces an empty one).
       std::string o = temp_template(final_, "old");
-      if (::mkdtemp(o.data()) == nullptr) throw std::runtime_error("cannot replace '" + final_.string() + "': " + why());
+      if (::mkdtemp(o.data()) == nullptr)
+        throw std::runtime_error("cannot replace '" + final_.string() + "': " + why());
       if (::rename(final_.c_str(), o.c_str()) != 0) {
         const std::string w = why();
         ::rmdir(o.c_str());

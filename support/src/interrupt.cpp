@@ -64,7 +64,7 @@ void watch() {
     if (!wait_signal(-1)) continue;
     if (g_signals.load() >= 2) end_now();
     const long long grace = g_grace_at_signal.load();
-    if (grace < 0) end_now();  // nothing polls the flag: stop here
+    if (grace < 0) end_now();                                      // nothing polls the flag: stop here
     if (grace == std::numeric_limits<long long>::max()) continue;  // the work stops itself
     // The work polls the flag; give it `grace` to stop, then end it. A second signal ends it now.
     (void)wait_signal(grace);

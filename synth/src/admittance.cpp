@@ -42,9 +42,12 @@ GiNaC::ex admittance(const Network& net, const std::string& a, const std::string
     for (const Element& e : net.elements) {
       if (e.kind == ElementKind::Mass || !idx.count(e.a)) continue;
       ex y;
-      if (e.kind == ElementKind::Spring) y = e.law.diff(net.x).subs(net.x == 0) / s;
-      else if (e.kind == ElementKind::Damper) y = e.law.diff(net.v).subs(net.v == 0);
-      else y = e.law * s;
+      if (e.kind == ElementKind::Spring)
+        y = e.law.diff(net.x).subs(net.x == 0) / s;
+      else if (e.kind == ElementKind::Damper)
+        y = e.law.diff(net.v).subs(net.v == 0);
+      else
+        y = e.law * s;
       const unsigned i = pos.at(e.a), j = pos.at(e.b);
       Y(i, i) += y;
       Y(j, j) += y;

@@ -99,10 +99,18 @@ class Deriver {
         const size_t i = index_.at(*end);
         if (!first_element_[i]) first_element_[i] = &e;
         switch (e.kind) {
-          case ElementKind::Mass: mass_[i] += e.law, has_mass_[i] = true; break;
-          case ElementKind::Spring: spring_[i] = true; break;
-          case ElementKind::Damper: damper_[i] = true; break;
-          case ElementKind::Inerter: inerter_[i] = true; break;
+          case ElementKind::Mass:
+            mass_[i] += e.law, has_mass_[i] = true;
+            break;
+          case ElementKind::Spring:
+            spring_[i] = true;
+            break;
+          case ElementKind::Damper:
+            damper_[i] = true;
+            break;
+          case ElementKind::Inerter:
+            inerter_[i] = true;
+            break;
         }
       }
     }
@@ -129,18 +137,24 @@ class Deriver {
     }
     for (size_t i = 0; i < names_.size(); ++i)
       if (!reached[i])
-        throw Error(node_loc(i), "node '" + names_[i] +
-                                     "' is floating: no path through springs, dampers or inerters to ground or the road");
+        throw Error(
+            node_loc(i),
+            "node '" + names_[i] + "' is floating: no path through springs, dampers or inerters to ground or the road");
   }
 
   void classify() {
     cls_.resize(names_.size());
     for (size_t i = 0; i < names_.size(); ++i) {
-      if (names_[i] == "ground") cls_[i] = NodeClass::Ground;
-      else if (names_[i] == net_.road_node) cls_[i] = NodeClass::Road;
-      else if (has_mass_[i] || inerter_[i]) cls_[i] = NodeClass::Inertial;
-      else if (damper_[i]) cls_[i] = NodeClass::FirstOrder;
-      else cls_[i] = NodeClass::SpringOnly;  // floating check: a free node touches some element
+      if (names_[i] == "ground")
+        cls_[i] = NodeClass::Ground;
+      else if (names_[i] == net_.road_node)
+        cls_[i] = NodeClass::Road;
+      else if (has_mass_[i] || inerter_[i])
+        cls_[i] = NodeClass::Inertial;
+      else if (damper_[i])
+        cls_[i] = NodeClass::FirstOrder;
+      else
+        cls_[i] = NodeClass::SpringOnly;  // floating check: a free node touches some element
     }
   }
 
@@ -330,7 +344,8 @@ class Deriver {
     const ex det = jac.determinant().normal();
     std::string list;
     for (size_t i : nodes) list += (list.empty() ? "'" : ", '") + names_[i] + "'";
-    if (det.is_zero()) throw Error(loc, "singular " + what + " matrix: the motion of node(s) " + list + " is not determined");
+    if (det.is_zero())
+      throw Error(loc, "singular " + what + " matrix: the motion of node(s) " + list + " is not determined");
     if (!is_a<GiNaC::numeric>(det))
       m_.conditions.push_back({det, what + " matrix is singular (det = " + canonical_string(det) + " = 0)"});
   }
@@ -485,7 +500,9 @@ class Deriver {
       d += g.diff(ex_to<symbol>(*force_[k])) * tangent_.at(k) * (*vel_[a] - *vel_[b]);
     }
     for (const auto& [k, K] : tangent_)
-      if (g.has(K)) throw Error(loc, "internal error: " + what + " differentiates the stiffness of '" + net_.elements[k].name + "'");
+      if (g.has(K))
+        throw Error(loc,
+                    "internal error: " + what + " differentiates the stiffness of '" + net_.elements[k].name + "'");
     return tidy(d);
   }
 
@@ -510,9 +527,12 @@ class Deriver {
     if (node == "ground" && !index_.count(node)) return 0;  // named in an output but by no element
     const size_t i = index_.at(node);
     switch (k) {
-      case ObservableKind::Disp: return disp_of(i, loc);
-      case ObservableKind::Vel: return vel_of(i, loc);
-      default: return acc_of(i, loc);
+      case ObservableKind::Disp:
+        return disp_of(i, loc);
+      case ObservableKind::Vel:
+        return vel_of(i, loc);
+      default:
+        return acc_of(i, loc);
     }
   }
 
@@ -568,11 +588,11 @@ class Deriver {
   /// for a cyclic displacement, for the velocity of a spring-only node (computed on demand) and for
   /// the acceleration of a massless non-inertial node.
   std::vector<std::optional<ex>> disp_, vel_, acc_;
-  GiNaC::lst atoms_;                            ///< states, q, qd, qdd, the F_ and K_ placeholders
-  std::vector<std::optional<ex>> force_;        ///< per spring/damper: F_e, or its linear value
-  std::map<size_t, ex> tangent_;                ///< per placeholder spring: dF/dx (K_e if nonlinear)
-  exmap realise_;                               ///< F_e → law(x_A − x_B), K_e → law'(x_A − x_B)
-  std::vector<ex> rhs_atoms_;                   ///< the state equations before realise_
+  GiNaC::lst atoms_;                      ///< states, q, qd, qdd, the F_ and K_ placeholders
+  std::vector<std::optional<ex>> force_;  ///< per spring/damper: F_e, or its linear value
+  std::map<size_t, ex> tangent_;          ///< per placeholder spring: dF/dx (K_e if nonlinear)
+  exmap realise_;                         ///< F_e → law(x_A − x_B), K_e → law'(x_A − x_B)
+  std::vector<ex> rhs_atoms_;             ///< the state equations before realise_
 };
 
 }  // namespace
@@ -591,7 +611,8 @@ DerivedModel derive(const Network& net) {
 
 double evaluate(const GiNaC::ex& e, const GiNaC::exmap& values) {
   const ex v = e.subs(values).evalf();
-  if (!is_a<GiNaC::numeric>(v)) throw Error(SourceLoc{"evaluate", 0, 0}, "the expression is not a number: " + canonical_string(v));
+  if (!is_a<GiNaC::numeric>(v))
+    throw Error(SourceLoc{"evaluate", 0, 0}, "the expression is not a number: " + canonical_string(v));
   const GiNaC::numeric& n = ex_to<GiNaC::numeric>(v);
   if (!n.is_real()) throw Error(SourceLoc{"evaluate", 0, 0}, "the expression is not real: " + canonical_string(v));
   return n.to_double();

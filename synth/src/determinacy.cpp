@@ -71,7 +71,8 @@ void check_determinacy(const Network& net) {
     if (!free_massless(node) || it == uses.end() || it->second.size() != 1) continue;
     const NodeUse& u = it->second.front();
     std::string message = "node '" + node + "' carries no mass and only " + element_kind_name(u.element->kind) + " '" +
-                          u.element->name + "' touches it: that element can carry no force and nothing fixes the node's motion";
+                          u.element->name +
+                          "' touches it: that element can carry no force and nothing fixes the node's motion";
     const std::string near = nearest_node(net, node);
     message += near.empty() ? " (connect it to a second element or give it a mass)" : " (did you mean '" + near + "'?)";
     throw Error(*u.loc, message);
@@ -95,8 +96,9 @@ void check_determinacy(const Network& net) {
     }
     if (first == nullptr || !all_zero) continue;
     throw Error(first->coefficient_loc,
-                "inerter '" + first->name + "' has inertance b = 0 at the parameters' defaults, and it gives the massless node '" +
-                    node + "' its only inertia: the node's acceleration is not determined (use a positive default)");
+                "inerter '" + first->name +
+                    "' has inertance b = 0 at the parameters' defaults, and it gives the massless node '" + node +
+                    "' its only inertia: the node's acceleration is not determined (use a positive default)");
   }
 }
 

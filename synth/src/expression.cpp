@@ -412,9 +412,8 @@ class Reader {
                                 : t.text == "acc" ? ObservableKind::Acc
                                                   : ObservableKind::Force;
     auto& obs = *env_.observables;
-    auto it = std::find_if(obs.begin(), obs.end(), [&](const auto& o) {
-      return o.second.kind == kind && o.second.target == arg.text;
-    });
+    auto it = std::find_if(obs.begin(), obs.end(),
+                           [&](const auto& o) { return o.second.kind == kind && o.second.target == arg.text; });
     if (it == obs.end()) {
       obs.emplace_back(GiNaC::symbol(t.text + "(" + arg.text + ")"), Observable{kind, arg.text});
       it = obs.end() - 1;
@@ -437,8 +436,9 @@ class Reader {
     auto it = std::find_if(refs.begin(), refs.end(),
                            [&](const auto& r) { return r.second.kind == kind && r.second.name == arg.text; });
     if (it == refs.end()) {
-      refs.emplace_back(GiNaC::symbol(t.text + "(" + arg.text + ")"),
-                        ProblemRef{kind, arg.text, SourceLoc{env_.file, env_.line, env_.column + static_cast<int>(arg.pos)}});
+      refs.emplace_back(
+          GiNaC::symbol(t.text + "(" + arg.text + ")"),
+          ProblemRef{kind, arg.text, SourceLoc{env_.file, env_.line, env_.column + static_cast<int>(arg.pos)}});
       it = refs.end() - 1;
     }
     out += sym("isd_p_" + t.text + "_" + arg.text, it->first);

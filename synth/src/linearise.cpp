@@ -40,7 +40,7 @@ void linearise(DerivedModel& m) {
   for (const ex& f : m.rhs) m.input_order = std::max(m.input_order, input_order_of(m, f));
   for (const ex& h : m.outputs) m.output_input_order.push_back(input_order_of(m, h));
   m.nonlinear = std::any_of(m.rhs.begin(), m.rhs.end(), [&](const ex& e) { return nonlinear_in_states(m, e); }) ||
-                 std::any_of(m.outputs.begin(), m.outputs.end(), [&](const ex& e) { return nonlinear_in_states(m, e); });
+                std::any_of(m.outputs.begin(), m.outputs.end(), [&](const ex& e) { return nonlinear_in_states(m, e); });
   exmap zero;
   for (const symbol& s : m.states) zero[s] = 0;
   for (const symbol& u : m.inputs) zero[u] = 0;

@@ -48,10 +48,14 @@ const Element* Network::find_element(const std::string& n) const {
 
 const char* element_kind_name(ElementKind k) {
   switch (k) {
-    case ElementKind::Mass: return "mass";
-    case ElementKind::Spring: return "spring";
-    case ElementKind::Damper: return "damper";
-    case ElementKind::Inerter: return "inerter";
+    case ElementKind::Mass:
+      return "mass";
+    case ElementKind::Spring:
+      return "spring";
+    case ElementKind::Damper:
+      return "damper";
+    case ElementKind::Inerter:
+      return "inerter";
   }
   return "element";
 }
@@ -113,7 +117,8 @@ bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' |
 
 bool valid_name(const std::string& s) {
   if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
-  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+  return std::all_of(s.begin(), s.end(),
+                     [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
 }
 
 /// A piece of a line with its 1-based column.
@@ -169,7 +174,9 @@ class LineCursor {
     }
     return false;
   }
-  [[noreturn]] void fail(int col, const std::string& message) const { throw Error(SourceLoc{file_, line_, col}, message); }
+  [[noreturn]] void fail(int col, const std::string& message) const {
+    throw Error(SourceLoc{file_, line_, col}, message);
+  }
   SourceLoc loc(int col) const { return SourceLoc{file_, line_, col}; }
 
  private:
@@ -270,18 +277,21 @@ class FileReader {
 
   void statement(LineCursor& cur, int line, bool seen_any) {
     const Piece kw = cur.word();
-    static const std::set<std::string> known{"network", "param", "mass", "spring", "damper", "inerter", "road", "output",
-                                             "objective", "constraint", "baseline"};
+    static const std::set<std::string> known{"network", "param",  "mass",      "spring",     "damper",  "inerter",
+                                             "road",    "output", "objective", "constraint", "baseline"};
     if (!known.count(kw.text)) {
       if (!seen_any) cur.fail(kw.column, "expected 'network NAME' as the first statement, found '" + kw.text + "'");
-      cur.fail(kw.column, "unknown statement '" + kw.text +
-                              "' (expected network, param, mass, spring, damper, inerter, road, output, objective, constraint "
-                              "or baseline)");
+      cur.fail(kw.column,
+               "unknown statement '" + kw.text +
+                   "' (expected network, param, mass, spring, damper, inerter, road, output, objective, constraint "
+                   "or baseline)");
     }
     if (!seen_any && kw.text != "network")
       cur.fail(kw.column, "expected 'network NAME' as the first statement, found '" + kw.text + "'");
     if (kw.text == "network") {
-      if (seen_any) cur.fail(kw.column, "a second 'network' statement (the first is at line " + std::to_string(net_.loc.line) + ")");
+      if (seen_any)
+        cur.fail(kw.column,
+                 "a second 'network' statement (the first is at line " + std::to_string(net_.loc.line) + ")");
       const Piece name = need_name(cur, kw.text, "NAME");
       end_of_statement(cur, kw.text);
       net_.name = name.text;
@@ -292,7 +302,8 @@ class FileReader {
       const Piece node = need_name(cur, kw.text, "NODE");
       end_of_statement(cur, kw.text);
       if (!net_.road_node.empty())
-        cur.fail(kw.column, "a second 'road' statement (the first is at line " + std::to_string(net_.road_loc.line) + ")");
+        cur.fail(kw.column,
+                 "a second 'road' statement (the first is at line " + std::to_string(net_.road_loc.line) + ")");
       if (node.text == "ground") cur.fail(node.column, "the road cannot be 'ground' (ground is fixed)");
       net_.road_node = node.text;
       net_.road_loc = cur.loc(node.column);
@@ -306,7 +317,8 @@ class FileReader {
       if (file.text.empty()) cur.fail(file.column, "'baseline' is missing FILE (expected 'baseline FILE')");
       end_of_statement(cur, kw.text);
       if (!net_.baseline_file.empty())
-        cur.fail(kw.column, "a second 'baseline' statement (the first is at line " + std::to_string(net_.baseline_loc.line) + ")");
+        cur.fail(kw.column,
+                 "a second 'baseline' statement (the first is at line " + std::to_string(net_.baseline_loc.line) + ")");
       net_.baseline_file = file.text;
       net_.baseline_loc = cur.loc(file.column);
     } else {
@@ -316,10 +328,10 @@ class FileReader {
 
   Piece need_name(LineCursor& cur, const std::string& kw, const std::string& what, bool stop_at_equals = false) {
     const Piece p = stop_at_equals ? cur.name() : cur.word();
-    if (p.text.empty())
-      cur.fail(p.column, "'" + kw + "' is missing " + what + " (expected '" + usage(kw) + "')");
+    if (p.text.empty()) cur.fail(p.column, "'" + kw + "' is missing " + what + " (expected '" + usage(kw) + "')");
     if (!valid_name(p.text))
-      cur.fail(p.column, "invalid name '" + p.text + "' (names are letters, digits and '_', not starting with a digit)");
+      cur.fail(p.column,
+               "invalid name '" + p.text + "' (names are letters, digits and '_', not starting with a digit)");
     return p;
   }
 
@@ -349,7 +361,8 @@ class FileReader {
     if (detail::is_reserved_name(name.text))
       cur.fail(name.column, "'" + name.text + "' is reserved and cannot name a parameter");
     if (auto it = param_line_.find(name.text); it != param_line_.end())
-      cur.fail(name.column, "duplicate parameter '" + name.text + "' (first defined at line " + std::to_string(it->second) + ")");
+      cur.fail(name.column,
+               "duplicate parameter '" + name.text + "' (first defined at line " + std::to_string(it->second) + ")");
     param_line_.emplace(name.text, line);
     need_equals(cur, "param");
     Piece rest = need_expr(cur, "param", "VALUE");
@@ -364,7 +377,8 @@ class FileReader {
       if (value.text.find_first_not_of(" \t\r\f\v") == std::string::npos)
         cur.fail(rest.column, "'param' is missing VALUE (expected '" + std::string(usage("param")) + "')");
       const size_t close = rest.text.find(']', open);
-      if (close == std::string::npos) cur.fail(rest.column + static_cast<int>(rest.text.size()), "expected ']' to close the bounds");
+      if (close == std::string::npos)
+        cur.fail(rest.column + static_cast<int>(rest.text.size()), "expected ']' to close the bounds");
       if (close + 1 != rest.text.size())
         cur.fail(rest.column + static_cast<int>(close + 1 + rest.text.substr(close + 1).find_first_not_of(" \t\r\f\v")),
                  "unexpected text after the bounds '[LO, HI]'");
@@ -381,13 +395,15 @@ class FileReader {
         }
       }
       const int inside_col = rest.column + static_cast<int>(open) + 1;
-      if (comma == std::string::npos) cur.fail(inside_col, "expected '[LO, HI]': bounds are two numbers separated by ','");
+      if (comma == std::string::npos)
+        cur.fail(inside_col, "expected '[LO, HI]': bounds are two numbers separated by ','");
       Piece lo{inside.substr(0, comma), inside_col};
       Piece hi{inside.substr(comma + 1), inside_col + static_cast<int>(comma) + 1};
       for (Piece* p : {&lo, &hi}) {
         const size_t first = p->text.find_first_not_of(" \t\r\f\v");
         if (first == std::string::npos)
-          cur.fail(p == &lo ? inside_col : hi.column, std::string("missing ") + (p == &lo ? "LO" : "HI") + " in '[LO, HI]'");
+          cur.fail(p == &lo ? inside_col : hi.column,
+                   std::string("missing ") + (p == &lo ? "LO" : "HI") + " in '[LO, HI]'");
         p->column += static_cast<int>(first);
         p->text = p->text.substr(first);
       }
@@ -410,7 +426,8 @@ class FileReader {
   void element(LineCursor& cur, int line, const Piece& kw) {
     const Piece name = need_name(cur, kw.text, "NAME");
     if (auto it = element_line_.find(name.text); it != element_line_.end())
-      cur.fail(name.column, "duplicate element '" + name.text + "' (first defined at line " + std::to_string(it->second) + ")");
+      cur.fail(name.column,
+               "duplicate element '" + name.text + "' (first defined at line " + std::to_string(it->second) + ")");
     element_line_.emplace(name.text, line);
     Element e;
     e.name = name.text;
@@ -425,7 +442,9 @@ class FileReader {
       note_node(node);
       pe.expr = {need_expr(cur, kw.text, "EXPR"), line, detail::ExprContext::Coefficient};
     } else {
-      e.kind = kw.text == "spring" ? ElementKind::Spring : kw.text == "damper" ? ElementKind::Damper : ElementKind::Inerter;
+      e.kind = kw.text == "spring"   ? ElementKind::Spring
+               : kw.text == "damper" ? ElementKind::Damper
+                                     : ElementKind::Inerter;
       const Piece a = need_name(cur, kw.text, "A");
       const Piece b = need_name(cur, kw.text, "B", true);
       if (a.text == b.text) cur.fail(b.column, "element '" + name.text + "' connects node '" + a.text + "' to itself");
@@ -438,15 +457,16 @@ class FileReader {
       const Piece which = cur.name();
       const char* coef = e.kind == ElementKind::Spring ? "k" : e.kind == ElementKind::Damper ? "c" : "b";
       const bool law_allowed = e.kind != ElementKind::Inerter;
-      if (which.text.empty()) cur.fail(which.column, "'" + kw.text + "' is missing its law (expected '" + usage(kw.text) + "')");
+      if (which.text.empty())
+        cur.fail(which.column, "'" + kw.text + "' is missing its law (expected '" + usage(kw.text) + "')");
       if (which.text == "F" && law_allowed) {
         pe.law = true;
       } else if (which.text != coef) {
-        cur.fail(which.column, "expected '" + std::string(coef) + " =" + (law_allowed ? "' or 'F =" : "") + "', found '" +
-                                   which.text + "' (expected '" + usage(kw.text) + "')");
+        cur.fail(which.column, "expected '" + std::string(coef) + " =" + (law_allowed ? "' or 'F =" : "") +
+                                   "', found '" + which.text + "' (expected '" + usage(kw.text) + "')");
       }
       need_equals(cur, kw.text);
-      const detail::ExprContext ctx = !pe.law ? detail::ExprContext::Coefficient
+      const detail::ExprContext ctx = !pe.law                         ? detail::ExprContext::Coefficient
                                       : e.kind == ElementKind::Spring ? detail::ExprContext::SpringLaw
                                                                       : detail::ExprContext::DamperLaw;
       pe.expr = {need_expr(cur, kw.text, "EXPR"), line, ctx};
@@ -458,7 +478,8 @@ class FileReader {
   void output(LineCursor& cur, int line) {
     const Piece name = need_name(cur, "output", "NAME", true);
     if (auto it = output_line_.find(name.text); it != output_line_.end())
-      cur.fail(name.column, "duplicate output '" + name.text + "' (first defined at line " + std::to_string(it->second) + ")");
+      cur.fail(name.column,
+               "duplicate output '" + name.text + "' (first defined at line " + std::to_string(it->second) + ")");
     output_line_.emplace(name.text, line);
     need_equals(cur, "output");
     PendingOutput po{net_.outputs.size(), {need_expr(cur, "output", "EXPR"), line, detail::ExprContext::Output}};
@@ -500,13 +521,18 @@ class FileReader {
     const GiNaC::numeric n = GiNaC::ex_to<GiNaC::numeric>(value);
     if (e.kind == ElementKind::Mass) {
       if (!n.is_positive())
-        fail(line, col, "mass '" + e.name + "' is " + show(n.to_double()) + " at the parameters' defaults; a mass must be positive");
+        fail(line, col,
+             "mass '" + e.name + "' is " + show(n.to_double()) +
+                 " at the parameters' defaults; a mass must be positive");
       return;
     }
-    const char* what = e.kind == ElementKind::Spring ? "stiffness k" : e.kind == ElementKind::Damper ? "damping c" : "inertance b";
+    const char* what = e.kind == ElementKind::Spring   ? "stiffness k"
+                       : e.kind == ElementKind::Damper ? "damping c"
+                                                       : "inertance b";
     if (n.is_negative())
-      fail(line, col, std::string(element_kind_name(e.kind)) + " '" + e.name + "' has " + what + " = " + show(n.to_double()) +
-                          " at the parameters' defaults; it must not be negative");
+      fail(line, col,
+           std::string(element_kind_name(e.kind)) + " '" + e.name + "' has " + what + " = " + show(n.to_double()) +
+               " at the parameters' defaults; it must not be negative");
   }
 
   GiNaC::ex parse(const PendingExpr& pe) {
@@ -553,7 +579,8 @@ class FileReader {
                "lower bound " + show(lo) + " of '" + p.name + "' is above its upper bound " + show(hi));
         if (p.value < lo || p.value > hi)
           fail(pp.value.line, pp.value.text.column,
-               "default " + show(p.value) + " of '" + p.name + "' is outside its bounds [" + show(lo) + ", " + show(hi) + "]");
+               "default " + show(p.value) + " of '" + p.name + "' is outside its bounds [" + show(lo) + ", " +
+                   show(hi) + "]");
         p.lo = lo;
         p.hi = hi;
       }

@@ -111,8 +111,10 @@ Printed print_product(const std::vector<ex>& factors) {
                          ex_to<numeric>(f.op(1)).is_real() && ex_to<numeric>(f.op(1)).is_negative();
     const Printed p = inverse ? print_power(f.op(0), -f.op(1)) : print_factor(f);
     negative = negative != p.negative;
-    if (inverse) den.push_back(paren(p, kPower));
-    else num.push_back(paren(p, kProduct));
+    if (inverse)
+      den.push_back(paren(p, kPower));
+    else
+      num.push_back(paren(p, kProduct));
   }
   // Plain factors before parenthesised ones: k1*(x1 - x2), as one writes it.
   auto by_text = [](const std::string& a, const std::string& b) {

@@ -59,8 +59,9 @@ ObjectiveStatement objective(const Network& net, const std::string& text, const 
   if (named) {
     o.name = text.substr(i, j - i);
     if (!valid_name(o.name))
-      throw Error({at.file, at.line, at.column + static_cast<int>(i)},
-                  "invalid objective name '" + o.name + "' (names are letters, digits and '_', not starting with a digit)");
+      throw Error(
+          {at.file, at.line, at.column + static_cast<int>(i)},
+          "invalid objective name '" + o.name + "' (names are letters, digits and '_', not starting with a digit)");
     expr_at = skip_space(text, eq + 1);
   } else if (name_required) {
     throw Error({at.file, at.line, at.column + static_cast<int>(j == i ? i : skip_space(text, j))},
@@ -88,7 +89,8 @@ ConstraintStatement constraint(const Network& net, const std::string& text, cons
     const bool two = i + 1 < text.size() && text[i + 1] == '=';
     if ((ch == '<' || ch == '>') && two) {
       if (rel != std::string::npos)
-        throw Error({at.file, at.line, at.column + static_cast<int>(i)}, "a constraint has one '<=' or '>=', found a second");
+        throw Error({at.file, at.line, at.column + static_cast<int>(i)},
+                    "a constraint has one '<=' or '>=', found a second");
       rel = i;
       ++i;
     } else if (ch == '<' || ch == '>' || ch == '=') {
@@ -104,7 +106,8 @@ ConstraintStatement constraint(const Network& net, const std::string& text, cons
   if (skip_space(lhs, 0) >= lhs.size())
     throw Error({at.file, at.line, at.column + static_cast<int>(rel)}, "the constraint is missing the left-hand side");
   if (skip_space(rhs, 0) >= rhs.size())
-    throw Error({at.file, at.line, at.column + static_cast<int>(rel + 2)}, "the constraint is missing the right-hand side");
+    throw Error({at.file, at.line, at.column + static_cast<int>(rel + 2)},
+                "the constraint is missing the right-hand side");
   c.lhs = parse_part(net, lhs, at, params, c.refs);
   c.rhs = parse_part(net, rhs, {at.file, at.line, at.column + static_cast<int>(rel + 2)}, params, c.refs);
   return c;
@@ -172,9 +175,11 @@ class Compiler {
         if (symbols[i].is_equal(ex_to<symbol>(e))) return "s" + std::to_string(i);
       return "s?";
     }
-    std::string head = is_a<add>(e) ? "+" : is_a<mul>(e) ? "*" : is_a<power>(e) ? "^"
-                       : is_a<function>(e)                ? ex_to<function>(e).get_name()
-                                                          : "?";
+    std::string head = is_a<add>(e)        ? "+"
+                       : is_a<mul>(e)      ? "*"
+                       : is_a<power>(e)    ? "^"
+                       : is_a<function>(e) ? ex_to<function>(e).get_name()
+                                           : "?";
     std::vector<std::string> parts;
     for (size_t i = 0; i < e.nops(); ++i) parts.push_back(key(e.op(i)));
     if (is_a<add>(e) || is_a<mul>(e)) std::sort(parts.begin(), parts.end());
@@ -229,7 +234,8 @@ void parse_problem_statement(Network& net, const std::string& keyword, const std
     ObjectiveStatement o = objective(net, text, at, params, true);
     for (const auto& other : net.objectives)
       if (other.name == o.name)
-        throw Error(at, "duplicate objective '" + o.name + "' (first defined at line " + std::to_string(other.loc.line) + ")");
+        throw Error(
+            at, "duplicate objective '" + o.name + "' (first defined at line " + std::to_string(other.loc.line) + ")");
     net.objectives.push_back(std::move(o));
   } else {
     net.constraints.push_back(constraint(net, text, at, params));

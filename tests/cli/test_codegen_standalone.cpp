@@ -49,13 +49,14 @@ TEST(CodegenStandalone, OutputDirectoryBuildsOnItsOwnAndTheBannerNamesARealComma
   std::ofstream(dir / "CMakeLists.txt") << "cmake_minimum_required(VERSION 3.16)\nproject(user LANGUAGES CXX)\n"
                                            "add_subdirectory(model)\nadd_executable(user main.cpp)\n"
                                            "target_link_libraries(user PRIVATE isd_model_series_isd)\n";
-  std::ofstream(dir / "main.cpp") << "#include \"series_isd.h\"\n#include <cstdio>\n"
-                                     "int main() { const isd_model* m = isd_model_series_isd();\n"
-                                     "  std::printf(\"%s %d %d %d\\n\", m->name, m->n_states, m->n_params, m->n_outputs);\n"
-                                     "  return (m->n_states == ISD_SERIES_ISD_N_STATES && m->abi_version == ISD_MODEL_ABI_VERSION) ? 0 : 1; }\n";
+  std::ofstream(dir / "main.cpp")
+      << "#include \"series_isd.h\"\n#include <cstdio>\n"
+         "int main() { const isd_model* m = isd_model_series_isd();\n"
+         "  std::printf(\"%s %d %d %d\\n\", m->name, m->n_states, m->n_params, m->n_outputs);\n"
+         "  return (m->n_states == ISD_SERIES_ISD_N_STATES && m->abi_version == ISD_MODEL_ABI_VERSION) ? 0 : 1; }\n";
   const std::string log = (dir / "build.log").string();
-  ASSERT_EQ(run("cmake -S '" + dir.string() + "' -B '" + (dir / "build").string() + "' > '" + log + "' 2>&1 && cmake --build '" +
-                (dir / "build").string() + "' >> '" + log + "' 2>&1"),
+  ASSERT_EQ(run("cmake -S '" + dir.string() + "' -B '" + (dir / "build").string() + "' > '" + log +
+                "' 2>&1 && cmake --build '" + (dir / "build").string() + "' >> '" + log + "' 2>&1"),
             0)
       << slurp(log);
   ASSERT_EQ(run("'" + (dir / "build" / "user").string() + "' > '" + (dir / "user.out").string() + "'"), 0);

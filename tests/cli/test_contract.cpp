@@ -42,8 +42,9 @@ class Cli : public ::testing::Test {
   /// Runs `isd ARGS` with the cache in the scratch directory.
   Result isd(const std::string& args, const std::string& env = "") const {
     const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() + "' " + env +
-                            " '" ISD_BINARY "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "' < /dev/null";
+    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() + "' " +
+                            env + " '" ISD_BINARY "' " + args + " > '" + out.string() + "' 2> '" + err.string() +
+                            "' < /dev/null";
     const int rc = std::system(cmd.c_str());
     Result r;
     r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -95,7 +96,8 @@ TEST_F(Cli, DeriveSeriesJsonHasTheContractKeysAndTheSeriesAdmittance) {
   const Result r = isd("derive series_isd --port sprung unsprung --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = parse(r);
-  for (const char* key : {"states", "equations", "transfer_functions", "admittance"}) EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"states", "equations", "transfer_functions", "admittance"})
+    EXPECT_TRUE(j.contains(key)) << key;
   EXPECT_EQ(j["states"].size(), 5u);  // x, v of body and wheel; v of the massless inerter–damper node
   EXPECT_EQ(j["transfer_functions"].size(), 3u);
   // Y(s) = k1/s + b c s/(b s + c), evaluated at a random point from the printed expression.
@@ -104,7 +106,8 @@ TEST_F(Cli, DeriveSeriesJsonHasTheContractKeysAndTheSeriesAdmittance) {
   table["s"] = s, table["k1"] = k1, table["b"] = b, table["c"] = c;
   GiNaC::parser reader(table);
   const GiNaC::ex y = reader(j["admittance"].get<std::string>());
-  const GiNaC::exmap at{{s, GiNaC::numeric(3, 7) + GiNaC::I * GiNaC::numeric(11, 5)}, {k1, 17706}, {b, 298.64}, {c, 1297}};
+  const GiNaC::exmap at{
+      {s, GiNaC::numeric(3, 7) + GiNaC::I * GiNaC::numeric(11, 5)}, {k1, 17706}, {b, 298.64}, {c, 1297}};
   const GiNaC::ex expected = (k1 / s + b * c * s / (b * s + c)).subs(at).evalf();
   EXPECT_LT(GiNaC::abs((y.subs(at).evalf() - expected) / expected).evalf(), GiNaC::numeric(1e-12));
 }
@@ -136,7 +139,8 @@ TEST_F(Cli, RmsScalesWithTheRoadIntensity) {
 
 TEST_F(Cli, RmsSimulationIsSeededAndHasConfidenceIntervals) {
   const std::string args = "rms parallel_isd --method simulation --duration 40 --seed 3 --json";
-  const Result r1 = isd(args), r2 = isd(args), r3 = isd("rms parallel_isd --method simulation --duration 40 --seed 4 --json");
+  const Result r1 = isd(args), r2 = isd(args),
+               r3 = isd("rms parallel_isd --method simulation --duration 40 --seed 4 --json");
   ASSERT_EQ(r1.status, 0) << r1.err;
   EXPECT_EQ(r1.out, r2.out);
   EXPECT_NE(r1.out, r3.out);
@@ -220,7 +224,8 @@ TEST_F(Cli, OptimizeIsDeterministicForAnyThreadCount) {
 }
 
 TEST_F(Cli, Nsga2ReturnsAParetoFront) {
-  const Result r = isd("optimize series_isd --algorithm nsga2 --variables k1,b,c --population 40 --generations 10 --json");
+  const Result r =
+      isd("optimize series_isd --algorithm nsga2 --variables k1,b,c --population 40 --generations 10 --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = parse(r);
   ASSERT_TRUE(j.contains("pareto"));
@@ -235,8 +240,9 @@ TEST_F(Cli, Nsga2ReturnsAParetoFront) {
 // admissible. Every member carries `feasible` (and `reason` when not), and the RMS of every
 // feasible member is what a fresh `isd rms` of that design says.
 TEST_F(Cli, Nsga2FeasibleMembersAgreeWithAFreshRms) {
-  const Result r = isd("optimize parallel_isd --algorithm nsga2 --variables k1,b,c --population 24 --generations 6 "
-                       "--seed 4 --json");
+  const Result r =
+      isd("optimize parallel_isd --algorithm nsga2 --variables k1,b,c --population 24 --generations 6 "
+          "--seed 4 --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = parse(r);
   ASSERT_TRUE(j.contains("pareto_dropped"));
@@ -268,9 +274,11 @@ TEST_F(Cli, Nsga2FeasibleMembersAgreeWithAFreshRms) {
 
 TEST_F(Cli, InterruptedOptimizationLeavesTheBestDesignSoFar) {
   const fs::path out = dir_ / "partial.json";
-  const std::string cmd = "exec env ISD_CACHE_DIR='" + (dir_ / "cache").string() + "' '" ISD_BINARY
-                          "' optimize parallel_isd --algorithm paper-ga --variables k1,b,c --generations 200000 --output '" +
-                          out.string() + "' > /dev/null 2> '" + (dir_ / "err").string() + "'";
+  const std::string cmd =
+      "exec env ISD_CACHE_DIR='" + (dir_ / "cache").string() +
+      "' '" ISD_BINARY
+      "' optimize parallel_isd --algorithm paper-ga --variables k1,b,c --generations 200000 --output '" +
+      out.string() + "' > /dev/null 2> '" + (dir_ / "err").string() + "'";
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {
@@ -294,7 +302,8 @@ TEST_F(Cli, CalibratePaperReportsTheUnstatedQuantities) {
   const Result r = isd("calibrate paper --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = parse(r);
-  for (const char* key : {"passive_k1", "passive_c", "intensity_scale", "f0"}) EXPECT_TRUE(j["estimates"].contains(key)) << key;
+  for (const char* key : {"passive_k1", "passive_c", "intensity_scale", "f0"})
+    EXPECT_TRUE(j["estimates"].contains(key)) << key;
   EXPECT_EQ(j["residuals"].size(), 15u);
   EXPECT_LT(j["max_relative_residual"].get<double>(), 0.1);
 }
@@ -317,7 +326,8 @@ TEST_F(Cli, UserNetworkIsCompiledOnceAndThenLoadedFromTheCache) {
   EXPECT_EQ(second.err.find("compiled"), std::string::npos) << second.err;
   EXPECT_EQ(first.out, second.out);
   // A missing compiler is a clear error, not a crash (fresh cache so it must compile).
-  const Result none = isd("rms maxwell.isd", "ISD_CXX=/nonexistent/c++ ISD_CACHE_DIR='" + (dir_ / "cache2").string() + "'");
+  const Result none =
+      isd("rms maxwell.isd", "ISD_CXX=/nonexistent/c++ ISD_CACHE_DIR='" + (dir_ / "cache2").string() + "'");
   EXPECT_EQ(none.status, 1);
   EXPECT_NE(none.err.find("/nonexistent/c++"), std::string::npos) << none.err;
 }

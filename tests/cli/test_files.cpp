@@ -40,8 +40,9 @@ class Files : public ::testing::Test {
 
   // `isd ARGS` run in dir_ (the cache, stdout and stderr live outside it, in root_).
   std::string command(const std::string& args, const std::string& prefix = "") const {
-    return prefix + "cd '" + dir_.string() + "' && exec env ISD_CACHE_DIR='" + (root_ / "cache").string() + "' '" ISD_BINARY
-           "' " + args + " > '" + (root_ / "stdout").string() + "' 2> '" + (root_ / "stderr").string() + "' < /dev/null";
+    return prefix + "cd '" + dir_.string() + "' && exec env ISD_CACHE_DIR='" + (root_ / "cache").string() +
+           "' '" ISD_BINARY "' " + args + " > '" + (root_ / "stdout").string() + "' 2> '" +
+           (root_ / "stderr").string() + "' < /dev/null";
   }
   Result isd(const std::string& args, const std::string& prefix = "") const {
     const int rc = std::system(("timeout 120 sh -c " + quote(command(args, prefix))).c_str());
@@ -83,7 +84,8 @@ class Files : public ::testing::Test {
     const auto start = Clock::now();
     while (Clock::now() - start < std::chrono::seconds(60)) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      if (ready.empty() ? Clock::now() - start >= after : slurp(root_ / "stderr").find(ready) != std::string::npos) break;
+      if (ready.empty() ? Clock::now() - start >= after : slurp(root_ / "stderr").find(ready) != std::string::npos)
+        break;
     }
     if (!ready.empty()) std::this_thread::sleep_for(after);
     int status = 0;
@@ -211,7 +213,8 @@ TEST_F(Files, SimulateCsvToStdoutStreamsTheContractHeader) {
 // ---- 5. every design infeasible ----------------------------------------------------------------
 
 TEST_F(Files, OptimizeWithEveryDesignInfeasibleSaysSoInsteadOfCrashing) {
-  const std::string args = "optimize series_isd --method simulation --dt 0.01 --set k2=5e6 --generations 1 --population 6";
+  const std::string args =
+      "optimize series_isd --method simulation --dt 0.01 --set k2=5e6 --generations 1 --population 6";
   for (const char* json : {"", " --json"}) {
     const Result r = isd(args + json);
     EXPECT_EQ(r.status, 1) << json << "\n" << r.err;
@@ -254,9 +257,10 @@ TEST_F(Files, OptimizeStopsOnSigintAndWritesTheBestDesignSoFar) {
 
 TEST_F(Files, OptimizeRefineStopsOnSigintInsideCeres) {
   double ms = 0;
-  const int status = interrupt("optimize parallel_isd --variables k1,b,c --generations 1 --population 4 --refine "
-                               "--method simulation --duration 200 --output best.json",
-                               std::chrono::milliseconds(500), ms, "refining with Ceres");
+  const int status = interrupt(
+      "optimize parallel_isd --variables k1,b,c --generations 1 --population 4 --refine "
+      "--method simulation --duration 200 --output best.json",
+      std::chrono::milliseconds(500), ms, "refining with Ceres");
   EXPECT_EQ(status, 130) << slurp(root_ / "stderr");
   EXPECT_LT(ms, 1000.0);
   const json j = json::parse(slurp(dir_ / "best.json"));
@@ -267,8 +271,9 @@ TEST_F(Files, OptimizeRefineStopsOnSigintInsideCeres) {
 
 TEST_F(Files, SecondSigintEndsAtOnce) {
   // The GA polls between generations; a second Ctrl-C does not wait for that.
-  const std::string cmd = command("optimize parallel_isd --variables k1,b,c --method simulation --duration 2000 "
-                                  "--generations 100 --output best.json");
+  const std::string cmd = command(
+      "optimize parallel_isd --variables k1,b,c --method simulation --duration 2000 "
+      "--generations 100 --output best.json");
   const pid_t pid = ::fork();
   ASSERT_GE(pid, 0);
   if (pid == 0) {

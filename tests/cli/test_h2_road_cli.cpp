@@ -41,8 +41,9 @@ class H2Cli : public ::testing::Test {
 
   Result isd(const std::string& args) const {
     const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (cache_ / "c").string() + "' '" ISD_BINARY "' " +
-                            args + " > '" + out.string() + "' 2> '" + err.string() + "' < /dev/null";
+    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (cache_ / "c").string() +
+                            "' '" ISD_BINARY "' " + args + " > '" + out.string() + "' 2> '" + err.string() +
+                            "' < /dev/null";
     const int rc = std::system(cmd.c_str());
     Result r;
     r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -85,7 +86,8 @@ TEST_F(H2Cli, F0ZeroIsAcceptedAndReportsKappa) {
 TEST_F(H2Cli, KappaIsTheF0ZeroRoadOfThatIntensity) {
   for (const char* method : {"covariance", "equivalent-linearization"}) {
     const Result a = isd(std::string("rms series_isd --json --kappa 1e-6 --method ") + method);
-    const Result b = isd(std::string("rms series_isd --json --f0 0 --g0 4e-4 --intensity-scale 0.25 --method ") + method);
+    const Result b =
+        isd(std::string("rms series_isd --json --f0 0 --g0 4e-4 --intensity-scale 0.25 --method ") + method);
     ASSERT_EQ(a.status, 0) << a.err;
     ASSERT_EQ(b.status, 0) << b.err;
     const json ja = parse(a), jb = parse(b);
@@ -97,7 +99,8 @@ TEST_F(H2Cli, KappaIsTheF0ZeroRoadOfThatIntensity) {
   }
   // ... and the same for the simulation, sample for sample (the same seed, the same held noise).
   const Result a = isd("rms series_isd --json --kappa 1e-6 --method simulation --duration 20 --seed 5");
-  const Result b = isd("rms series_isd --json --f0 0 --g0 4e-4 --intensity-scale 0.25 --method simulation --duration 20 --seed 5");
+  const Result b =
+      isd("rms series_isd --json --f0 0 --g0 4e-4 --intensity-scale 0.25 --method simulation --duration 20 --seed 5");
   ASSERT_EQ(a.status, 0) << a.err;
   ASSERT_EQ(b.status, 0) << b.err;
   EXPECT_NEAR(parse(a)["rms"]["BA"].get<double>(), parse(b)["rms"]["BA"].get<double>(),
@@ -119,15 +122,16 @@ TEST_F(H2Cli, KappaRefusesTheOptionsItReplaces) {
 TEST_F(H2Cli, AbsoluteDisplacementIsRefusedByNameAndNotPrinted) {
   {
     std::ofstream(dir_ / "abs.isd") << "network abs_car\nparam c = 2000\nmass body sprung 250\nmass wheel unsprung 35\n"
-                                        "spring spring sprung unsprung k = 30000\ndamper damper sprung unsprung c = c\n"
-                                        "spring tyre unsprung road k = 150000\nroad road\n"
-                                        "output BA = acc(sprung)\noutput XB = disp(sprung)\n";
+                                       "spring spring sprung unsprung k = 30000\ndamper damper sprung unsprung c = c\n"
+                                       "spring tyre unsprung road k = 150000\nroad road\n"
+                                       "output BA = acc(sprung)\noutput XB = disp(sprung)\n";
   }
   for (const char* method : {"covariance", "simulation --duration 5", "equivalent-linearization"}) {
     const Result r = isd(std::string("rms abs.isd --f0 0 --json --method ") + method);
     EXPECT_EQ(r.status, 2) << method;
-    EXPECT_NE(r.err.find("XB is not stationary under a white road velocity (f0 = 0): it follows the road's random walk"),
-              std::string::npos)
+    EXPECT_NE(
+        r.err.find("XB is not stationary under a white road velocity (f0 = 0): it follows the road's random walk"),
+        std::string::npos)
         << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
@@ -153,8 +157,9 @@ TEST_F(H2Cli, ShippedLiteratureQuarterCarReproducesTheClosedForms) {
   EXPECT_NEAR(j["rms"]["SWS"].get<double>(), sws, 1e-9 * sws);
   EXPECT_NEAR(j["rms"]["BA"].get<double>(), ba, 1e-9 * ba);
   // The simulation integrates the white velocity and agrees within its interval (two half-widths).
-  const Result s = isd("rms lit_qc_sd --json --kappa 2e-6 --speed 25 --set k=45000 --set c=1800 --method simulation "
-                       "--duration 300 --seed 3");
+  const Result s =
+      isd("rms lit_qc_sd --json --kappa 2e-6 --speed 25 --set k=45000 --set c=1800 --method simulation "
+          "--duration 300 --seed 3");
   ASSERT_EQ(s.status, 0) << s.err;
   const json js = parse(s);
   EXPECT_NEAR(js["rms"]["SWS"].get<double>(), sws, 2 * js["ci95"]["SWS"].get<double>());

@@ -31,8 +31,9 @@ class CliInput : public ::testing::Test {
 
   Result isd(const std::string& args) const {
     const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() + "' '" ISD_BINARY
-                            "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "' < /dev/null";
+    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() +
+                            "' '" ISD_BINARY "' " + args + " > '" + out.string() + "' 2> '" + err.string() +
+                            "' < /dev/null";
     const int rc = std::system(cmd.c_str());
     Result r;
     r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -62,13 +63,15 @@ TEST_F(CliInput, OutOfRangeSeedsWereAcceptedSilently) {
                                   "optimize passive --algorithm paper-ga", "calibrate", "reproduce --quick"}) {
       const Result r = isd(sub + " --seed " + seed);
       EXPECT_EQ(r.status, 2) << sub << " --seed " << seed << "\n" << r.err;
-      EXPECT_TRUE(has(r.err, "seed must be an integer from 0 to 4294967295")) << sub << " --seed " << seed << "\n" << r.err;
+      EXPECT_TRUE(has(r.err, "seed must be an integer from 0 to 4294967295")) << sub << " --seed " << seed << "\n"
+                                                                              << r.err;
       EXPECT_TRUE(r.out.empty()) << sub;
     }
   }
   // The ends of the range are accepted.
   for (const std::string seed : {"0", "4294967295"})
-    EXPECT_EQ(isd("rms passive --method simulation --duration 1 --transient 0 --seed " + seed + " --json").status, 0) << seed;
+    EXPECT_EQ(isd("rms passive --method simulation --duration 1 --transient 0 --seed " + seed + " --json").status, 0)
+        << seed;
 }
 
 // strtod sets ERANGE for subnormal results, and --set called 1e-308 "not a finite number".
@@ -115,7 +118,8 @@ TEST_F(CliInput, MistypedNodePassedDeriveAndFailedWithAnEigenvalue) {
         "damper d sprung unsprng c = 1000\nspring tyre unsprung road k = 190000\nroad road\noutput y = acc(sprung)\n");
   const Result r = isd("rms typo.isd");
   EXPECT_EQ(r.status, 2);
-  EXPECT_TRUE(has(r.err, "typo.isd:5:17: error: node 'unsprng' carries no mass and only damper 'd' touches it")) << r.err;
+  EXPECT_TRUE(has(r.err, "typo.isd:5:17: error: node 'unsprng' carries no mass and only damper 'd' touches it"))
+      << r.err;
   EXPECT_TRUE(has(r.err, "(did you mean 'unsprung'?)")) << r.err;
   EXPECT_FALSE(has(r.err, "eigenvalue")) << r.err;
 }

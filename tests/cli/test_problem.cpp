@@ -59,8 +59,9 @@ class Problem : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
   Result isd(const std::string& args) const {
     const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() + "' '" ISD_BINARY
-                            "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "' < /dev/null";
+    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() +
+                            "' '" ISD_BINARY "' " + args + " > '" + out.string() + "' 2> '" + err.string() +
+                            "' < /dev/null";
     const int rc = std::system(cmd.c_str());
     Result r;
     r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
@@ -87,13 +88,15 @@ json parse(const Result& r) {
 }
 
 const std::string kSeatRun =
-    "optimize seat.isd --objective \"rms(driver_acc)\" --constraint \"rms(SWS) <= 0.012\" --variables k1,c --refine --json";
+    "optimize seat.isd --objective \"rms(driver_acc)\" --constraint \"rms(SWS) <= 0.012\" --variables k1,c --refine "
+    "--json";
 
 TEST_F(Problem, SeatExampleReachesTheConstrainedOptimum) {
   const Result r = isd(kSeatRun);
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = parse(r);
-  for (const char* key : {"objectives", "J", "feasible", "constraints", "best", "rms"}) EXPECT_TRUE(j.contains(key)) << key;
+  for (const char* key : {"objectives", "J", "feasible", "constraints", "best", "rms"})
+    EXPECT_TRUE(j.contains(key)) << key;
   ASSERT_TRUE(j["objectives"].contains("rms(driver_acc)"));
   EXPECT_EQ(j["J"].get<double>(), j["objectives"]["rms(driver_acc)"].get<double>());
   EXPECT_TRUE(j["feasible"].get<bool>());
@@ -114,14 +117,16 @@ TEST_F(Problem, SeatExampleReachesTheConstrainedOptimum) {
   // refinement does not beat it.
   const json j2 = parse(isd(kSeatRun + " --seed 7"));
   EXPECT_NEAR(j2["J"].get<double>(), j["J"].get<double>(), 1e-6 * j["J"].get<double>());
-  const json ga = parse(isd("optimize seat.isd --objective \"rms(driver_acc)\" --constraint \"rms(SWS) <= 0.012\" "
-                            "--variables k1,c --generations 200 --json"));
+  const json ga =
+      parse(isd("optimize seat.isd --objective \"rms(driver_acc)\" --constraint \"rms(SWS) <= 0.012\" "
+                "--variables k1,c --generations 200 --json"));
   EXPECT_GE(ga["J"].get<double>(), j["J"].get<double>() * (1 - 1e-9));
 }
 
 TEST_F(Problem, TextOutputPrintsTheProblemFirst) {
-  const Result r = isd("optimize seat.isd --objective \"rms(driver_acc)\" --constraint \"rms(SWS) <= 0.012\" "
-                       "--variables k1,c --generations 2");
+  const Result r =
+      isd("optimize seat.isd --objective \"rms(driver_acc)\" --constraint \"rms(SWS) <= 0.012\" "
+          "--variables k1,c --generations 2");
   ASSERT_EQ(r.status, 0) << r.err;
   // On stderr (stdout holds only the result), before the optimisation starts.
   const size_t at = r.err.find("# problem\nminimise     rms(driver_acc)\nsubject to   rms(SWS) <= 0.012\n");
@@ -133,9 +138,10 @@ TEST_F(Problem, TextOutputPrintsTheProblemFirst) {
 }
 
 TEST_F(Problem, Nsga2WithTwoOrThreeObjectivesOfTheUsers) {
-  const Result r = isd("optimize seat.isd --algorithm nsga2 --objective \"comfort = rms(driver_acc)\" --objective "
-                       "\"rms(SWS)\" --objective \"rms(BA)\" --constraint \"rms(SWS) <= 0.02\" --population 24 "
-                       "--generations 5 --json");
+  const Result r =
+      isd("optimize seat.isd --algorithm nsga2 --objective \"comfort = rms(driver_acc)\" --objective "
+          "\"rms(SWS)\" --objective \"rms(BA)\" --constraint \"rms(SWS) <= 0.02\" --population 24 "
+          "--generations 5 --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = parse(r);
   ASSERT_GT(j["pareto"].size(), 1u);
@@ -166,7 +172,8 @@ TEST_F(Problem, BaselineIsNeverSilent) {
   r = isd("optimize seat.isd --variables k1,c --generations 1");
   EXPECT_EQ(r.status, 2);
   EXPECT_NE(r.err.find("states no objective"), std::string::npos) << r.err;
-  r = isd("optimize seat.isd --objective \"rms(BA)/baseline(BA)\" --baseline seat.isd --baseline-set c=2000 "
+  r =
+      isd("optimize seat.isd --objective \"rms(BA)/baseline(BA)\" --baseline seat.isd --baseline-set c=2000 "
           "--variables k1,c --generations 2 --json");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_TRUE(parse(r)["objectives"].contains("rms(BA)/baseline(BA)"));

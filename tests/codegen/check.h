@@ -51,7 +51,6 @@ inline isd::Model compile_private(const isd::synth::DerivedModel& dm, const char
   return load_emitted(emit_model(dm, eo), lo);
 }
 
-
 /// A random admissible-looking point: parameters perturbed ±20 % around the defaults (zero defaults
 /// drawn from the bounds, or [0.1, 1]), states and inputs of suspension size.
 struct Point {

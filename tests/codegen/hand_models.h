@@ -85,7 +85,8 @@ inline isd::synth::DerivedModel saturating_damper_by_hand() {
   m.input_order = 1;
   m.output_input_order = {1, -1, 1};
   m.nonlinear = true;
-  m.conditions = {{M, "the mass m is zero"}, {v0, "the damper's saturation speed v0 is zero"},
+  m.conditions = {{M, "the mass m is zero"},
+                  {v0, "the damper's saturation speed v0 is zero"},
                   {x0, "the spring's softening length x0 is zero"}};
   return m;
 }

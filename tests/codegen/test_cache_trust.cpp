@@ -62,7 +62,8 @@ std::string read_bytes(const fs::path& p) {
   return ss.str();
 }
 
-void write_bytes(const fs::path& p, const std::string& bytes, fs::perms mode = fs::perms::owner_read | fs::perms::owner_write) {
+void write_bytes(const fs::path& p, const std::string& bytes,
+                 fs::perms mode = fs::perms::owner_read | fs::perms::owner_write) {
   std::ofstream(p, std::ios::binary | std::ios::trunc) << bytes;
   fs::permissions(p, mode);
 }
@@ -442,7 +443,8 @@ TEST_F(CacheTrust, CompilerDiagnosticsSurviveAFullDisk) {
         } catch (const std::runtime_error& e) {
           const std::string what = e.what();
           const bool ok = what.find("the reason that matters") != std::string::npos;
-          if (!ok) std::fprintf(stderr, "message ends: %s\n", what.substr(what.size() > 300 ? what.size() - 300 : 0).c_str());
+          if (!ok)
+            std::fprintf(stderr, "message ends: %s\n", what.substr(what.size() > 300 ? what.size() - 300 : 0).c_str());
           return ok;
         }
         return false;

@@ -290,8 +290,9 @@ TEST(Compiled, SaturatingDamperFusedBatchEqualsItsScalarKernel) {
   for (size_t i = 0; i < cnt; ++i) {
     std::vector<double> z(n + 1, 0.0), s1(ny, 0.0), s2(ny, 0.0);
     z[n] = 0.02;
-    ASSERT_EQ(m.simulate_road(caches[i].data(), z.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6, s1.data(), s2.data()),
-              w.size());
+    ASSERT_EQ(
+        m.simulate_road(caches[i].data(), z.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6, s1.data(), s2.data()),
+        w.size());
     EXPECT_EQ(alive[i], 1);
     for (size_t j = 0; j < n; ++j) EXPECT_NEAR(x[j * cnt + i], z[j], 1e-11 * std::fabs(z[j]) + 1e-300) << i << " " << j;
     for (size_t o = 0; o < ny; ++o) EXPECT_NEAR(sy2[o * cnt + i], s2[o], 1e-11 * s2[o]) << i << " " << o;

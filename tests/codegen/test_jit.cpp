@@ -212,7 +212,8 @@ TEST_F(Jit, FailingCompilerReportsItsOutput) {
 }
 
 TEST_F(Jit, ShippedNetworkIsBuiltInUnlessDisabled) {
-  ASSERT_NE(isd_generated_model("passive"), nullptr) << "generated/ has no built-in passive (run the regenerate target)";
+  ASSERT_NE(isd_generated_model("passive"), nullptr)
+      << "generated/ has no built-in passive (run the regenerate target)";
   EXPECT_EQ(load_network("passive", options_).origin, "built-in");
   LoadOptions forced = options_;
   forced.no_builtin = true;

@@ -29,7 +29,8 @@ Linear linear_at(const isd_model& m, const std::vector<double>& p) {
   const size_t n = static_cast<size_t>(m.n_states), ny = static_cast<size_t>(m.n_outputs);
   std::vector<double> cache(static_cast<size_t>(std::max(m.n_cache, 1)));
   EXPECT_EQ(m.prepare(p.data(), cache.data()), 0) << "inadmissible point";
-  Linear L{std::vector<double>(n * n), std::vector<double>(n * 3), std::vector<double>(ny * n), std::vector<double>(ny * 3)};
+  Linear L{std::vector<double>(n * n), std::vector<double>(n * 3), std::vector<double>(ny * n),
+           std::vector<double>(ny * 3)};
   m.linear(p.data(), cache.data(), L.A.data(), L.B.data(), L.C.data(), L.D.data());
   return L;
 }
@@ -124,7 +125,7 @@ output BA  = acc(sprung)
 output SWS = disp(sprung) - disp(unsprung)
 output DTL = force(tyre)
 )",
-                                                                                           "maxwell_lp.isd"));
+                                                                                   "maxwell_lp.isd"));
   check_model(dm, compile(dm).raw(), 43);
 }
 
@@ -147,7 +148,7 @@ output BA  = acc(sprung)
 output SWS = disp(sprung) - disp(unsprung)
 output DTL = force(tyre)
 )",
-                                                                                           "square_k.isd"));
+                                                                                   "square_k.isd"));
   const isd::Model m = compile(dm);
   check_model(dm, m.raw(), 44);
   // Hand-computed: |∂A/∂k1| summed over the body row = 2·(2 k1 /(1000 m1)) (the ±k/m1 pair on
@@ -190,7 +191,7 @@ output BA  = acc(sprung)
 output SWS = disp(sprung) - disp(unsprung)
 output DTL = force(tyre)
 )",
-                                                                                           "damped_tyre.isd"));
+                                                                                   "damped_tyre.isd"));
   const isd::Model m = compile(dm);
   ASSERT_EQ(m->input_order, 1);
   const isd::sim::RoadSpec road;

@@ -48,7 +48,8 @@ TEST_P(Shipped, GeneratedEqualsHandWrittenReference) {
   std::mt19937_64 rng(31);
   for (int t = 0; t < 10; ++t) {
     const Point pt = random_point(dm, rng);
-    std::vector<double> cg(static_cast<size_t>(std::max(gen->n_cache, 1))), cr(static_cast<size_t>(std::max(ref->n_cache, 1)));
+    std::vector<double> cg(static_cast<size_t>(std::max(gen->n_cache, 1))),
+        cr(static_cast<size_t>(std::max(ref->n_cache, 1)));
     ASSERT_EQ(gen->prepare(pt.p.data(), cg.data()), 0);
     ASSERT_EQ(ref->prepare(pt.p.data(), cr.data()), 0);
     const size_t n = static_cast<size_t>(gen->n_states), ny = static_cast<size_t>(gen->n_outputs);

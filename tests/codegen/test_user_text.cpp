@@ -75,12 +75,19 @@ std::string hostile(std::mt19937_64& rng, size_t max_len) {
   std::string s;
   for (size_t n = len(rng), i = 0; i < n; ++i) {
     switch (kind(rng)) {
-      case 0: s += static_cast<char>(byte(rng)); break;
-      case 1: s += static_cast<char>('a' + byte(rng) % 26); break;
-      default: s += nasty[static_cast<size_t>(byte(rng)) % nasty.size()]; break;
+      case 0:
+        s += static_cast<char>(byte(rng));
+        break;
+      case 1:
+        s += static_cast<char>('a' + byte(rng) % 26);
+        break;
+      default:
+        s += nasty[static_cast<size_t>(byte(rng)) % nasty.size()];
+        break;
     }
   }
-  if (std::uniform_int_distribution<int>(0, 7)(rng) == 0) s += "\nint pwned = std::system(\"touch PWNED\"); /* */ \?\?/";
+  if (std::uniform_int_distribution<int>(0, 7)(rng) == 0)
+    s += "\nint pwned = std::system(\"touch PWNED\"); /* */ \?\?/";
   return s;
 }
 

@@ -82,14 +82,18 @@ DeResult differential_evolution(const Scorer& sc, unsigned seed, double k1_min =
   for (int g = 0; g < 400; ++g)
     for (size_t i = 0; i < NP; ++i) {
       size_t a, b, c;
-      do a = rng() % NP; while (a == i);
-      do b = rng() % NP; while (b == i || b == a);
-      do c = rng() % NP; while (c == i || c == a || c == b);
+      do a = rng() % NP;
+      while (a == i);
+      do b = rng() % NP;
+      while (b == i || b == a);
+      do c = rng() % NP;
+      while (c == i || c == a || c == b);
       const size_t jr = rng() % n;
       std::vector<double> t = pop[i];
       for (size_t d = 0; d < n; ++d)
         if (d == jr || U(rng) < 0.9)
-          t[d] = std::clamp(pop[a][d] + 0.7 * (pop[b][d] - pop[c][d]), vars[d].lo + 1e-6 * (vars[d].hi - vars[d].lo), vars[d].hi);
+          t[d] = std::clamp(pop[a][d] + 0.7 * (pop[b][d] - pop[c][d]), vars[d].lo + 1e-6 * (vars[d].hi - vars[d].lo),
+                            vars[d].hi);
       const Score s = sc.score(t);
       if (!better(sc_pop[i], s)) pop[i] = t, sc_pop[i] = s;
     }
@@ -122,8 +126,10 @@ double boundary_reference(const Scorer& sc, double b, double k_lo, double k_hi, 
   const double phi = 0.5 * (std::sqrt(5.0) - 1);
   double a = k_lo, d = k_hi, p = d - phi * (d - a), q = a + phi * (d - a), fp = J(p), fq = J(q);
   while (d - a > 1e-7 * d) {
-    if (fp < fq) d = q, q = p, fq = fp, p = d - phi * (d - a), fp = J(p);
-    else a = p, p = q, fp = fq, q = a + phi * (d - a), fq = J(q);
+    if (fp < fq)
+      d = q, q = p, fq = fp, p = d - phi * (d - a), fp = J(p);
+    else
+      a = p, p = q, fp = fq, q = a + phi * (d - a), fq = J(q);
   }
   const double k1 = 0.5 * (a + d);
   x = {k1, b, c_of(k1)};

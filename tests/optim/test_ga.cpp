@@ -52,8 +52,7 @@ TEST(PaperGa, HistoryIsMonotoneAndResultConsistent) {
   const Scorer s(P);
   EXPECT_EQ(s.score(r.best_x).J, r.J);  // the reported best is what the scorer says
   ASSERT_EQ(r.rms.size(), 3u);
-  for (size_t k = 0; k < 3; ++k)
-    EXPECT_NEAR(r.decrease_percent[k], 100.0 * (1.0 - r.rms[k] / r.passive_rms[k]), 1e-12);
+  for (size_t k = 0; k < 3; ++k) EXPECT_NEAR(r.decrease_percent[k], 100.0 * (1.0 - r.rms[k] / r.passive_rms[k]), 1e-12);
   for (const auto& b : r.bounds) {
     EXPECT_GE(b.value, b.lo);
     EXPECT_LE(b.value, b.hi);
@@ -200,7 +199,8 @@ TEST(Nsga2, ParetoReasonNamesStatusPenaltyAndConstraint) {
   bad.status = sim::Status::Unstable;
   bad.message = "eigenvalue 0.3";
   std::string cat;
-  EXPECT_EQ(pareto_reason(bad, {"BA", "SWS", "DTL"}, &cat), std::string(sim::to_string(sim::Status::Unstable)) + ": eigenvalue 0.3");
+  EXPECT_EQ(pareto_reason(bad, {"BA", "SWS", "DTL"}, &cat),
+            std::string(sim::to_string(sim::Status::Unstable)) + ": eigenvalue 0.3");
   EXPECT_EQ(cat, sim::to_string(sim::Status::Unstable));
   Score worse;
   worse.ratios = {0.9, 1.5, 0.8};

@@ -163,9 +163,9 @@ TEST(RefineExact, ExactRefinementIsNoWorseAndNeedsFewerEvaluations) {
     EXPECT_FALSE(rb.exact);
     ASSERT_TRUE(ra.accepted && rb.accepted) << ra.termination << " / " << rb.termination;
     EXPECT_LT(ra.final_J, 1.0) << "not an unpenalised design";
-    EXPECT_LE(ra.final_J, rb.final_J * (1 + 1e-6)) << "start " << x0[0] << ", " << x0[1] << ", " << x0[2] << ": "
-                                                   << a.best_x[0] << " " << a.best_x[1] << " " << a.best_x[2] << " vs "
-                                                   << b.best_x[0] << " " << b.best_x[1] << " " << b.best_x[2];
+    EXPECT_LE(ra.final_J, rb.final_J * (1 + 1e-6))
+        << "start " << x0[0] << ", " << x0[1] << ", " << x0[2] << ": " << a.best_x[0] << " " << a.best_x[1] << " "
+        << a.best_x[2] << " vs " << b.best_x[0] << " " << b.best_x[1] << " " << b.best_x[2];
     EXPECT_LT(ra.rms_evaluations, rb.rms_evaluations);
     EXPECT_GT(ra.jacobian_evaluations, 0u);
   }

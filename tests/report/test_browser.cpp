@@ -41,7 +41,8 @@ std::string attr(const std::string& dom, const std::string& name) {
 }
 
 TEST(ReportBrowser, PageLoadsWithoutScriptErrorsAndEveryImageDecodes) {
-  if (!fs::exists(kChromium)) GTEST_SKIP() << kChromium << " is not installed (.ci/run installs it); browser check skipped";
+  if (!fs::exists(kChromium))
+    GTEST_SKIP() << kChromium << " is not installed (.ci/run installs it); browser check skipped";
   const fs::path base = fs::temp_directory_path() / ("isd-report-browser-" + std::to_string(::getpid()));
   fs::remove_all(base);
   isd::report::ReproduceOptions o;

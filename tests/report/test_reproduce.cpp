@@ -53,8 +53,8 @@ isd::report::ReproduceOptions quick_options(const fs::path& out) {
   return o;
 }
 
-
-void check_WritesEveryTopLevelFileAndNoTemporaryDirectory(const fs::path* out_, const isd::report::ReproduceResult* result_) {
+void check_WritesEveryTopLevelFileAndNoTemporaryDirectory(const fs::path* out_,
+                                                          const isd::report::ReproduceResult* result_) {
   (void)result_;
   EXPECT_TRUE(fs::is_regular_file(*out_ / "report.html"));
   EXPECT_TRUE(fs::is_regular_file(*out_ / "summary.json"));
@@ -70,8 +70,9 @@ void check_TablesHaveTheExpectedColumns(const fs::path* out_, const isd::report:
   const std::map<std::string, std::vector<std::string>> must{
       {"passive", {"output", "paper", "ours_covariance", "diff_pct"}},
       {"table3_designs", {"layout", "spring", "parameter", "paper", "ours"}},
-      {"table4_parallel", {"output", "passive_paper", "passive_ours", "linear_paper", "linear_ours", "linear_decrease_ours_pct",
-                           "nonlinear_paper", "nonlinear_ours", "nonlinear_ours_ci95", "paper_nonlinear_design_ours"}},
+      {"table4_parallel",
+       {"output", "passive_paper", "passive_ours", "linear_paper", "linear_ours", "linear_decrease_ours_pct",
+        "nonlinear_paper", "nonlinear_ours", "nonlinear_ours_ci95", "paper_nonlinear_design_ours"}},
       {"table5_series", {"output", "linear_paper", "linear_ours", "nonlinear_ours", "nonlinear_decrease_paper_pct"}},
       {"calibration", {"quantity", "value"}},
       {"cubic_term", {"layout", "design", "rms_cubic_over_rms_linear"}},
@@ -86,13 +87,15 @@ void check_TablesHaveTheExpectedColumns(const fs::path* out_, const isd::report:
     // Three output rows (plus J) in the RMS tables.
     if (name.rfind("table4", 0) == 0 || name.rfind("table5", 0) == 0) {
       const std::string body = slurp(f);
-      for (const char* o : {"\nBA,", "\nSWS,", "\nDTL,", "\nJ,"}) EXPECT_NE(body.find(o), std::string::npos) << name << o;
+      for (const char* o : {"\nBA,", "\nSWS,", "\nDTL,", "\nJ,"})
+        EXPECT_NE(body.find(o), std::string::npos) << name << o;
       EXPECT_EQ(body.find("nan"), std::string::npos) << name << " has a NaN:\n" << body;
     }
   }
 }
 
-void check_SummaryParsesAndRecordsSettingsAndVersions(const fs::path* out_, const isd::report::ReproduceResult* result_) {
+void check_SummaryParsesAndRecordsSettingsAndVersions(const fs::path* out_,
+                                                      const isd::report::ReproduceResult* result_) {
   (void)result_;
   const auto j = nlohmann::json::parse(slurp(*out_ / "summary.json"));
   EXPECT_EQ(j.at("settings").at("seed").get<int>(), 7);
@@ -106,7 +109,8 @@ void check_SummaryParsesAndRecordsSettingsAndVersions(const fs::path* out_, cons
   EXPECT_FALSE(j.at("findings").empty());
   for (const char* layout : {"parallel", "series"}) EXPECT_EQ(j.at("layouts").at(layout).at("designs").size(), 4u);
   // Every table and figure summary.json names exists.
-  for (const auto& t : j.at("tables")) EXPECT_TRUE(fs::is_regular_file(*out_ / "tables" / (t.get<std::string>() + ".csv")));
+  for (const auto& t : j.at("tables"))
+    EXPECT_TRUE(fs::is_regular_file(*out_ / "tables" / (t.get<std::string>() + ".csv")));
   for (const auto& f : j.at("figures")) {
     for (const char* ext : {".png", ".svg"}) {
       const fs::path p = *out_ / "figures" / (f.get<std::string>() + ext);
@@ -117,7 +121,8 @@ void check_SummaryParsesAndRecordsSettingsAndVersions(const fs::path* out_, cons
   }
 }
 
-void check_ReportIsSelfContainedAndReferencesEveryFigure(const fs::path* out_, const isd::report::ReproduceResult* result_) {
+void check_ReportIsSelfContainedAndReferencesEveryFigure(const fs::path* out_,
+                                                         const isd::report::ReproduceResult* result_) {
   (void)result_;
   const std::string html = slurp(*out_ / "report.html");
   std::set<std::string> pngs;
@@ -165,7 +170,8 @@ void check_DominanceFlagsAgreeWithTheFront(const fs::path* out_, const isd::repo
     ASSERT_FALSE(front[layout].empty()) << layout;
     for (size_t i = 0; i < flags.size(); ++i) {
       const auto& rms = L.at("designs")[i].at("rms_covariance");
-      const std::array<double, 3> d{rms.at("BA").get<double>(), rms.at("SWS").get<double>(), rms.at("DTL").get<double>()};
+      const std::array<double, 3> d{rms.at("BA").get<double>(), rms.at("SWS").get<double>(),
+                                    rms.at("DTL").get<double>()};
       auto all_within = [&](double factor) {
         for (const auto& p : front[layout])
           if (p[0] <= d[0] * factor && p[1] <= d[1] * factor && p[2] <= d[2] * factor) return true;
@@ -225,7 +231,8 @@ TEST_F(QuickRun, SameSeedGivesTheSameTables) {
   const fs::path again = scratch("again");
   isd::report::run_reproduce(quick_options(again));
   for (const char* t : {"table3_designs", "table4_parallel", "table5_series", "pareto", "eps_sweep"})
-    EXPECT_EQ(slurp(*out_ / "tables" / (std::string(t) + ".csv")), slurp(again / "tables" / (std::string(t) + ".csv"))) << t;
+    EXPECT_EQ(slurp(*out_ / "tables" / (std::string(t) + ".csv")), slurp(again / "tables" / (std::string(t) + ".csv")))
+        << t;
   fs::remove_all(again);
 }
 

@@ -122,7 +122,8 @@ TEST_F(Steps, TablesStepProducesTables345AndTheirCsvs) {
   for (const auto& row : rt.rows) {
     EXPECT_FALSE(row[3].empty());
     EXPECT_FALSE(row[4].empty());
-    EXPECT_LE(std::stod(row[4]), std::stod(row[3]) * (1 + 1e-6)) << row[0] << " " << row[1];  // refinement never worsens J
+    EXPECT_LE(std::stod(row[4]), std::stod(row[3]) * (1 + 1e-6))
+        << row[0] << " " << row[1];  // refinement never worsens J
   }
   // The J row of Tables 4/5 states the simulated J's half-width.
   const auto& jrow = r.table("table4_parallel").rows.back();
@@ -146,9 +147,9 @@ TEST_F(Steps, TimeHistoryStepProducesFigs2To8AndTheCubicTerm) {
   RunState r = fresh("time");
   const size_t findings = r.findings.size();
   step_time_histories(r);
-  EXPECT_EQ(figure_names(r), (std::set<std::string>{"fig02_road", "fig03_BA_parallel", "fig04_SWS_parallel",
-                                                    "fig05_DTL_parallel", "fig06_BA_series", "fig07_SWS_series",
-                                                    "fig08_DTL_series"}));
+  EXPECT_EQ(figure_names(r),
+            (std::set<std::string>{"fig02_road", "fig03_BA_parallel", "fig04_SWS_parallel", "fig05_DTL_parallel",
+                                   "fig06_BA_series", "fig07_SWS_series", "fig08_DTL_series"}));
   EXPECT_EQ(r.table("cubic_term").rows.size(), 4u);
   EXPECT_EQ(r.findings.size(), findings + 1);
   EXPECT_TRUE(r.summary["cubic_term"].contains("series"));

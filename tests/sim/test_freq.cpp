@@ -67,7 +67,8 @@ TEST(LinearResponse, OscillatorMatchesClosedFormForEveryOutput) {
     const cd x = osc_x_over_q(p, w);
     const cd expected[4] = {x, x - 1.0, -w * w * x, p[freq_test::kK] * (x - 1.0)};
     for (int o = 0; o < 4; ++o)
-      EXPECT_LT(std::abs(h[o][i] - expected[o]), 1e-11 * std::abs(expected[o]) + 1e-14) << "output " << o << " f " << f[i];
+      EXPECT_LT(std::abs(h[o][i] - expected[o]), 1e-11 * std::abs(expected[o]) + 1e-14)
+          << "output " << o << " f " << f[i];
   }
 }
 
@@ -105,8 +106,7 @@ TEST(FreqResponse, LinearMethodIsTheModulus) {
   EXPECT_EQ(r.method, FreqMethod::Linear);
   EXPECT_EQ(r.frequency_hz, f);
   ASSERT_EQ(r.magnitude.size(), 4u);
-  for (size_t i = 0; i < f.size(); ++i)
-    EXPECT_NEAR(r.magnitude[0][i], std::abs(osc_x_over_q(p, kTwoPi * f[i])), 1e-12);
+  for (size_t i = 0; i < f.size(); ++i) EXPECT_NEAR(r.magnitude[0][i], std::abs(osc_x_over_q(p, kTwoPi * f[i])), 1e-12);
 }
 
 // The nonlinear methods must reproduce the linear response when the model is linear.
@@ -144,7 +144,9 @@ TEST_P(LinearAgreement, RandomSixStateSystem) {
 
 INSTANTIATE_TEST_SUITE_P(NonlinearMethods, LinearAgreement,
                          ::testing::Values(FreqMethod::HarmonicBalance, FreqMethod::SineDwell),
-                         [](const auto& param_info) { return param_info.param == FreqMethod::SineDwell ? "SineDwell" : "HarmonicBalance"; });
+                         [](const auto& param_info) {
+                           return param_info.param == FreqMethod::SineDwell ? "SineDwell" : "HarmonicBalance";
+                         });
 
 TEST(FreqResponse, HarmonicBalanceAgreesWithSineDwellWhenTheCubicMatters) {
   // A hardening spring, k3 = 1e7 N/m³ at A = 0.05 m: near resonance the deflection is ~0.05 m, where
@@ -240,7 +242,8 @@ TEST(FreqResponse, UnstableLinearisationIsReported) {
     EXPECT_TRUE(r.magnitude.empty());
   }
   // No spring: the position is a cyclic coordinate (eigenvalue 0), no unique steady state.
-  const auto r0 = isd::sim::freq_response(oscillator(), osc_params(300, 0, 0, 1500, 0.0, 0.0), {1.0}, FreqMethod::Linear);
+  const auto r0 =
+      isd::sim::freq_response(oscillator(), osc_params(300, 0, 0, 1500, 0.0, 0.0), {1.0}, FreqMethod::Linear);
   EXPECT_EQ(r0.status, Status::Unstable);
 }
 
@@ -273,8 +276,9 @@ TEST(FreqResponse, BadArgumentsThrow) {
 }
 
 // Issue #12 item 10: at very high frequencies ω² B2 and the pivots' |a|² (a ~ ω²) overflow, and
-// `isd freq` printed NaN rows (from about 1e77 Hz on this model). Frequencies above kMaxFrequencyHz are refused; up to it every magnitude is finite and
-// at the high-frequency asymptote (X/Q → b/(m + b) for the oscillator with an inerter).
+// `isd freq` printed NaN rows (from about 1e77 Hz on this model). Frequencies above kMaxFrequencyHz are refused; up to
+// it every magnitude is finite and at the high-frequency asymptote (X/Q → b/(m + b) for the oscillator with an
+// inerter).
 TEST(FreqResponse, FrequenciesAbove1e150GaveNanRows) {
   const auto p = osc_params(300, 20000, 0, 1500, 1.0, 25.0);
   for (double f : {1e80, 1e150, 1e200, 2 * isd::sim::kMaxFrequencyHz}) {

@@ -125,16 +125,38 @@ inline void osc_outputs_batch(size_t count, const double* cache, const double* x
   }
 }
 
-inline const isd_model oscillator_model = {
-    ISD_MODEL_ABI_VERSION, "oscillator", "", 2, kOscParams, 4, kOscParams,
-    osc_states, osc_params, osc_outputs, osc_default, osc_bounds, osc_bounds,
-    2, osc_out_order, 1,
-    osc_prepare, 1, osc_reasons,
-    osc_rhs, osc_outputs_fn,
-    osc_jac_x, osc_jac_u, osc_jac_p, osc_out_jac_x, osc_out_jac_u,
-    osc_linear, osc_rhs_batch, osc_outputs_batch,
-    nullptr, nullptr,  // no fused road kernels: the generic simulator
-    nullptr};          // no linear_p
+inline const isd_model oscillator_model = {ISD_MODEL_ABI_VERSION,
+                                           "oscillator",
+                                           "",
+                                           2,
+                                           kOscParams,
+                                           4,
+                                           kOscParams,
+                                           osc_states,
+                                           osc_params,
+                                           osc_outputs,
+                                           osc_default,
+                                           osc_bounds,
+                                           osc_bounds,
+                                           2,
+                                           osc_out_order,
+                                           1,
+                                           osc_prepare,
+                                           1,
+                                           osc_reasons,
+                                           osc_rhs,
+                                           osc_outputs_fn,
+                                           osc_jac_x,
+                                           osc_jac_u,
+                                           osc_jac_p,
+                                           osc_out_jac_x,
+                                           osc_out_jac_u,
+                                           osc_linear,
+                                           osc_rhs_batch,
+                                           osc_outputs_batch,
+                                           nullptr,
+                                           nullptr,   // no fused road kernels: the generic simulator
+                                           nullptr};  // no linear_p
 
 // ───────────── statespace ─────────────
 constexpr int kSsN = 6, kSsNy = 3;
@@ -228,15 +250,38 @@ inline const double* ss_zero_defaults() {
 inline const int ss_out_order[] = {2, 2, 2};
 
 inline const isd_model& statespace_model() {
-  static const isd_model m = {
-      ISD_MODEL_ABI_VERSION, "statespace", "", kSsN, kSsParams, kSsNy, kSsParams,
-      ss_states, ss_param_names(), ss_outputs, ss_zero_defaults(), ss_nan_bounds(), ss_nan_bounds(),
-      2, ss_out_order, 0,
-      ss_prepare, 0, nullptr,
-      ss_rhs, ss_outputs_fn,
-      ss_jac_x, ss_jac_u, ss_jac_p, ss_out_jac_x, ss_out_jac_u,
-      ss_linear, ss_rhs_batch, ss_outputs_batch,
-      nullptr, nullptr, nullptr};
+  static const isd_model m = {ISD_MODEL_ABI_VERSION,
+                              "statespace",
+                              "",
+                              kSsN,
+                              kSsParams,
+                              kSsNy,
+                              kSsParams,
+                              ss_states,
+                              ss_param_names(),
+                              ss_outputs,
+                              ss_zero_defaults(),
+                              ss_nan_bounds(),
+                              ss_nan_bounds(),
+                              2,
+                              ss_out_order,
+                              0,
+                              ss_prepare,
+                              0,
+                              nullptr,
+                              ss_rhs,
+                              ss_outputs_fn,
+                              ss_jac_x,
+                              ss_jac_u,
+                              ss_jac_p,
+                              ss_out_jac_x,
+                              ss_out_jac_u,
+                              ss_linear,
+                              ss_rhs_batch,
+                              ss_outputs_batch,
+                              nullptr,
+                              nullptr,
+                              nullptr};
   return m;
 }
 

@@ -119,10 +119,12 @@ TEST(FusedKernel, BatchEqualsTheGenericBatchWithDivergingAndInadmissibleMembers)
     EXPECT_EQ(a[12].status, Status::Diverged) << raw->name;
     EXPECT_NE(a[9].message, a[12].message) << raw->name;
     EXPECT_EQ(a[66].status, Status::Diverged) << raw->name;
-    for (size_t i = 0; i < a.size(); ++i) expect_same(a[i], b[i], 1e-12, std::string(raw->name) + " #" + std::to_string(i));
+    for (size_t i = 0; i < a.size(); ++i)
+      expect_same(a[i], b[i], 1e-12, std::string(raw->name) + " #" + std::to_string(i));
     // And each member equals its own scalar (fused) run: the common road is the scalar road.
     for (size_t i : {size_t{0}, size_t{12}, size_t{42}, size_t{69}})
-      expect_same(a[i], rms_simulation(m, ps[i], RoadSpec{}, o), 1e-12, std::string(raw->name) + " scalar #" + std::to_string(i));
+      expect_same(a[i], rms_simulation(m, ps[i], RoadSpec{}, o), 1e-12,
+                  std::string(raw->name) + " scalar #" + std::to_string(i));
   }
 }
 
@@ -137,7 +139,8 @@ TEST(FusedKernel, ReportsTheStepAndStateOfDivergence) {
   NormalSource src(5);
   src.fill(w.data(), w.size(), std::sqrt(1000.0));
   z.back() = 0.01;
-  const size_t done = m->simulate_road(pr.cache.data(), z.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6, nullptr, nullptr);
+  const size_t done =
+      m->simulate_road(pr.cache.data(), z.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6, nullptr, nullptr);
   ASSERT_LT(done, w.size());
   bool out = false;
   for (int j = 0; j < m->n_states; ++j) out |= !(std::fabs(z[static_cast<size_t>(j)]) <= 1e6);
@@ -155,10 +158,12 @@ TEST(FusedKernel, RecordsSumsOnlyWhenAsked) {
   std::vector<double> w(300), z(6, 0.0), sy(3, 1.0), sy2(3, 2.0);
   NormalSource src(9);
   src.fill(w.data(), w.size(), std::sqrt(1000.0));
-  ASSERT_EQ(m->simulate_road(pr.cache.data(), z.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6, nullptr, nullptr), w.size());
-  std::vector<double> z2(6, 0.0);
-  ASSERT_EQ(m->simulate_road(pr.cache.data(), z2.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6, sy.data(), sy2.data()),
+  ASSERT_EQ(m->simulate_road(pr.cache.data(), z.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6, nullptr, nullptr),
             w.size());
+  std::vector<double> z2(6, 0.0);
+  ASSERT_EQ(
+      m->simulate_road(pr.cache.data(), z2.data(), w.data(), w.size(), 1e-3, 0.6, 0.05, 1e6, sy.data(), sy2.data()),
+      w.size());
   // Recording does not change the trajectory (to rounding: with -march=native the compiler may
   // contract the two variants' arithmetic into fused multiply-adds differently).
   for (size_t i = 0; i < z.size(); ++i) EXPECT_NEAR(z[i], z2[i], 1e-13 * (1 + std::abs(z[i]))) << i;

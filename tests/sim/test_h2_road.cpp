@@ -8,7 +8,8 @@
 //   ‖G_SWS‖₂² = M / (2c)                                         (any k, any b)
 //   b = 0:  ‖G_BA‖₂²  = (c² kt + k² M) / (2 c ms²)                → c1* = k √(M / kt)
 //           ‖G_DTL‖₂² = (c² kt M² + k² M³ − 2 k kt ms mu M + kt² ms² mu) / (2 c ms²)
-//                                                                 → c3*² = (k² M³ − 2 k kt ms mu M + kt² ms² mu) / (kt M²)
+//                                                                 → c3*² = (k² M³ − 2 k kt ms mu M + kt² ms² mu) / (kt
+//                                                                 M²)
 //   b > 0:  ‖G_BA‖₂²  = [b³kt² − 2b²k kt M + b²kt² ms + b c² kt M + b k² M² − 2b k kt ms mu
 //                        + c² kt ms mu + k² ms mu M] / (2 c ms² (b M + ms mu))
 //           ‖G_DTL‖₂² = ‖G_DTL‖₂²(b = 0) + [b² kt² M − 2b k kt M² + b kt² ms (ms + 2mu)] / (2 c ms²)
@@ -87,7 +88,8 @@ double rms_of(const isd::Model& m, const RmsResult& r, const char* out) {
 
 double h2_ba_sd(double k, double c) { return (c * c * kt + k * k * M) / (2 * c * ms * ms); }
 double h2_dtl_sd(double k, double c) {
-  return (c * c * kt * M * M + k * k * M * M * M - 2 * k * kt * ms * mu * M + kt * kt * ms * ms * mu) / (2 * c * ms * ms);
+  return (c * c * kt * M * M + k * k * M * M * M - 2 * k * kt * ms * mu * M + kt * kt * ms * ms * mu) /
+         (2 * c * ms * ms);
 }
 double h2_ba_sdb(double k, double c, double b) {
   const double num = b * b * b * kt * kt - 2 * b * b * k * kt * M + b * b * kt * kt * ms + b * c * c * kt * M +
@@ -95,7 +97,8 @@ double h2_ba_sdb(double k, double c, double b) {
   return num / (2 * c * ms * ms * (b * M + ms * mu));
 }
 double h2_dtl_sdb(double k, double c, double b) {
-  return h2_dtl_sd(k, c) + (b * b * kt * kt * M - 2 * b * k * kt * M * M + b * kt * kt * ms * (ms + 2 * mu)) / (2 * c * ms * ms);
+  return h2_dtl_sd(k, c) +
+         (b * b * kt * kt * M - 2 * b * k * kt * M * M + b * kt * kt * ms * (ms + 2 * mu)) / (2 * c * ms * ms);
 }
 
 /// Golden-section minimum of f on [lo, hi] (unimodal), to a relative bracket of 1e-10.
@@ -198,7 +201,8 @@ TEST(H2Road, GradientMatchesClosedFormAndCentralDifferences) {
     const RmsGradient gr = rms_covariance_gradient(m, params(m, {{"k", k}, {"c", c}}), road, {ik, ic});
     ASSERT_TRUE(gr.ok()) << gr.value.message;
     const double F = h2_ba_sd(k, c), dFdk = k * M / (c * ms * ms), dFdc = (kt - k * k * M / (c * c)) / (2 * ms * ms);
-    EXPECT_NEAR(gr.d_rms[static_cast<size_t>(iba * 2 + 0)], g * dFdk / (2 * std::sqrt(F)), 1e-8 * g * dFdk / std::sqrt(F));
+    EXPECT_NEAR(gr.d_rms[static_cast<size_t>(iba * 2 + 0)], g * dFdk / (2 * std::sqrt(F)),
+                1e-8 * g * dFdk / std::sqrt(F));
     EXPECT_NEAR(gr.d_rms[static_cast<size_t>(iba * 2 + 1)], g * dFdc / (2 * std::sqrt(F)),
                 1e-8 * std::fabs(g * dFdc / std::sqrt(F)));
   }
@@ -219,7 +223,9 @@ TEST(H2Road, GradientMatchesClosedFormAndCentralDifferences) {
       for (int o = 0; o < m.n_outputs(); ++o) {
         const double fd = (rp.rms[static_cast<size_t>(o)] - rm.rms[static_cast<size_t>(o)]) / (2 * h);
         const double ex = gr.d_rms[static_cast<size_t>(o * np + k)];
-        EXPECT_NEAR(ex, fd, 1e-5 * (std::fabs(fd) + gr.value.rms[static_cast<size_t>(o)] / std::fabs(p[static_cast<size_t>(k)])))
+        EXPECT_NEAR(
+            ex, fd,
+            1e-5 * (std::fabs(fd) + gr.value.rms[static_cast<size_t>(o)] / std::fabs(p[static_cast<size_t>(k)])))
             << file << " d" << m->output_names[o] << "/d" << m->param_names[k];
       }
     }
@@ -263,7 +269,8 @@ TEST(H2Road, SimulationIntegratesTheWhiteVelocityAndAgreesWithinItsConfidenceInt
   const std::vector<RmsResult> batch = rms_simulation_batch(m, {p, p}, road, so);
   ASSERT_TRUE(batch[0].ok() && batch[1].ok()) << batch[0].message;
   for (int o = 0; o < m.n_outputs(); ++o)
-    EXPECT_NEAR(batch[1].rms[static_cast<size_t>(o)], sim.rms[static_cast<size_t>(o)], 1e-9 * sim.rms[static_cast<size_t>(o)]);
+    EXPECT_NEAR(batch[1].rms[static_cast<size_t>(o)], sim.rms[static_cast<size_t>(o)],
+                1e-9 * sim.rms[static_cast<size_t>(o)]);
 }
 
 TEST(H2Road, EquivalentLinearizationOfALinearModelIsTheCovariance) {
@@ -272,7 +279,8 @@ TEST(H2Road, EquivalentLinearizationOfALinearModelIsTheCovariance) {
   const RmsResult eql = rms_equivalent_linearization(m, m.defaults(), white_road());
   ASSERT_TRUE(cov.ok() && eql.ok()) << cov.message << eql.message;
   for (int o = 0; o < m.n_outputs(); ++o)
-    EXPECT_NEAR(eql.rms[static_cast<size_t>(o)], cov.rms[static_cast<size_t>(o)], 1e-9 * cov.rms[static_cast<size_t>(o)]);
+    EXPECT_NEAR(eql.rms[static_cast<size_t>(o)], cov.rms[static_cast<size_t>(o)],
+                1e-9 * cov.rms[static_cast<size_t>(o)]);
 }
 
 TEST(H2Road, EquivalentLinearizationOfACubicStrutUnderTheWhiteVelocity) {

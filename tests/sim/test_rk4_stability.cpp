@@ -16,7 +16,9 @@ namespace {
 
 isd::Model ref(const char* name) { return isd::Model(isd_reference_model(name)); }
 
-double rk4_gain(std::complex<double> z) { return std::abs(1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0); }
+double rk4_gain(std::complex<double> z) {
+  return std::abs(1.0 + z + z * z / 2.0 + z * z * z / 6.0 + z * z * z * z / 24.0);
+}
 
 std::vector<double> stiff_series(const isd::Model& m) {
   std::vector<double> p = m.defaults();

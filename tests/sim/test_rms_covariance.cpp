@@ -219,11 +219,13 @@ TEST(RmsCovariance, RoadVelocityInputEntersThroughTheNoiseColumn) {
   ASSERT_TRUE(r.ok()) << r.message;
   const auto var = variance_by_frequency_integral(m, m.defaults(), road);
   for (int o = 0; o < 3; ++o)
-    EXPECT_NEAR(r.rms[static_cast<size_t>(o)], std::sqrt(var[static_cast<size_t>(o)]), 1e-6 * std::sqrt(var[static_cast<size_t>(o)]));
+    EXPECT_NEAR(r.rms[static_cast<size_t>(o)], std::sqrt(var[static_cast<size_t>(o)]),
+                1e-6 * std::sqrt(var[static_cast<size_t>(o)]));
   // And the simulator, which feeds q̇ = −a q + g w to rhs, agrees within its interval.
   SimOptions o;
   o.duration_s = 300;
   const auto s = rms_simulation(m, m.defaults(), road, o);
   ASSERT_TRUE(s.ok()) << s.message;
-  for (int k = 1; k < 3; ++k) EXPECT_NEAR(s.rms[static_cast<size_t>(k)], r.rms[static_cast<size_t>(k)], 2 * s.ci95[static_cast<size_t>(k)]);
+  for (int k = 1; k < 3; ++k)
+    EXPECT_NEAR(s.rms[static_cast<size_t>(k)], r.rms[static_cast<size_t>(k)], 2 * s.ci95[static_cast<size_t>(k)]);
 }

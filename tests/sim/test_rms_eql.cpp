@@ -28,7 +28,8 @@ TEST(RmsEquivalentLinearization, LinearSpringGivesTheCovariance) {
     ASSERT_TRUE(e.ok() && c.ok()) << e.message << c.message;
     EXPECT_EQ(e.method, RmsMethod::EquivalentLinearization);
     EXPECT_LE(e.iterations, 2);
-    for (int o = 0; o < 3; ++o) EXPECT_NEAR(e.rms[static_cast<size_t>(o)], c.rms[static_cast<size_t>(o)], 1e-9 * c.rms[static_cast<size_t>(o)]);
+    for (int o = 0; o < 3; ++o)
+      EXPECT_NEAR(e.rms[static_cast<size_t>(o)], c.rms[static_cast<size_t>(o)], 1e-9 * c.rms[static_cast<size_t>(o)]);
   }
 }
 

@@ -28,8 +28,10 @@ std::vector<double> random_params(const isd::Model& m, std::mt19937_64& rng) {
   std::vector<double> p = m.defaults();
   for (int i = 0; i < m.n_params(); ++i) {
     const double lo = m->param_lo[i], hi = m->param_hi[i];
-    if (p[static_cast<size_t>(i)] != 0) p[static_cast<size_t>(i)] *= 1 + 0.3 * U(rng);
-    else p[static_cast<size_t>(i)] = std::isnan(hi) ? P(rng) : lo + P(rng) * (hi - lo);
+    if (p[static_cast<size_t>(i)] != 0)
+      p[static_cast<size_t>(i)] *= 1 + 0.3 * U(rng);
+    else
+      p[static_cast<size_t>(i)] = std::isnan(hi) ? P(rng) : lo + P(rng) * (hi - lo);
   }
   return p;
 }
@@ -49,7 +51,8 @@ TEST_P(Gradient, MatchesCentralDifferencesOfRmsCovariance) {
     if (!r.ok()) continue;  // an unstable draw; not what this test is about
     ++points;
     ASSERT_EQ(g.value.rms.size(), r.rms.size());
-    for (size_t o = 0; o < r.rms.size(); ++o) EXPECT_EQ(g.value.rms[o], r.rms[o]) << "output " << o << ": not bit-identical";
+    for (size_t o = 0; o < r.rms.size(); ++o)
+      EXPECT_EQ(g.value.rms[o], r.rms[o]) << "output " << o << ": not bit-identical";
     const size_t np = p.size(), ny = r.rms.size();
     ASSERT_EQ(g.d_rms.size(), ny * np);
     for (size_t k = 0; k < np; ++k) {

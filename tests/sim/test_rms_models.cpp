@@ -68,8 +68,7 @@ TEST(ReferenceModels, NamesAndSizesFollowTheNetworkFiles) {
   EXPECT_EQ(ser.param_names(), par.param_names());
   EXPECT_EQ(p.state_names(), (std::vector<std::string>{"x_sprung", "v_sprung", "x_unsprung", "v_unsprung"}));
   EXPECT_EQ(par.state_names(), p.state_names());
-  EXPECT_EQ(ser.state_names(),
-            (std::vector<std::string>{"x_sprung", "v_sprung", "x_unsprung", "v_unsprung", "v_mid"}));
+  EXPECT_EQ(ser.state_names(), (std::vector<std::string>{"x_sprung", "v_sprung", "x_unsprung", "v_unsprung", "v_mid"}));
   for (const char* name : kModels) {
     const auto m = ref(name);
     EXPECT_EQ(m.name(), name);
@@ -239,9 +238,11 @@ TEST(ReferenceModels, BatchFormsEqualScalarForms) {
       m->rhs(pts[i].cache.data(), pts[i].x.data(), pts[i].u.data(), fs.data());
       m->outputs(pts[i].cache.data(), pts[i].x.data(), pts[i].u.data(), ys.data());
       for (int j = 0; j < n; ++j)
-        EXPECT_NEAR(f[static_cast<size_t>(j) * count + i], fs[static_cast<size_t>(j)], 1e-13 * std::fabs(fs[static_cast<size_t>(j)]));
+        EXPECT_NEAR(f[static_cast<size_t>(j) * count + i], fs[static_cast<size_t>(j)],
+                    1e-13 * std::fabs(fs[static_cast<size_t>(j)]));
       for (int o = 0; o < ny; ++o)
-        EXPECT_NEAR(y[static_cast<size_t>(o) * count + i], ys[static_cast<size_t>(o)], 1e-13 * std::fabs(ys[static_cast<size_t>(o)]));
+        EXPECT_NEAR(y[static_cast<size_t>(o) * count + i], ys[static_cast<size_t>(o)],
+                    1e-13 * std::fabs(ys[static_cast<size_t>(o)]));
     }
   }
 }

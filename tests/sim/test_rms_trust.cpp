@@ -44,7 +44,8 @@ std::vector<double> exact_variances(const isd::Model& m, const std::vector<doubl
       Cz(static_cast<size_t>(ny * mm), 0.0);
   for (int i = 0; i < n; ++i) {
     for (int j = 0; j < n; ++j) Az[static_cast<size_t>(i * mm + j)] = A[static_cast<size_t>(i * n + j)];
-    Az[static_cast<size_t>(i * mm + n)] = B[static_cast<size_t>(i * 3)] - (rate ? a * B[static_cast<size_t>(i * 3 + 1)] : 0.0);
+    Az[static_cast<size_t>(i * mm + n)] =
+        B[static_cast<size_t>(i * 3)] - (rate ? a * B[static_cast<size_t>(i * 3 + 1)] : 0.0);
     bz[static_cast<size_t>(i)] = rate ? g * B[static_cast<size_t>(i * 3 + 1)] : 0.0;
   }
   Az[static_cast<size_t>(n * mm + n)] = -a;
@@ -116,7 +117,8 @@ Checked expect_right_or_refused(const isd::Model& m, const std::vector<double>& 
       EXPECT_TRUE(std::isinf(got)) << what << " " << name;
       continue;
     }
-    EXPECT_LE(std::fabs(got - want), 1e-8 * want + 1e-300) << what << " " << name << ": got " << got << ", exact " << want;
+    EXPECT_LE(std::fabs(got - want), 1e-8 * want + 1e-300)
+        << what << " " << name << ": got " << got << ", exact " << want;
   }
   return c;
 }
@@ -163,7 +165,8 @@ TEST(RmsTrust, NearMarginalSweepAgreesWithExactReferenceOrIsRefused) {
           set(m, p, "c", c);
           set(m, p, "b", b);
           const Checked r = expect_right_or_refused(
-              m, p, std::string(name) + " k1=" + std::to_string(k1) + " c=" + std::to_string(c) + " b=" + std::to_string(b));
+              m, p,
+              std::string(name) + " k1=" + std::to_string(k1) + " c=" + std::to_string(c) + " b=" + std::to_string(b));
           printed += r.printed;
           refused += r.refused;
         }
@@ -198,8 +201,10 @@ TEST(RmsTrust, GradientUsesTheTrustedSolution) {
   const RmsGradient g = rms_covariance_gradient(m, p, RoadSpec{});
   ASSERT_EQ(g.value.status, v.status);
   for (size_t o = 0; o < v.rms.size(); ++o)
-    if (std::isnan(v.rms[o])) EXPECT_TRUE(std::isnan(g.value.rms[o]));
-    else EXPECT_EQ(g.value.rms[o], v.rms[o]);
+    if (std::isnan(v.rms[o]))
+      EXPECT_TRUE(std::isnan(g.value.rms[o]));
+    else
+      EXPECT_EQ(g.value.rms[o], v.rms[o]);
   ASSERT_TRUE(g.ok()) << g.value.message;
   const int kc = m.param_index("c"), np = m.n_params();
   const double h = 1e-4 * p[static_cast<size_t>(kc)];

@@ -33,7 +33,9 @@ class Files : public ::testing::Test {
     return s.str();
   }
   static void put(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
-  size_t entries() const { return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator())); }
+  size_t entries() const {
+    return static_cast<size_t>(std::distance(fs::directory_iterator(dir_), fs::directory_iterator()));
+  }
   fs::path dir_;
 };
 
@@ -149,10 +151,10 @@ TEST_F(Files, StaleTemporariesOfDeadProcessesAreRemoved) {
   const std::string d = std::to_string(dead), me = std::to_string(::getpid());
   put(dir_ / (".a.csv.isd-tmp." + d + ".AbCdEf"), "stale");
   fs::create_directory(dir_ / (".out.isd-tmp." + d + ".XyZ123"));
-  fs::create_directory(dir_ / (".reproduce-out.tmp-" + d));  // older versions' name
+  fs::create_directory(dir_ / (".reproduce-out.tmp-" + d));   // older versions' name
   put(dir_ / (".b.csv.isd-tmp." + d + ".AbCdEf"), "recent");  // young: may still be written by a restart
   put(dir_ / (".c.csv.isd-tmp." + me + ".AbCdEf"), "live");   // its process runs
-  put(dir_ / ".hidden.isd-tmp.notes", "user's");               // not our pattern
+  put(dir_ / ".hidden.isd-tmp.notes", "user's");              // not our pattern
   for (const char* n : {".a.csv.isd-tmp.", ".out.isd-tmp.", ".reproduce-out.tmp-"})
     for (const auto& e : fs::directory_iterator(dir_))
       if (e.path().filename().string().rfind(n, 0) == 0) age(e.path(), 2 * kStaleSeconds);

@@ -222,7 +222,9 @@ output Fd = force(damper)
   const size_t iv1 = state_index(m, "v_sprung");
   const ex v1 = state(m, "v_sprung");
   // ∂³f_v1/∂v1³ = −6 c3 / m1: the cubic term survives in the right-hand side.
-  EXPECT_TRUE((m.rhs[iv1].diff(GiNaC::ex_to<GiNaC::symbol>(v1), 3) + 6 * param(net, "c3") / param(net, "m1")).normal().is_zero())
+  EXPECT_TRUE((m.rhs[iv1].diff(GiNaC::ex_to<GiNaC::symbol>(v1), 3) + 6 * param(net, "c3") / param(net, "m1"))
+                  .normal()
+                  .is_zero())
       << m.rhs[iv1];
   EXPECT_TRUE((m.A(iv1, iv1) + param(net, "c") / param(net, "m1")).normal().is_zero());
   std::mt19937_64 rng(404);
@@ -312,8 +314,9 @@ output X = disp(body)
 }
 
 TEST(Networks, AdmittanceRefusesOpenPortsAndUnknownNodes) {
-  const Network net = parse_network("network n\nparam k = 1\nmass m a k\nspring s a road k = k\n"
-                                    "spring t b ground k = k\nroad road\n");
+  const Network net = parse_network(
+      "network n\nparam k = 1\nmass m a k\nspring s a road k = k\n"
+      "spring t b ground k = k\nroad road\n");
   const GiNaC::symbol s("s");
   EXPECT_THROW(admittance(net, "a", "nowhere", s), Error);
   try {
@@ -345,18 +348,20 @@ TEST(Refusals, FloatingNode) {
 TEST(Refusals, SingularInertance) {
   // A massless node touched only by an inerter of inertance 0: nothing determines its acceleration.
   // Reported at the inerter's coefficient since issue #12 item 10 (it was the network line, 1:1).
-  const std::string err = derive_error("network n\nparam m = 1\nparam k = 1\nmass body a m\n"
-                                       "spring s a road k = k\ninerter i a mid b = 0\ndamper d mid ground c = k\nroad road\n");
-  EXPECT_EQ(err, "net.isd:6:21: error: inerter 'i' has inertance b = 0 at the parameters' defaults, and it gives the "
-                 "massless node 'mid' its only inertia: the node's acceleration is not determined (use a positive default)");
-
+  const std::string err = derive_error(
+      "network n\nparam m = 1\nparam k = 1\nmass body a m\n"
+      "spring s a road k = k\ninerter i a mid b = 0\ndamper d mid ground c = k\nroad road\n");
+  EXPECT_EQ(err,
+            "net.isd:6:21: error: inerter 'i' has inertance b = 0 at the parameters' defaults, and it gives the "
+            "massless node 'mid' its only inertia: the node's acceleration is not determined (use a positive default)");
 }
 
 TEST(Refusals, UndefinedOutputDisplacementOfCyclicNode) {
   Network net = parse_network_file(network_path("series_isd"));
-  const std::string text = "network s\nparam m1 = 1\nparam b = 1\nparam c = 1\nparam k = 1\nmass body sprung m1\n"
-                           "spring k sprung road k = k\ninerter i sprung mid b = b\ndamper d mid road c = c\nroad road\n"
-                           "output Xmid = disp(mid)\n";
+  const std::string text =
+      "network s\nparam m1 = 1\nparam b = 1\nparam c = 1\nparam k = 1\nmass body sprung m1\n"
+      "spring k sprung road k = k\ninerter i sprung mid b = b\ndamper d mid road c = c\nroad road\n"
+      "output Xmid = disp(mid)\n";
   EXPECT_EQ(derive_error(text),
             "net.isd:11:8: error: disp(mid) is undefined: no spring depends on the position of node 'mid', so its "
             "displacement is a cyclic coordinate and not part of the model");

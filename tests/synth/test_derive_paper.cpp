@@ -15,7 +15,8 @@ TEST(PaperParallel, EquationsOfMotionAreEqs2And6) {
   const Network net = parse_network_file(network_path("parallel_isd"));
   const DerivedModel m = derive(net);
   ASSERT_EQ(m.state_names, (std::vector<std::string>{"x_sprung", "v_sprung", "x_unsprung", "v_unsprung"}));
-  const ex x1 = state(m, "x_sprung"), v1 = state(m, "v_sprung"), x2 = state(m, "x_unsprung"), v2 = state(m, "v_unsprung");
+  const ex x1 = state(m, "x_sprung"), v1 = state(m, "v_sprung"), x2 = state(m, "x_unsprung"),
+           v2 = state(m, "v_unsprung");
   const ex a1 = m.rhs[state_index(m, "v_sprung")], a2 = m.rhs[state_index(m, "v_unsprung")];
   EXPECT_TRUE(is_identity(m.rhs[state_index(m, "x_sprung")], v1));
   EXPECT_TRUE(is_identity(m.rhs[state_index(m, "x_unsprung")], v2));
@@ -97,8 +98,9 @@ TEST(PaperSeries, AdmittanceIsSpringPlusSeriesBranch) {
 }
 
 TEST(PaperSeries, BareInerterDamperBranchAdmittance) {
-  const Network net = parse_network("network branch\nparam b = 300\nparam c = 1300\n"
-                                    "inerter i a mid b = b\ndamper d mid z c = c\nroad z\n");
+  const Network net = parse_network(
+      "network branch\nparam b = 300\nparam c = 1300\n"
+      "inerter i a mid b = b\ndamper d mid z c = c\nroad z\n");
   const GiNaC::symbol s("s");
   const ex b = param(net, "b"), c = param(net, "c");
   EXPECT_TRUE(is_identity(admittance(net, "a", "z", s), b * c * s / (b * s + c)));

@@ -105,13 +105,14 @@ TEST(Parser, EveryStatementKind) {
 
 TEST(Parser, ConventionalPrecedenceAndExactNumbers) {
   auto value = [](const std::string& e) {
-    const Network net = parse_network("network n\nparam a = 3\nspring s p ground k = 1\nroad p\noutput y = " + e + "\n");
+    const Network net =
+        parse_network("network n\nparam a = 3\nspring s p ground k = 1\nroad p\noutput y = " + e + "\n");
     return net.outputs[0].expr.subs(net.defaults());
   };
-  EXPECT_EQ(value("-a^2"), -9);          // the sign binds looser than ^
+  EXPECT_EQ(value("-a^2"), -9);                      // the sign binds looser than ^
   EXPECT_EQ(value("2^-1*a"), GiNaC::numeric(3, 2));  // a signed exponent takes only its operand
-  EXPECT_EQ(value("2^3^2"), 512);        // right associative
-  EXPECT_EQ(value("a - 1 - 1"), 1);      // left associative
+  EXPECT_EQ(value("2^3^2"), 512);                    // right associative
+  EXPECT_EQ(value("a - 1 - 1"), 1);                  // left associative
   EXPECT_EQ(value("8/2/2"), 2);
   EXPECT_EQ(value("2.56e-4"), GiNaC::numeric(256, 1000000));  // exact, not a float
   EXPECT_EQ(value("(1 + 2) * 3"), 9);
@@ -132,7 +133,8 @@ TEST(Parser, ParametersMayBeUsedBeforeTheirLine) {
 }
 
 TEST(Parser, CrlfLineEndingsAndUtf8Comments) {
-  const Network net = parse_network("network n\r\n# Feder — Dämpfer\r\nparam k = 1\r\nspring s p ground k = k\r\nroad p\r\n");
+  const Network net =
+      parse_network("network n\r\n# Feder — Dämpfer\r\nparam k = 1\r\nspring s p ground k = k\r\nroad p\r\n");
   EXPECT_EQ(net.params.size(), 1u);
   EXPECT_EQ(net.road_node, "p");
 }
@@ -143,7 +145,8 @@ TEST(Parser, MegabyteLongLinesAreReadInLinearTime) {
   std::string sum = "k";
   sum.reserve(1 << 20);
   while (sum.size() < (1u << 20)) sum += " + k";
-  const std::string text = "network n\n#" + std::string(1 << 20, 'x') + "\nparam k = 1\nspring s p ground k = " + sum + "\nroad p\n";
+  const std::string text =
+      "network n\n#" + std::string(1 << 20, 'x') + "\nparam k = 1\nspring s p ground k = " + sum + "\nroad p\n";
   const Network net = parse_network(text);
   EXPECT_DOUBLE_EQ(evaluate(*net.elements[0].coefficient, net.defaults()), static_cast<double>((sum.size() + 3) / 4));
 }

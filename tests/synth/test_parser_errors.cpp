@@ -31,7 +31,8 @@ const Case kCases[] = {
     {"OnlyComments", "# nothing\n\n   \n", "bad.isd:1:1: error: empty network file (expected 'network NAME')"},
     {"NetworkNotFirst", "param k = 1\nnetwork n\n",
      "bad.isd:1:1: error: expected 'network NAME' as the first statement, found 'param'"},
-    {"SecondNetwork", kHead + "network m\n", "bad.isd:5:1: error: a second 'network' statement (the first is at line 1)"},
+    {"SecondNetwork", kHead + "network m\n",
+     "bad.isd:5:1: error: a second 'network' statement (the first is at line 1)"},
     {"NetworkWithoutName", "network\n", "bad.isd:1:8: error: 'network' is missing NAME (expected 'network NAME')"},
     {"NetworkExtraToken", "network a b\n", "bad.isd:1:11: error: unexpected 'b' after 'network NAME'"},
     {"InvalidName", "network 9lives\n",
@@ -49,10 +50,12 @@ const Case kCases[] = {
     {"SpringWrongCoefficient", kHead + "spring t p ground c = k\n",
      "bad.isd:5:19: error: expected 'k =' or 'F =', found 'c' (expected 'spring NAME A B k = EXPR  or  spring NAME A B "
      "F = EXPR')"},
-    {"MissingEquals", kHead + "output y disp(p)\n", "bad.isd:5:10: error: expected '=' (expected 'output NAME = EXPR')"},
+    {"MissingEquals", kHead + "output y disp(p)\n",
+     "bad.isd:5:10: error: expected '=' (expected 'output NAME = EXPR')"},
     {"RoadExtraToken", "network n\nparam k = 1\nspring s p ground k = k\nroad p q\n",
      "bad.isd:4:8: error: unexpected 'q' after 'road NODE'"},
-    {"DuplicateParam", kHead + "param k = 2\n", "bad.isd:5:7: error: duplicate parameter 'k' (first defined at line 2)"},
+    {"DuplicateParam", kHead + "param k = 2\n",
+     "bad.isd:5:7: error: duplicate parameter 'k' (first defined at line 2)"},
     {"DuplicateElement", kHead + "damper s p ground c = k\n",
      "bad.isd:5:8: error: duplicate element 's' (first defined at line 3)"},
     {"DuplicateOutput", kHead + "output y = disp(p)\noutput y = vel(p)\n",
@@ -111,9 +114,11 @@ const Case kCases[] = {
     {"MassOnRoad", kHead + "mass body p k\n",
      "bad.isd:5:11: error: a mass cannot sit on the road node 'p' (its motion is prescribed)"},
     {"ElementToItself", kHead + "damper d p p c = k\n", "bad.isd:5:12: error: element 'd' connects node 'p' to itself"},
-    {"NulByte", std::string("network n\nparam k = 1\0\n", 22), "bad.isd:2:12: error: NUL byte in the file (is it a text file?)"},
+    {"NulByte", std::string("network n\nparam k = 1\0\n", 22),
+     "bad.isd:2:12: error: NUL byte in the file (is it a text file?)"},
     {"InvalidUtf8", "network n\n# caf\xc3\n", "bad.isd:2:6: error: invalid UTF-8 byte (is it a text file?)"},
-    {"OverlongUtf8", "network n\nparam k = 1 # \xc0\xaf\n", "bad.isd:2:15: error: invalid UTF-8 byte (is it a text file?)"},
+    {"OverlongUtf8", "network n\nparam k = 1 # \xc0\xaf\n",
+     "bad.isd:2:15: error: invalid UTF-8 byte (is it a text file?)"},
     {"NonAsciiInExpression", kHead + "damper d p ground c = k\xc2\xb7k\n",
      "bad.isd:5:24: error: unexpected character '\\xc2'"},
     {"PowerTooLarge", kHead + "damper d p ground c = 9^9^9\n",
@@ -139,7 +144,9 @@ const Case kCases[] = {
 };
 
 INSTANTIATE_TEST_SUITE_P(Golden, ParserErrors, ::testing::ValuesIn(kCases),
-                         [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
+                         [](const ::testing::TestParamInfo<Case>& param_info) {
+                           return std::string(param_info.param.name);
+                         });
 
 // Issue #13: what check_determinacy() (called by derive(), not by the reader: admittance() takes
 // port networks whose terminals one element touches) refuses. These passed derive() and failed
@@ -183,7 +190,9 @@ const Case kDeterminacyCases[] = {
 };
 
 INSTANTIATE_TEST_SUITE_P(Golden, DeterminacyErrors, ::testing::ValuesIn(kDeterminacyCases),
-                         [](const ::testing::TestParamInfo<Case>& param_info) { return std::string(param_info.param.name); });
+                         [](const ::testing::TestParamInfo<Case>& param_info) {
+                           return std::string(param_info.param.name);
+                         });
 
 // The same texts are fine for the reader alone: a port network for admittance() is one.
 TEST(DeterminacyErrorsAreNotParseErrors, PortNetworksStillParse) {
@@ -205,7 +214,8 @@ TEST(ParserErrorsDeep, TenThousandDeepNestingFailsAtTheLimit) {
 
 TEST(ParserErrorsDeep, MegabyteLineOfGarbageFailsAtItsFirstBadToken) {
   const std::string junk(1 << 20, '@');
-  EXPECT_EQ(error_of(kHead + "damper d p ground c = k + " + junk + "\n"), "bad.isd:5:27: error: unexpected character '@'");
+  EXPECT_EQ(error_of(kHead + "damper d p ground c = k + " + junk + "\n"),
+            "bad.isd:5:27: error: unexpected character '@'");
 }
 
 TEST(ParserErrorsDeep, FileThatCannotBeOpened) {

@@ -47,8 +47,10 @@ std::string error_of(const std::string& text) {
 
 std::string option_error(const Network& net, const std::string& text, bool objective) {
   try {
-    if (objective) parse_objective_option(net, text);
-    else parse_constraint_option(net, text);
+    if (objective)
+      parse_objective_option(net, text);
+    else
+      parse_constraint_option(net, text);
   } catch (const Error& e) {
     return e.what();
   }
@@ -60,8 +62,12 @@ double run(const Rpn& code, const std::vector<double>& slots) {
   std::vector<double> st;
   for (const RpnOp& op : code) {
     switch (op.kind) {
-      case RpnOp::Number: st.push_back(op.value); break;
-      case RpnOp::Load: st.push_back(slots.at(static_cast<size_t>(op.arg))); break;
+      case RpnOp::Number:
+        st.push_back(op.value);
+        break;
+      case RpnOp::Load:
+        st.push_back(slots.at(static_cast<size_t>(op.arg)));
+        break;
       case RpnOp::Add:
       case RpnOp::Mul: {
         double acc = op.kind == RpnOp::Add ? 0.0 : 1.0;
@@ -79,7 +85,7 @@ double run(const Rpn& code, const std::vector<double>& slots) {
         break;
       }
       case RpnOp::Call: {
-        const std::map<std::string, double (*)(double)> f{{"exp", std::exp}, {"log", std::log}, {"sin", std::sin},
+        const std::map<std::string, double (*)(double)> f{{"exp", std::exp}, {"log", std::log},   {"sin", std::sin},
                                                           {"cos", std::cos}, {"tanh", std::tanh}, {"atan", std::atan}};
         st.back() = f.at(op.function)(st.back());
       }
@@ -134,7 +140,8 @@ TEST(Problem, FileErrorsCarryLineAndColumn) {
 
 TEST(Problem, OptionErrorsCarryTheColumnInTheOptionsText) {
   const Network net = parse_network(kSeat, "seat.isd");
-  EXPECT_EQ(option_error(net, "rms(driver_acc) + rms(SW)", true), "--objective:1:23: error: unknown output 'SW' in 'rms(...)'");
+  EXPECT_EQ(option_error(net, "rms(driver_acc) + rms(SW)", true),
+            "--objective:1:23: error: unknown output 'SW' in 'rms(...)'");
   EXPECT_EQ(option_error(net, "rms(SWS) <= 0.01 *", false),
             "--constraint:1:19: error: expected an operand at the end of the expression");
   EXPECT_EQ(option_error(net, "rms(SWS) = 0.01", false),
@@ -148,8 +155,9 @@ TEST(Problem, OptionErrorsCarryTheColumnInTheOptionsText) {
 
 TEST(Problem, CompiledDerivativesMatchCentralDifferences) {
   const Network net = parse_network(kSeat, "seat.isd");
-  const ObjectiveStatement o = parse_objective_option(
-      net, "exp(rms(SWS)*10)*k1/c + sqrt(rms(driver_acc))/baseline(BA) + tanh(c/1000)^2 + atan(k1/1e4) - log(c)*sin(k1/1e4)");
+  const ObjectiveStatement o = parse_objective_option(net,
+                                                      "exp(rms(SWS)*10)*k1/c + sqrt(rms(driver_acc))/baseline(BA) + "
+                                                      "tanh(c/1000)^2 + atan(k1/1e4) - log(c)*sin(k1/1e4)");
   const CompiledProblemExpr e = compile_problem_expr(net, o.expr, o.refs, o.text, o.loc);
   ASSERT_EQ(e.refs.size(), 5u);  // rms(SWS), rms(driver_acc), baseline(BA), k1, c
   ASSERT_EQ(e.d.size(), e.refs.size());

@@ -45,7 +45,8 @@ TEST(Regression, HugePowersAreRefusedBeforeGinacEvaluatesThem) {
 // A force law with a pole at zero deflection cannot be linearised: GiNaC's pole_error used to
 // escape derive() as a bare std::exception; now it is an Error at the network's location.
 TEST(Regression, PoleInForceLawEscapedAsGinacException) {
-  const Network net = parse_network("network n\nparam m = 1\nmass a p m\nspring s p road F = 1/x\nroad road\n", "p.isd");
+  const Network net =
+      parse_network("network n\nparam m = 1\nmass a p m\nspring s p road F = 1/x\nroad road\n", "p.isd");
   try {
     derive(net);
     FAIL() << "expected an Error";

@@ -41,7 +41,7 @@ extern "C" {
 #define ISD_MODEL_ENTRY_SYMBOL "isd_model_entry"
 
 typedef struct isd_model {
-  int abi_version; /* ISD_MODEL_ABI_VERSION */
+  int abi_version;         /* ISD_MODEL_ABI_VERSION */
   const char* name;        /* the network's name */
   const char* source_hash; /* hash of the derived model the code came from ("" for hand-written) */
 
@@ -109,8 +109,8 @@ typedef struct isd_model {
    * Hot path: never throws, never allocates. */
 
   /* Scalar: cache[n_cache]; z[n_states + 1] = x then q, in/out; sum_y, sum_y2 [n_outputs] or NULL. */
-  size_t (*simulate_road)(const double* cache, double* z, const double* w, size_t steps, double dt, double a,
-                          double g, double blowup, double* sum_y, double* sum_y2);
+  size_t (*simulate_road)(const double* cache, double* z, const double* w, size_t steps, double dt, double a, double g,
+                          double blowup, double* sum_y, double* sum_y2);
 
   /* Batched over `count` parameter sets on ONE road (common random numbers), structure of arrays:
    * cache[k*count + i], x[j*count + i], sum_y / sum_y2 [o*count + i] (or both NULL); *q is the
@@ -123,9 +123,9 @@ typedef struct isd_model {
    * and of the sums are left untouched. Returns `steps`, or r < steps when the road state q itself
    * left the bounds on step r (then nothing after step r is meaningful).
    * (ABI 3: the members' failures are handled inside the kernel; ABI 2 returned at the first.) */
-  size_t (*simulate_road_batch)(size_t count, const double* cache, double* x, double* q, const double* w,
-                                size_t steps, double dt, double a, double g, double blowup,
-                                unsigned char* alive, size_t* fail_step, double* sum_y, double* sum_y2);
+  size_t (*simulate_road_batch)(size_t count, const double* cache, double* x, double* q, const double* w, size_t steps,
+                                double dt, double a, double g, double blowup, unsigned char* alive, size_t* fail_step,
+                                double* sum_y, double* sum_y2);
 
   /* ---- Parameter derivatives of the linearisation (ABI 3; optional: NULL means "not provided"). ----
    *

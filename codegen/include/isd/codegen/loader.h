@@ -29,10 +29,10 @@ namespace isd::codegen {
 
 /// Reported once per actual compiler run.
 struct CompileEvent {
-  std::string model;       ///< network name
-  std::string compiler;    ///< as given, e.g. "c++" or "ccache g++"
-  std::string object;      ///< the cached shared object written; empty when the cache was bypassed
-  double seconds = 0;      ///< wall time of the compiler run
+  std::string model;     ///< network name
+  std::string compiler;  ///< as given, e.g. "c++" or "ccache g++"
+  std::string object;    ///< the cached shared object written; empty when the cache was bypassed
+  double seconds = 0;    ///< wall time of the compiler run
 };
 
 struct LoadOptions {
@@ -58,9 +58,9 @@ struct LoadOptions {
 struct LoadedNetwork {
   isd::synth::Network network;
   isd::synth::DerivedModel derived;  ///< empty when !want_derived and the emission came from the cache
-  isd::Model model;    ///< keeps the shared object loaded
-  std::string origin;  ///< "built-in", "compiled" or "cache"
-  bool derived_now = false;  ///< whether this load ran the derivation (false: emission cache hit)
+  isd::Model model;                  ///< keeps the shared object loaded
+  std::string origin;                ///< "built-in", "compiled" or "cache"
+  bool derived_now = false;          ///< whether this load ran the derivation (false: emission cache hit)
 };
 
 /// Load a network file (a path, or a name containing no '/' and not ending in ".isd" that is looked

@@ -23,12 +23,12 @@ namespace isd::optim {
 
 /// One design whose published RMS values are data.
 struct CalibrationCase {
-  std::string label;               ///< e.g. "parallel linear"
+  std::string label;  ///< e.g. "parallel linear"
   Model model;
-  std::vector<double> params;      ///< full parameter vector (for the passive case k1, c are overwritten)
-  bool is_passive = false;         ///< k1 and c come from the estimate θ
-  std::vector<double> paper_rms;   ///< BA, SWS, DTL as printed
-  std::vector<double> precision;   ///< half a unit of the last printed digit, same units (e.g. 0.5e-4 m)
+  std::vector<double> params;     ///< full parameter vector (for the passive case k1, c are overwritten)
+  bool is_passive = false;        ///< k1 and c come from the estimate θ
+  std::vector<double> paper_rms;  ///< BA, SWS, DTL as printed
+  std::vector<double> precision;  ///< half a unit of the last printed digit, same units (e.g. 0.5e-4 m)
 };
 
 /// The paper's 15 numbers at its Table 3 designs (m1 320, m2 45, k2 190000), on the given models
@@ -37,13 +37,13 @@ std::vector<CalibrationCase> paper_calibration_cases(const Model& passive, const
                                                      const Model& series_isd);
 
 struct CalibrationOptions {
-  double k1_lo = 5e3, k1_hi = 3e4;        ///< N/m (log-uniform search)
-  double c_lo = 300, c_hi = 4000;         ///< N s/m
-  double s_lo = 0.1, s_hi = 4.0;          ///< intensity scale
+  double k1_lo = 5e3, k1_hi = 3e4;  ///< N/m (log-uniform search)
+  double c_lo = 300, c_hi = 4000;   ///< N s/m
+  double s_lo = 0.1, s_hi = 4.0;    ///< intensity scale
   /// Hz. The upper end is 3 Hz, not 1 Hz: with 1 Hz the paper's data put f0 on the bound (see
   /// docs/calibration.md); the interior optimum is near 1.26 Hz.
   double f0_lo = 0.001, f0_hi = 3.0;
-  bool weight_by_precision = false;       ///< divide each residual by its printed relative precision
+  bool weight_by_precision = false;                    ///< divide each residual by its printed relative precision
   sim::RmsMethod method = sim::RmsMethod::Covariance;  ///< covariance is adequate (see docs)
   unsigned population = 40;
   unsigned generations = 60;
@@ -54,28 +54,28 @@ struct CalibrationOptions {
 };
 
 struct CalibrationResidual {
-  std::string quantity;   ///< e.g. "parallel linear SWS"
+  std::string quantity;  ///< e.g. "parallel linear SWS"
   double paper = 0.0;
   double model = 0.0;
-  double relative = 0.0;  ///< model/paper − 1
+  double relative = 0.0;            ///< model/paper − 1
   double precision_relative = 0.0;  ///< printed precision / paper
 };
 
 struct CalibrationResult {
-  std::map<std::string, double> estimates;            ///< passive_k1, passive_c, intensity_scale, f0
-  std::map<std::string, double> standard_errors;      ///< absolute, from the linearised covariance
+  std::map<std::string, double> estimates;        ///< passive_k1, passive_c, intensity_scale, f0
+  std::map<std::string, double> standard_errors;  ///< absolute, from the linearised covariance
   std::map<std::string, double> relative_standard_errors;
-  std::vector<std::string> names;                     ///< order of the correlation matrix
-  std::vector<std::vector<double>> correlation;       ///< 4×4
-  std::vector<CalibrationResidual> residuals;         ///< all 15
-  double max_relative_residual = 0.0;                 ///< max |relative|
+  std::vector<std::string> names;                ///< order of the correlation matrix
+  std::vector<std::vector<double>> correlation;  ///< 4×4
+  std::vector<CalibrationResidual> residuals;    ///< all 15
+  double max_relative_residual = 0.0;            ///< max |relative|
   double rms_relative_residual = 0.0;
-  std::vector<double> passive_rms;                    ///< BA SWS DTL at the estimate
-  double cost = 0.0;                                  ///< ½Σe² at the estimate (weighted if so chosen)
+  std::vector<double> passive_rms;  ///< BA SWS DTL at the estimate
+  double cost = 0.0;                ///< ½Σe² at the estimate (weighted if so chosen)
   std::uint64_t evaluations = 0;
-  std::string termination;                            ///< Ceres
-  double eql_max_relative_difference = 0.0;           ///< |EqL/covariance − 1| over nonlinear cases
-  std::vector<std::string> notes;                     ///< interpretation (e.g. s ≈ 0.5 → ISO 8608 convention)
+  std::string termination;                   ///< Ceres
+  double eql_max_relative_difference = 0.0;  ///< |EqL/covariance − 1| over nonlinear cases
+  std::vector<std::string> notes;            ///< interpretation (e.g. s ≈ 0.5 → ISO 8608 convention)
 };
 
 /// Calibrate θ against `cases` on `base_road` (class, speed, g0, n0 taken from it; s and f0 are

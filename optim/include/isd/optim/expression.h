@@ -33,7 +33,14 @@ enum class ExprOp : std::uint8_t {
   Mul,     ///< pop arg operands, push their product
   Pow,     ///< pop exponent, pop base, push base^exponent
   Div,     ///< pop divisor, pop dividend, push their quotient
-  Exp, Log, Sin, Cos, Tanh, Atan, Sqrt, Abs,  ///< one operand
+  Exp,
+  Log,
+  Sin,
+  Cos,
+  Tanh,
+  Atan,
+  Sqrt,
+  Abs,  ///< one operand
 };
 
 struct ExprInstr {
@@ -54,10 +61,10 @@ struct ExprProgram {
 
 /// One expression: its slots, its value program and (optionally) a derivative program per slot.
 struct CompiledExpr {
-  std::string text;               ///< as the user wrote it (messages, JSON)
-  std::vector<ExprRef> refs;      ///< the slots
+  std::string text;           ///< as the user wrote it (messages, JSON)
+  std::vector<ExprRef> refs;  ///< the slots
   ExprProgram value;
-  std::vector<ExprProgram> d;     ///< d[i] = ∂value/∂refs[i]; empty = forward mode
+  std::vector<ExprProgram> d;  ///< d[i] = ∂value/∂refs[i]; empty = forward mode
 
   /// The slot values for a design: params (model parameter vector), rms (model outputs), baseline.
   std::vector<double> slots(const std::vector<double>& params, const std::vector<double>& rms,

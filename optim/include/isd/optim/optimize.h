@@ -88,11 +88,11 @@ struct Constraints {
 /// Everything needed to score a design.
 struct DesignProblem {
   Model model;
-  std::vector<double> base_params;           ///< full parameter vector; design variables overwrite entries
-  std::vector<DesignVariable> variables;     ///< at least one
+  std::vector<double> base_params;        ///< full parameter vector; design variables overwrite entries
+  std::vector<DesignVariable> variables;  ///< at least one
   sim::RoadSpec road;
   sim::RmsMethod method = sim::RmsMethod::Covariance;
-  sim::SimOptions sim;                       ///< simulation: every candidate uses sim.seed (common random numbers)
+  sim::SimOptions sim;  ///< simulation: every candidate uses sim.seed (common random numbers)
   sim::EqlOptions eql;
   /// The baseline ("passive") RMS, BA SWS DTL. If unset, computed from baseline_model/baseline_params
   /// under the same road and method (the CLI passes the passive network with its defaults).
@@ -120,19 +120,19 @@ std::vector<ProblemConstraint> paper_constraints(const Model& model, const std::
 
 /// The score of one candidate.
 struct Score {
-  double J = 0.0;                      ///< objective (finite always); ≥ kInfeasibleScore when infeasible
-  Objective parts;                     ///< the paper's J parts (feasible designs only)
-  std::vector<double> ratios;          ///< r_BA, r_SWS, r_DTL (feasible designs only)
-  std::vector<double> rms;             ///< the 3 scored RMS values (feasible designs only)
-  std::vector<double> ci95;            ///< simulation only
-  double constraint_penalty = 0.0;     ///< Weights::penalty when a constraint is violated, else 0
-  std::vector<double> objectives;      ///< each objective's value (feasible designs only)
+  double J = 0.0;                   ///< objective (finite always); ≥ kInfeasibleScore when infeasible
+  Objective parts;                  ///< the paper's J parts (feasible designs only)
+  std::vector<double> ratios;       ///< r_BA, r_SWS, r_DTL (feasible designs only)
+  std::vector<double> rms;          ///< the 3 scored RMS values (feasible designs only)
+  std::vector<double> ci95;         ///< simulation only
+  double constraint_penalty = 0.0;  ///< Weights::penalty when a constraint is violated, else 0
+  std::vector<double> objectives;   ///< each objective's value (feasible designs only)
   std::vector<double> constraint_value, constraint_bound;  ///< LHS and RHS of each constraint
-  std::vector<bool> satisfied;         ///< per constraint
+  std::vector<bool> satisfied;                             ///< per constraint
   bool constraints_satisfied = true;
-  std::vector<double> all_rms;         ///< every model output (feasible designs only)
+  std::vector<double> all_rms;  ///< every model output (feasible designs only)
   sim::Status status = sim::Status::Ok;
-  std::string message;                 ///< why, when infeasible
+  std::string message;  ///< why, when infeasible
   bool feasible() const { return status == sim::Status::Ok; }
 };
 
@@ -202,17 +202,17 @@ struct GaOptions {
   double crossover_probability = 0.8;
   double mutation_probability = 0.2;
   bool per_individual_mutation = false;
-  double eta_c = 10.0;            ///< sbx distribution index
-  double eta_m = 20.0;            ///< polynomial-mutation distribution index
+  double eta_c = 10.0;  ///< sbx distribution index
+  double eta_m = 20.0;  ///< polynomial-mutation distribution index
   unsigned tournament_size = 2;
   unsigned seed = 1;
-  unsigned threads = 0;           ///< 0 = std::thread::hardware_concurrency()
+  unsigned threads = 0;  ///< 0 = std::thread::hardware_concurrency()
   ProgressCallback progress;
 };
 
 /// NSGA-II through pagmo2 `nsga2` on the three ratios (plus constraint penalties).
 struct Nsga2Options {
-  unsigned population = 60;       ///< must be a multiple of 4 and ≥ 8 (pagmo)
+  unsigned population = 60;  ///< must be a multiple of 4 and ≥ 8 (pagmo)
   unsigned generations = 20;
   double crossover_probability = 0.9;
   double eta_c = 15.0;
@@ -227,10 +227,10 @@ struct Nsga2Options {
 struct RefineOptions {
   int max_iterations = 100;
   double max_solver_time_s = 10.0;
-  int outer_iterations = 30;       ///< augmented-Lagrangian multiplier updates at most
+  int outer_iterations = 30;           ///< augmented-Lagrangian multiplier updates at most
   double constraint_tolerance = 1e-9;  ///< relative: |g|/scale at which a constraint counts as met
-  double penalty_start = 10.0;     ///< initial augmented-Lagrangian penalty μ (on scaled constraints)
-  double relative_step = 1e-5;     ///< central-difference step in normalised variables (u ∈ [0, 1])
+  double penalty_start = 10.0;         ///< initial augmented-Lagrangian penalty μ (on scaled constraints)
+  double relative_step = 1e-5;         ///< central-difference step in normalised variables (u ∈ [0, 1])
   /// Use the exact Jacobian (Lyapunov sensitivity) where the problem allows it: covariance method,
   /// a model with linear_p. false: central differences always.
   bool exact_derivatives = true;
@@ -247,20 +247,20 @@ struct BoundReport {
 /// What the refinement did.
 struct RefineReport {
   bool ran = false;
-  bool accepted = false;          ///< refined point kept (its true J did not increase)
-  double initial_cost = 0.0;      ///< Ceres cost ½Σr² at the start
+  bool accepted = false;      ///< refined point kept (its true J did not increase)
+  double initial_cost = 0.0;  ///< Ceres cost ½Σr² at the start
   double final_cost = 0.0;
   double initial_J = 0.0;
-  double final_J = 0.0;           ///< true J (with penalty) of the returned point
-  int outer_iterations = 0;       ///< augmented-Lagrangian multiplier updates
-  double max_violation = 0.0;     ///< largest relative constraint violation at the end (0 = all met)
+  double final_J = 0.0;        ///< true J (with penalty) of the returned point
+  int outer_iterations = 0;    ///< augmented-Lagrangian multiplier updates
+  double max_violation = 0.0;  ///< largest relative constraint violation at the end (0 = all met)
   int iterations = 0;
-  std::string termination;        ///< Ceres termination type and message
+  std::string termination;  ///< Ceres termination type and message
   /// "exact (Lyapunov sensitivity)" or "numeric (central differences): WHY"
   std::string derivatives = "numeric (central differences)";
-  bool exact = false;                     ///< which of the two was used
-  std::uint64_t rms_evaluations = 0;      ///< RMS analyses run (each finite-difference point counts)
-  std::uint64_t jacobian_evaluations = 0; ///< Jacobians Ceres asked for
+  bool exact = false;                      ///< which of the two was used
+  std::uint64_t rms_evaluations = 0;       ///< RMS analyses run (each finite-difference point counts)
+  std::uint64_t jacobian_evaluations = 0;  ///< Jacobians Ceres asked for
 };
 
 /// One member of a Pareto front.
@@ -274,7 +274,7 @@ struct ParetoPoint {
   /// Status ok and every constraint satisfied (the paper's "no worse than the baseline" included).
   /// A front holds infeasible members only when the final population has no feasible one.
   bool feasible = true;
-  std::string reason;                    ///< why not, when !feasible (see pareto_reason)
+  std::string reason;  ///< why not, when !feasible (see pareto_reason)
 };
 
 /// "" for a feasible design, else why not: the status and its message, which outputs are worse than
@@ -283,35 +283,35 @@ struct ParetoPoint {
 std::string pareto_reason(const Score& s, const std::vector<std::string>& outputs, std::string* category = nullptr);
 
 struct OptimizeResult {
-  std::string algorithm;                 ///< "paper-ga" or "nsga2"
-  std::string method;                    ///< sim::to_string(method)
-  std::map<std::string, double> best;    ///< design variables of the best design
-  std::vector<double> best_x;            ///< the same in variable order
-  std::vector<double> best_params;       ///< full parameter vector
+  std::string algorithm;               ///< "paper-ga" or "nsga2"
+  std::string method;                  ///< sim::to_string(method)
+  std::map<std::string, double> best;  ///< design variables of the best design
+  std::vector<double> best_x;          ///< the same in variable order
+  std::vector<double> best_params;     ///< full parameter vector
   double J = 0.0;
   Objective objective;
-  std::vector<std::string> objective_names;   ///< in problem order
-  std::vector<double> objectives;             ///< of the best
+  std::vector<std::string> objective_names;  ///< in problem order
+  std::vector<double> objectives;            ///< of the best
   std::vector<std::string> constraint_texts;
   std::vector<double> constraint_value, constraint_bound;
   std::vector<bool> constraint_satisfied;
-  bool feasible = true;                       ///< the best satisfies every constraint
-  std::vector<std::string> outputs;      ///< BA SWS DTL
-  std::vector<double> rms;               ///< of the best
-  std::vector<double> ci95;              ///< simulation only
+  bool feasible = true;              ///< the best satisfies every constraint
+  std::vector<std::string> outputs;  ///< BA SWS DTL
+  std::vector<double> rms;           ///< of the best
+  std::vector<double> ci95;          ///< simulation only
   std::vector<double> passive_rms;
   std::vector<double> decrease_percent;  ///< 100·(1 − rms/passive) per output
   std::uint64_t evaluations = 0;
-  std::uint64_t infeasible = 0;          ///< scorings that were inadmissible/unstable/diverged
+  std::uint64_t infeasible = 0;                             ///< scorings that were inadmissible/unstable/diverged
   std::map<std::string, std::uint64_t> infeasible_reasons;  ///< the same by sim::to_string(status)
-  unsigned generations = 0;              ///< generations actually run
-  std::vector<double> history;           ///< best J after each generation (index 0 = initial population)
+  unsigned generations = 0;                                 ///< generations actually run
+  std::vector<double> history;  ///< best J after each generation (index 0 = initial population)
   bool interrupted = false;
-  std::vector<ParetoPoint> pareto;       ///< nsga2: the non-dominated front of the final population
+  std::vector<ParetoPoint> pareto;  ///< nsga2: the non-dominated front of the final population
   /// nsga2: members of the final population left off the front because they are infeasible, by
   /// pareto_reason category (the front itself is built from feasible members whenever one exists).
   std::map<std::string, std::uint64_t> pareto_dropped;
-  unsigned final_population = 0;         ///< nsga2: size of the population the front was taken from
+  unsigned final_population = 0;  ///< nsga2: size of the population the front was taken from
   RefineReport refine;
   std::vector<BoundReport> bounds;
 };

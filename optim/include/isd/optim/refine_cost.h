@@ -29,8 +29,8 @@ struct RefineState {
 /// The state refine() starts with at x (λ = 0, scales from the sides of each constraint at x).
 RefineState initial_refine_state(const Scorer& scorer, const std::vector<double>& x, const RefineOptions& options);
 
-/// The refinement's residual block (r0 = √(2(f − f_ref)), r_k = max(0, λ_k + μ g_k)/√μ) over the normalised variables u ∈ [0, 1]^n (one parameter block
-/// of n = variables.size()): the analytic cost function (`exact`, requires
+/// The refinement's residual block (r0 = √(2(f − f_ref)), r_k = max(0, λ_k + μ g_k)/√μ) over the normalised variables u
+/// ∈ [0, 1]^n (one parameter block of n = variables.size()): the analytic cost function (`exact`, requires
 /// refine_uses_exact_derivatives) or ceres::DynamicNumericDiffCostFunction (central differences
 /// with RefineOptions::relative_step). Every RMS analysis it runs increments *evaluations. The
 /// caller owns the result; `scorer` must outlive it.

@@ -39,8 +39,8 @@ namespace isd::report {
 struct ReproduceOptions {
   std::string out_dir = "reproduce-out";  ///< final directory (replaced on success)
   std::uint64_t seed = 1;                 ///< master seed: GA, NSGA-II, road realisations
-  bool quick = false;     ///< tiny GA, short simulations, few points — still writes every file
-  int threads = 0;        ///< worker threads for population evaluation; 0 = hardware concurrency
+  bool quick = false;                     ///< tiny GA, short simulations, few points — still writes every file
+  int threads = 0;                        ///< worker threads for population evaluation; 0 = hardware concurrency
 
   /// Road overrides. Unset fields take the calibrated value (intensity scale, f0) or the
   /// contract default (class C, 20 m/s, G0 of the class, n0 = 0.1 m⁻¹).
@@ -66,9 +66,9 @@ struct ReproduceOptions {
 
 /// What a successful run produced (the same numbers are in summary.json).
 struct ReproduceResult {
-  std::string out_dir;       ///< absolute path of the finished directory
-  std::string report_html;   ///< out_dir/report.html
-  double elapsed_s = 0.0;    ///< wall-clock time of the run
+  std::string out_dir;      ///< absolute path of the finished directory
+  std::string report_html;  ///< out_dir/report.html
+  double elapsed_s = 0.0;   ///< wall-clock time of the run
   int n_figures = 0;
   int n_tables = 0;
 };
@@ -91,7 +91,8 @@ class Interrupted : public std::runtime_error {
 ReproduceResult run_reproduce(const ReproduceOptions& options);
 
 /// CLI-style wrapper around run_reproduce: returns the contract's exit status (0 success, 2 bad
-/// options or an output directory isd did not make, 1 failure while running, 130 interrupted) and writes the error message to options.log / progress.
+/// options or an output directory isd did not make, 1 failure while running, 130 interrupted) and writes the error
+/// message to options.log / progress.
 int reproduce(const ReproduceOptions& options);
 
 /// Checks that gnuplot can be run and has the pngcairo and svg terminals; returns its version

@@ -27,12 +27,12 @@ RmsMethod parse_rms_method(const std::string& name);
 const char* to_string(RmsMethod m);
 
 struct SimOptions {
-  double duration_s = 100.0;    ///< simulated time after the transient
-  double dt_s = 1e-3;           ///< RK4 step; the noise is held over each step
-  double transient_s = 5.0;     ///< discarded start (q(0) is drawn from its stationary law)
+  double duration_s = 100.0;  ///< simulated time after the transient
+  double dt_s = 1e-3;         ///< RK4 step; the noise is held over each step
+  double transient_s = 5.0;   ///< discarded start (q(0) is drawn from its stationary law)
   std::uint64_t seed = 1;
-  int batches = 20;             ///< batch means for the 95 % confidence half-width
-  double blowup = 1e6;          ///< |state| above this counts as divergence
+  int batches = 20;                       ///< batch means for the 95 % confidence half-width
+  double blowup = 1e6;                    ///< |state| above this counts as divergence
   std::uint64_t max_steps = 100'000'000;  ///< step budget per evaluation
 };
 
@@ -43,7 +43,7 @@ struct EqlOptions {
 
 struct RmsResult {
   Status status = Status::Ok;
-  std::string message;             ///< why, when status != Ok
+  std::string message;  ///< why, when status != Ok
   /// Short name of a refusal (empty otherwise): "ill-conditioned" (covariance: some output cannot be
   /// computed to its stated accuracy; that output is NaN, the others are right, status Unsupported),
   /// "step-too-large" (simulation: RK4 is unstable at dt for the fastest mode, status Unsupported).
@@ -62,7 +62,7 @@ RmsResult rms_covariance(const Model& model, const std::vector<double>& p, const
 
 /// RMS values and their parameter derivatives from the covariance method (rms_covariance_gradient).
 struct RmsGradient {
-  RmsResult value;            ///< exactly what rms_covariance returns for the same arguments
+  RmsResult value;  ///< exactly what rms_covariance returns for the same arguments
   /// ∂rms_o/∂p_wrt[w] at d_rms[o·wrt.size() + w] (n_outputs × wrt.size(), row-major); NaN where rms_o
   /// is 0 or infinite (not differentiable). Empty unless value.ok().
   std::vector<double> d_rms;
@@ -90,7 +90,7 @@ RmsResult rms_simulation(const Model& model, const std::vector<double>& p, const
 
 /// RK4's stability limit for a design (rk4_stable_dt).
 struct Rk4Stability {
-  double max_dt = INFINITY;              ///< largest step with |R(λ dt)| ≤ 1 for every damped eigenvalue
+  double max_dt = INFINITY;            ///< largest step with |R(λ dt)| ≤ 1 for every damped eigenvalue
   std::complex<double> fastest{0, 0};  ///< the damped eigenvalue of largest modulus, 1/s
 };
 
@@ -112,15 +112,15 @@ std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vecto
                                             const RoadSpec& road, const SimOptions& options);
 
 struct TimeHistory {
-  std::vector<double> t;                ///< s, from the end of the transient
-  std::vector<double> q;                ///< road displacement, m
-  std::vector<std::vector<double>> y;   ///< y[output][k]
-  RmsResult rms;                        ///< of the whole history
+  std::vector<double> t;               ///< s, from the end of the transient
+  std::vector<double> q;               ///< road displacement, m
+  std::vector<std::vector<double>> y;  ///< y[output][k]
+  RmsResult rms;                       ///< of the whole history
 };
 
 /// Time histories of the road and every output, every `decimate`-th step.
-TimeHistory simulate(const Model& model, const std::vector<double>& p, const RoadSpec& road,
-                     const SimOptions& options, int decimate = 1);
+TimeHistory simulate(const Model& model, const std::vector<double>& p, const RoadSpec& road, const SimOptions& options,
+                     int decimate = 1);
 
 /// Quantile t with P(T ≤ t) = prob of Student's t with `dof` ≥ 1 degrees of freedom (exact: the
 /// closed-form CDF for integer dof, Abramowitz & Stegun 26.7.3–4, inverted by bisection). The

@@ -25,7 +25,7 @@ const char* to_string(FreqMethod m);
 
 /// Options of the nonlinear methods (the linear method uses none of them).
 struct FreqOptions {
-  double amplitude_m = 0.01;   ///< road displacement amplitude (nonlinear methods)
+  double amplitude_m = 0.01;  ///< road displacement amplitude (nonlinear methods)
   /// 0: enough periods for 10 time constants of the slowest pole, min(−Re λ(A)), clamped to [3, 5000]
   int dwell_settle_periods = 0;
   int dwell_measure_periods = 10;

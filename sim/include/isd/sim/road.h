@@ -30,12 +30,12 @@ struct RoadSpec {
   double n0_per_m = 0.1;
   double intensity_scale = 1.0;
 
-  double g0() const;                                ///< the G0 in force
-  double pole() const;                              ///< a = 2π f0, 1/s (0: white road velocity)
-  double gain() const;                              ///< g = 2π n0 √(s G0 v)
-  double stationary_variance() const;               ///< var q = g² / (2a), m² (+∞ when f0 = 0)
+  double g0() const;                                    ///< the G0 in force
+  double pole() const;                                  ///< a = 2π f0, 1/s (0: white road velocity)
+  double gain() const;                                  ///< g = 2π n0 √(s G0 v)
+  double stationary_variance() const;                   ///< var q = g² / (2a), m² (+∞ when f0 = 0)
   bool white_velocity() const { return f0_hz == 0.0; }  ///< f0 = 0: q̇ white, q a random walk
-  double kappa() const;                             ///< κ = s·G0·n0², m³/cycle (the H2 literature's)
+  double kappa() const;                                 ///< κ = s·G0·n0², m³/cycle (the H2 literature's)
   /// One-sided PSD of q in m²/Hz at temporal frequency f: G(f) = 2 g² / (a² + (2πf)²).
   /// (Two-sided S(ω) = g²/(2π(a² + ω²)) per rad/s; G(f) = 4π S(2πf).)
   double displacement_psd_one_sided(double f_hz) const;

@@ -34,8 +34,8 @@ class Error : public std::runtime_error {
 struct Param {
   std::string name;
   GiNaC::symbol symbol;
-  double value = 0;                ///< the default
-  std::optional<double> lo, hi;    ///< both set, or neither: bounds make it a design variable
+  double value = 0;              ///< the default
+  std::optional<double> lo, hi;  ///< both set, or neither: bounds make it a design variable
   SourceLoc loc;
 };
 
@@ -51,11 +51,11 @@ struct Element {
   std::string name;
   ElementKind kind = ElementKind::Spring;
   std::string a, b;
-  GiNaC::ex law;                        ///< force law (spring, damper) or coefficient (mass, inerter)
-  std::optional<GiNaC::ex> coefficient; ///< set when the file gave `k =` / `c =` / `b =` / a mass
+  GiNaC::ex law;                         ///< force law (spring, damper) or coefficient (mass, inerter)
+  std::optional<GiNaC::ex> coefficient;  ///< set when the file gave `k =` / `c =` / `b =` / a mass
   SourceLoc loc;
-  SourceLoc a_loc, b_loc;               ///< where the statement names A (or a mass's NODE) and B
-  SourceLoc coefficient_loc;            ///< where the coefficient's expression starts
+  SourceLoc a_loc, b_loc;     ///< where the statement names A (or a mass's NODE) and B
+  SourceLoc coefficient_loc;  ///< where the coefficient's expression starts
 };
 
 /// A response. `expr` uses parameter symbols and the placeholders of Network::observable().
@@ -88,7 +88,7 @@ struct ObjectiveStatement {
   std::string text;  ///< EXPR as written
   GiNaC::ex expr;
   ProblemRefs refs;
-  SourceLoc loc;     ///< of EXPR
+  SourceLoc loc;  ///< of EXPR
 };
 
 /// `constraint LHS <= RHS` / `LHS >= RHS`.
@@ -102,9 +102,9 @@ struct ConstraintStatement {
 
 struct Network {
   std::string name;
-  std::string file;          ///< the file name used in messages
-  SourceLoc loc;             ///< the `network NAME` statement (messages about the whole network)
-  std::vector<Param> params; ///< in file order
+  std::string file;           ///< the file name used in messages
+  SourceLoc loc;              ///< the `network NAME` statement (messages about the whole network)
+  std::vector<Param> params;  ///< in file order
   std::vector<Element> elements;
   std::vector<std::string> nodes;  ///< every node named, in order of first appearance (incl. ground, road)
   std::string road_node;
