@@ -23,6 +23,14 @@ namespace isd::optim {
 
 namespace {
 
+// How an infeasible scoring is counted: its status, and the analysis's named reason when it has one
+// ("unsupported (step-too-large)"), so that "no admissible design" says what to change.
+std::string reason_key(const Score& s) {
+  std::string k = sim::to_string(s.status);
+  if (!s.reason.empty()) k += " (" + s.reason + ")";
+  return k;
+}
+
 // State shared by every copy pagmo makes of the problem.
 struct Shared {
   const Scorer* scorer = nullptr;
@@ -64,7 +72,7 @@ struct Shared {
     for (size_t i = 0; i < xs.size(); ++i) {
       if (!scores[i].feasible()) {
         ++infeasible;
-        ++reasons[sim::to_string(scores[i].status)];
+        ++reasons[reason_key(scores[i])];
       }
       if (multi) j_of[xs[i]] = scores[i].J;
       if (!have_best || scores[i].J < best.J) {

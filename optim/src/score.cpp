@@ -274,6 +274,7 @@ Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r) cons
   Score s;
   s.status = r.status;
   s.message = r.message;
+  s.reason = r.reason;
   const auto bad = [&](const std::string& why) {
     s.status = sim::Status::Diverged;
     s.message = why;

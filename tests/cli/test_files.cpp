@@ -219,7 +219,9 @@ TEST_F(Files, OptimizeWithEveryDesignInfeasibleSaysSoInsteadOfCrashing) {
     const Result r = isd(args + json);
     EXPECT_EQ(r.status, 1) << json << "\n" << r.err;
     EXPECT_NE(r.err.find("no admissible design was found"), std::string::npos) << r.err;
-    EXPECT_NE(r.err.find("diverged"), std::string::npos) << r.err;
+    // RK4 at dt = 0.01 s is unstable for the stiff tyre: every design is refused before it runs,
+    // and the count names why (issue #13: the step-size refusal).
+    EXPECT_NE(r.err.find("unsupported (step-too-large)"), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
 }

@@ -133,6 +133,7 @@ struct Score {
   std::vector<double> all_rms;  ///< every model output (feasible designs only)
   sim::Status status = sim::Status::Ok;
   std::string message;  ///< why, when infeasible
+  std::string reason;   ///< the analysis's named reason (e.g. "step-too-large"), if any
   bool feasible() const { return status == sim::Status::Ok; }
 };
 
