@@ -154,14 +154,29 @@ SimJ simulated_J(const std::vector<std::vector<double>>& d, const std::vector<st
   };
   SimJ out;
   (void)J_without(B, &out.ratios);
-  out.J = optim::paper_objective_from_ratios(out.ratios[0], out.ratios[1], out.ratios[2]).J;
   std::vector<double> jk(B);
+  std::vector<std::vector<double>> rk(B);
   double mean = 0;
-  for (size_t b = 0; b < B; ++b) mean += (jk[b] = J_without(b, nullptr)) / static_cast<double>(B);
+  for (size_t b = 0; b < B; ++b) mean += (jk[b] = J_without(b, &rk[b])) / static_cast<double>(B);
+  const double t = sim::student_t_quantile(0.975, static_cast<int>(B) - 1), f = static_cast<double>(B - 1) / static_cast<double>(B);
   double var = 0;
   for (double v : jk) var += (v - mean) * (v - mean);
-  var *= static_cast<double>(B - 1) / static_cast<double>(B);
-  out.ci95 = sim::student_t_quantile(0.975, static_cast<int>(B) - 1) * std::sqrt(var);
+  out.ci95 = t * std::sqrt(var * f);
+  // The "no worse than passive" penalty applies only where a ratio is above 1 beyond its own 95 %
+  // half-width (jackknife likewise): an optimum that sits on the constraint (DTL = passive) must not
+  // be penalised by the noise of one road draw; one within its CI of 1 is marked instead.
+  out.ratio_ci95.assign(3, 0.0);
+  bool worse = false;
+  for (int k = 0; k < 3; ++k) {
+    double m = 0, v = 0;
+    for (size_t b = 0; b < B; ++b) m += rk[b][k] / static_cast<double>(B);
+    for (size_t b = 0; b < B; ++b) v += (rk[b][k] - m) * (rk[b][k] - m);
+    out.ratio_ci95[k] = t * std::sqrt(v * f);
+    worse = worse || out.ratios[k] - out.ratio_ci95[k] > 1.0;
+    out.on_constraint = out.on_constraint || (out.ratios[k] > 1.0 && out.ratios[k] - out.ratio_ci95[k] <= 1.0);
+  }
+  out.J = optim::paper_objective_from_ratios(out.ratios[0], out.ratios[1], out.ratios[2]).J;
+  if (!worse && out.on_constraint) out.J -= optim::Weights{}.penalty;
   return out;
 }
 

@@ -139,9 +139,12 @@ std::vector<std::vector<double>> batch_sums_of_squares(const Model& m, const std
 /// fluctuation cancels in the ratio, so J is consistent; its 95 % half-width is the delete-one-batch
 /// jackknife, t(0.975, B − 1)·√((B−1)/B·Σ(J₋ᵦ − J̄)²), of J without the penalty (a step, whose
 /// crossing by one replicate says nothing about the noise).
+/// The penalty applies only when a ratio exceeds 1 by more than its own half-width (ratio_ci95);
+/// a ratio above 1 within it sets on_constraint (the design sits on the constraint, within noise).
 struct SimJ {
   double J = NAN, ci95 = NAN;
-  std::vector<double> ratios;
+  std::vector<double> ratios, ratio_ci95;
+  bool on_constraint = false;
 };
 SimJ simulated_J(const std::vector<std::vector<double>>& design_ss, const std::vector<std::vector<double>>& passive_ss);
 /// Evaluate a design by simulation with its J as SimJ (fills d.eval, d.J, d.J_ci95, d.ratios).

@@ -261,6 +261,24 @@ TEST(SimulatedJ, JackknifeOfEqualBatchesIsZeroAndRatiosAreRootsOfSums) {
   EXPECT_THROW(simulated_J(des, {pass[0]}), ReproduceError);
 }
 
+TEST(SimulatedJ, ARatioAboveOneWithinItsCiIsNotPenalised) {
+  // A design on the DTL constraint: its simulated DTL ratio is 1.002 with batch spread ≫ 0.002
+  // (regression: the series optimum, DTL = passive exactly, came out as J ≈ 100.94 in Table 5).
+  const std::vector<std::vector<double>> pass(3, std::vector<double>(6, 1.0));
+  std::vector<std::vector<double>> des(3, std::vector<double>(6, 0.8));
+  des[2] = {0.90, 1.10, 0.95, 1.06, 0.98, 1.02402};
+  SimJ j = simulated_J(des, pass);
+  ASSERT_GT(j.ratios[2], 1.0);
+  EXPECT_GT(j.ratio_ci95[2], j.ratios[2] - 1.0);
+  EXPECT_TRUE(j.on_constraint);
+  EXPECT_LT(j.J, 100.0);
+  // Clearly worse (every batch 10 % above): penalised.
+  des[2].assign(6, 1.21);
+  j = simulated_J(des, pass);
+  EXPECT_FALSE(j.on_constraint);
+  EXPECT_GT(j.J, 100.0);
+}
+
 TEST_F(Steps, FindingsStepNeedsThePeaksAndFillsTheLayouts) {
   RunState r = fresh("findings");
   EXPECT_THROW(step_findings(r), ReproduceError);  // no resonance_peaks table yet
