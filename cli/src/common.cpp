@@ -17,7 +17,8 @@ namespace isd::cli {
 void add_common_options(CLI::App& sub, CommonOptions& o, bool with_network) {
   if (with_network)
     sub.add_option("network", o.network,
-                   std::string("network file (.isd) or name of a shipped network (") + isd_generated_names() + ")")
+                   std::string("network file (.isd) or the name of a shipped network in networks/ (built in: ") +
+                       isd_generated_names() + ")")
         ->required();
   sub.add_option("--set", o.sets, "override a parameter, NAME=VALUE (repeatable)")->type_name("NAME=VALUE");
   sub.add_option("--road", o.road_class, "road class A..H (default C)")->type_name("CLASS");

@@ -19,8 +19,8 @@
 int main(int argc, char** argv) {
   using namespace isd::cli;
   CLI::App app{std::string("isd — inerter–spring–damper networks: derive, generate, simulate, optimise.\n"
-                           "NET is a network file (.isd) or the name of a shipped network: ") +
-                   isd_generated_names() + ".",
+                           "NET is a network file (.isd) or the name of a shipped network in networks/ (built in: ") +
+                   isd_generated_names() + "; the literature's quarter car: lit_qc_sd, lit_qc_sdb, …).",
                "isd"};
   app.set_version_flag("--version", std::string("isd ") + ISD_VERSION);
   app.require_subcommand(1);
