@@ -110,8 +110,12 @@ TEST_F(Trust, NearMarginalParallelDesignPrintsTrustedValues) {
       EXPECT_NE(j["notes"].dump().find(o), std::string::npos);
     }
   }
-  if (!j["rms"]["BA"].is_null()) EXPECT_NEAR(j["rms"]["BA"].get<double>(), 0.00054622772012242441, 1e-8 * 0.000546);
-  if (!j["rms"]["SWS"].is_null()) EXPECT_NEAR(j["rms"]["SWS"].get<double>(), 63.082354258511764, 1e-8 * 63.08);
+  if (!j["rms"]["BA"].is_null()) {
+    EXPECT_NEAR(j["rms"]["BA"].get<double>(), 0.00054622772012242441, 1e-8 * 0.000546);
+  }
+  if (!j["rms"]["SWS"].is_null()) {
+    EXPECT_NEAR(j["rms"]["SWS"].get<double>(), 63.082354258511764, 1e-8 * 63.08);
+  }
 }
 
 TEST_F(Trust, SimulationStepAboveRk4LimitIsRefusedBeforeRunning) {
