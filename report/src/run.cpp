@@ -158,7 +158,8 @@ SimJ simulated_J(const std::vector<std::vector<double>>& d, const std::vector<st
   std::vector<std::vector<double>> rk(B);
   double mean = 0;
   for (size_t b = 0; b < B; ++b) mean += (jk[b] = J_without(b, &rk[b])) / static_cast<double>(B);
-  const double t = sim::student_t_quantile(0.975, static_cast<int>(B) - 1), f = static_cast<double>(B - 1) / static_cast<double>(B);
+  const double t = sim::student_t_quantile(0.975, static_cast<int>(B) - 1),
+               f = static_cast<double>(B - 1) / static_cast<double>(B);
   double var = 0;
   for (double v : jk) var += (v - mean) * (v - mean);
   out.ci95 = t * std::sqrt(var * f);
