@@ -177,7 +177,14 @@ TEST_F(Files, OutputFileRefusesToReplaceADirectoryOrASymlink) {
 
 TEST_F(Files, RmsOfDevZeroIsRefusedNotReadUntilMemoryRunsOut) {
   // ulimit: older versions read /dev/zero until the limit and failed with bad_alloc (exit 1).
-  const Result r = isd("rms /dev/zero", "ulimit -v 4000000; ");
+  // Under AddressSanitizer the binary reserves terabytes of shadow address space at start, which a
+  // virtual-memory limit forbids: there the refusal alone is checked (timeout 120 still bounds it).
+#if defined(__SANITIZE_ADDRESS__)
+  const std::string limit;
+#else
+  const std::string limit = "ulimit -v 4000000; ";
+#endif
+  const Result r = isd("rms /dev/zero", limit);
   EXPECT_EQ(r.status, 2) << r.err;
   EXPECT_NE(r.err.find("not a regular file"), std::string::npos) << r.err;
 }

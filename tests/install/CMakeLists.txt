@@ -5,6 +5,10 @@
 add_test(NAME install_find_package_consumer COMMAND ${CMAKE_COMMAND}
   -DBUILD_DIR=${PROJECT_BINARY_DIR} -DWORK=${CMAKE_CURRENT_BINARY_DIR}/work
   -DCONSUMER=${CMAKE_CURRENT_SOURCE_DIR}/consumer -DVERSION=${PROJECT_VERSION}
+  # The consumer is compiled with this build's flags, as a user must for static libraries built with
+  # them (the sanitizer configuration's libraries need the sanitizer runtime at link time).
+  "-DCONSUMER_CXX_FLAGS=${CMAKE_CXX_FLAGS}" "-DCONSUMER_LINK_FLAGS=${CMAKE_EXE_LINKER_FLAGS}"
+  "-DCONSUMER_BUILD_TYPE=${CMAKE_BUILD_TYPE}"
   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install_find_package_consumer PROPERTIES LABELS "install" TIMEOUT 900
   RUN_SERIAL TRUE)

@@ -26,7 +26,8 @@ step("installed isd rms series_isd" ${CMAKE_COMMAND} -E env --unset=ISD_NETWORKS
   "${prefix}/bin/isd" rms series_isd --json)
 
 step("configure the consumer" ${CMAKE_COMMAND} -S "${CONSUMER}" -B "${WORK}/build"
-  "-DCMAKE_PREFIX_PATH=${prefix}" -DCMAKE_BUILD_TYPE=Release -DISD_EXPECTED_VERSION=${VERSION})
+  "-DCMAKE_PREFIX_PATH=${prefix}" "-DCMAKE_BUILD_TYPE=${CONSUMER_BUILD_TYPE}" -DISD_EXPECTED_VERSION=${VERSION}
+  "-DCMAKE_CXX_FLAGS=${CONSUMER_CXX_FLAGS}" "-DCMAKE_EXE_LINKER_FLAGS=${CONSUMER_LINK_FLAGS}")
 step("build the consumer" ${CMAKE_COMMAND} --build "${WORK}/build" -j 2)
 step("run the consumer" ${CMAKE_COMMAND} -E env "ISD_CACHE_DIR=${WORK}/cache" "${WORK}/build/consumer")
 message(STATUS "${step_out}")
