@@ -1,6 +1,8 @@
 // `isd` under the white-velocity road of the H2 literature (--f0 0, --kappa; docs/road.md): accepted,
 // --kappa equal to the --f0 0 road of the same κ, its conflicts refused, an absolute displacement
 // refused by name with nothing printed, `isd freq` unchanged, the shipped literature quarter car.
+#include "run_isd.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
@@ -18,10 +20,8 @@ using nlohmann::json;
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
+using Result = isd::test::CliResult;
+using isd::test::slurp;
 
 /// A scratch directory per test; the compiled-model cache is shared by the whole program.
 class H2Cli : public ::testing::Test {
@@ -39,24 +39,7 @@ class H2Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Result isd(const std::string& args) const {
-    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (cache_ / "c").string() +
-                            "' '" ISD_BINARY "' " + args + " > '" + out.string() + "' 2> '" + err.string() +
-                            "' < /dev/null";
-    const int rc = std::system(cmd.c_str());
-    Result r;
-    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-  static std::string slurp(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  }
+  Result isd(const std::string& args) const { return isd::test::run_isd(dir_, cache_ / "c", args); }
   static json parse(const Result& r) {
     try {
       return json::parse(r.out);

@@ -1,5 +1,7 @@
 // Regression tests of issue #12 item 10 and issue #13 as the command line shows them: option values
 // refused with a usage error (status 2), network problems with FILE:LINE:COL (status 2).
+#include "run_isd.h"
+
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -14,10 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
+using Result = isd::test::CliResult;
+using isd::test::slurp;
 
 class CliInput : public ::testing::Test {
  protected:
@@ -29,24 +29,7 @@ class CliInput : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  Result isd(const std::string& args) const {
-    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() +
-                            "' '" ISD_BINARY "' " + args + " > '" + out.string() + "' 2> '" + err.string() +
-                            "' < /dev/null";
-    const int rc = std::system(cmd.c_str());
-    Result r;
-    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-  static std::string slurp(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  }
+  Result isd(const std::string& args) const { return isd::test::run_isd(dir_, dir_ / "cache", args); }
   fs::path write(const std::string& name, const std::string& text) const {
     std::ofstream(dir_ / name) << text;
     return dir_ / name;

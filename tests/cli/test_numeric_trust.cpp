@@ -1,6 +1,8 @@
 // Issue #13 at the command line: a refused RMS is printed as null / "refused" with a note and exit
 // 1; a linearised nonlinear network says so; an RK4 step above the stability limit is refused
 // before the simulation runs (exit 2, naming the fastest mode and the largest stable dt).
+#include "run_isd.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
@@ -18,10 +20,8 @@ using nlohmann::json;
 
 namespace {
 
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
+using Result = isd::test::CliResult;
+using isd::test::slurp;
 
 class Trust : public ::testing::Test {
  protected:
@@ -32,23 +32,7 @@ class Trust : public ::testing::Test {
     fs::create_directories(dir_);
   }
   void TearDown() override { fs::remove_all(dir_); }
-  Result isd(const std::string& args) const {
-    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() + "' '" +
-                            ISD_BINARY "' " + args + " > '" + out.string() + "' 2> '" + err.string() + "' < /dev/null";
-    const int rc = std::system(cmd.c_str());
-    Result r;
-    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-  static std::string slurp(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  }
+  Result isd(const std::string& args) const { return isd::test::run_isd(dir_, dir_ / "cache", args); }
   std::string write(const std::string& name, const std::string& text) const {
     std::ofstream(dir_ / name) << text;
     return (dir_ / name).string();

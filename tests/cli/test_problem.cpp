@@ -1,6 +1,8 @@
 // `isd optimize` with a design problem of the user's (#14): a seat model minimising the driver's
 // acceleration under a working-space limit, several objectives for NSGA-II, the JSON keys of the
 // contract, errors in options reported with the column, and a missing baseline named.
+#include "run_isd.h"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <sys/wait.h>
@@ -42,10 +44,8 @@ output SWS = disp(sprung) - disp(unsprung)
 output BA = acc(sprung)
 )";
 
-struct Result {
-  int status = -1;
-  std::string out, err;
-};
+using Result = isd::test::CliResult;
+using isd::test::slurp;
 
 class Problem : public ::testing::Test {
  protected:
@@ -57,24 +57,7 @@ class Problem : public ::testing::Test {
     std::ofstream(dir_ / "seat.isd") << kSeat;
   }
   void TearDown() override { fs::remove_all(dir_); }
-  Result isd(const std::string& args) const {
-    const fs::path out = dir_ / "stdout", err = dir_ / "stderr";
-    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CACHE_DIR='" + (dir_ / "cache").string() +
-                            "' '" ISD_BINARY "' " + args + " > '" + out.string() + "' 2> '" + err.string() +
-                            "' < /dev/null";
-    const int rc = std::system(cmd.c_str());
-    Result r;
-    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
-    r.out = slurp(out);
-    r.err = slurp(err);
-    return r;
-  }
-  static std::string slurp(const fs::path& p) {
-    std::ifstream f(p);
-    std::stringstream s;
-    s << f.rdbuf();
-    return s.str();
-  }
+  Result isd(const std::string& args) const { return isd::test::run_isd(dir_, dir_ / "cache", args); }
   fs::path dir_;
 };
 
