@@ -389,35 +389,15 @@ bool Scorer::has_exact_gradient(std::string* why) const {
 }
 
 Score Scorer::score_gradient(const std::vector<double>& x, std::vector<double>& d_rms) const {
+  // The rows of the scored outputs out of score_gradient_all's derivatives of every output.
+  std::vector<double> d_all;
+  Score s = score_gradient_all(x, d_all);
   d_rms.clear();
-  if (!has_exact_gradient()) {
-    Score s = score(x);
-    if (s.feasible()) {
-      s.status = sim::Status::Unsupported;
-      s.message = "no exact derivatives for this problem";
-      s.J = infeasible_score(s.status);
-    }
-    return s;
-  }
-  // The same argument checks as score(): an ill-formed x never reaches the analysis.
-  bool well_formed = x.size() == problem_.variables.size();
-  for (double v : x) well_formed = well_formed && std::isfinite(v);
-  if (!well_formed) return score(x);
-  std::vector<int> wrt;
-  for (const auto& v : problem_.variables) wrt.push_back(v.index);
-  sim::RmsGradient g;
-  try {
-    g = sim::rms_covariance_gradient(problem_.model, params(x), problem_.road, wrt);
-  } catch (const std::exception& e) {
-    g.value.status = sim::Status::Inadmissible;
-    g.value.message = e.what();
-  }
-  Score s = finish(x, g.value);
-  if (!s.feasible()) return s;
-  const size_t n = wrt.size();
+  if (d_all.empty()) return s;
+  const size_t n = problem_.variables.size();
   d_rms.resize(out_idx_.size() * n);
   for (size_t k = 0; k < out_idx_.size(); ++k)
-    for (size_t i = 0; i < n; ++i) d_rms[k * n + i] = g.d_rms[static_cast<size_t>(out_idx_[k]) * n + i];
+    for (size_t i = 0; i < n; ++i) d_rms[k * n + i] = d_all[static_cast<size_t>(out_idx_[k]) * n + i];
   return s;
 }
 
@@ -432,6 +412,7 @@ Score Scorer::score_gradient_all(const std::vector<double>& x, std::vector<doubl
     }
     return s;
   }
+  // The same argument checks as score(): an ill-formed x never reaches the analysis.
   bool well_formed = x.size() == problem_.variables.size();
   for (double v : x) well_formed = well_formed && std::isfinite(v);
   if (!well_formed) return score(x);
