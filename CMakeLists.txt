@@ -14,6 +14,9 @@ endif()
 
 option(ISD_WERROR "Treat warnings as errors (the ci preset turns it on)" OFF)
 option(ISD_NATIVE "Compile hot paths for this machine's instruction set (-march=native)" ON)
+# The target of those hot paths when ISD_NATIVE is on: "native" (this machine), or a named one such
+# as x86-64-v3 (AVX2) to build for, or measure, another machine of a cluster.
+set(ISD_MARCH "native" CACHE STRING "-march= value of the hot paths when ISD_NATIVE is ON")
 option(ISD_BUILD_TESTS "Build the GoogleTest suite" ON)
 option(ISD_BUILD_BENCH "Build the Google Benchmark programs" ON)
 option(ISD_BUILD_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
@@ -62,7 +65,7 @@ endif()
 # one-definition rule and gave misaligned stores (found by UBSan in the report's frequency responses).
 add_library(isd_native INTERFACE)
 if(ISD_NATIVE)
-  target_compile_options(isd_native INTERFACE -march=native)
+  target_compile_options(isd_native INTERFACE -march=${ISD_MARCH})
 endif()
 
 # The compiled-model interface (C ABI): the only thing analyses know about a model.

@@ -9,6 +9,17 @@
 
 namespace {
 
+#if defined(__AVX512F__)
+#define ISD_LANES 8
+#else
+#define ISD_LANES 4
+#endif
+#if defined(__GNUC__) && !defined(__clang__)
+#define ISD_COLD __attribute__((optimize("O1")))
+#else
+#define ISD_COLD
+#endif
+
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const char* const kStateNames[] = {"x_sprung", "v_sprung", "x_unsprung", "v_unsprung"};
@@ -20,7 +31,7 @@ const double kParamLo[] = {kNaN, kNaN, kNaN, 0.0, 0.0, 0.0, 0.0, 0.0};
 const double kParamHi[] = {kNaN, kNaN, kNaN, 30000.0, 300.0, 3000.0, 1.0, 300.0};
 const int kOutputInputOrder[] = {0, -1, 0};
 
-int prepare(const double* p, double* cache) {
+ISD_COLD int prepare(const double* p, double* cache) {
   (void)p;
   (void)cache;
   const double r0 = p[0] * p[1] + p[0] * p[4] + p[1] * p[4];
@@ -137,7 +148,7 @@ void outputs(const double* cache, const double* x, const double* u, double* y) {
   y[2] = r2;
 }
 
-void jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
+ISD_COLD void jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
   (void)p;
   (void)cache;
   (void)x;
@@ -164,7 +175,7 @@ void jac_x(const double* p, const double* cache, const double* x, const double* 
   J[15] = -cache[10];
 }
 
-void jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
+ISD_COLD void jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
   (void)p;
   (void)cache;
   (void)x;
@@ -183,7 +194,7 @@ void jac_u(const double* p, const double* cache, const double* x, const double* 
   J[11] = 0.0;
 }
 
-void jac_p(const double* p, const double* cache, const double* x, const double* u, double* J) {
+ISD_COLD void jac_p(const double* p, const double* cache, const double* x, const double* u, double* J) {
   (void)p;
   (void)cache;
   (void)x;
@@ -227,7 +238,7 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[31] = cache[28] * t2;
 }
 
-void out_jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
+ISD_COLD void out_jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
   (void)p;
   (void)cache;
   (void)x;
@@ -248,7 +259,7 @@ void out_jac_x(const double* p, const double* cache, const double* x, const doub
   J[11] = 0.0;
 }
 
-void out_jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
+ISD_COLD void out_jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
   (void)p;
   (void)cache;
   (void)x;
@@ -264,7 +275,7 @@ void out_jac_u(const double* p, const double* cache, const double* x, const doub
   J[8] = 0.0;
 }
 
-void linear(const double* p, const double* cache, double* A, double* B, double* C, double* D) {
+ISD_COLD void linear(const double* p, const double* cache, double* A, double* B, double* C, double* D) {
   (void)p;
   (void)cache;
   A[0] = 0.0;
@@ -346,7 +357,7 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   }
 }
 
-void linear_p(const double* p, const double* cache, double* dA, double* dB, double* dC, double* dD) {
+ISD_COLD void linear_p(const double* p, const double* cache, double* dA, double* dB, double* dC, double* dD) {
   (void)p;
   (void)cache;
   (void)dA;
@@ -839,7 +850,7 @@ size_t simulate_road(const double* cache, double* z, const double* w, size_t ste
   return simulate_road_t<false>(cache, z, w, steps, dt, a, g, blowup, nullptr, nullptr);
 }
 
-constexpr int kLanes = 8;      // one AVX-512 register of doubles (two AVX2, four SSE2 ones)
+constexpr int kLanes = ISD_LANES;
 constexpr size_t kChunk = 256;  // steps whose road stages are computed at a time
 typedef double Lanes __attribute__((vector_size(8 * kLanes)));
 typedef decltype(Lanes{} < Lanes{}) LaneMask;
@@ -876,7 +887,10 @@ inline unsigned block_steps(LaneBlock& b, const double* __restrict road, size_t 
   Lanes sy[3], sy2[3];
   if (Record)
     for (int o = 0; o < 3; ++o) sy[o] = b.sy[o], sy2[o] = b.sy2[o];
-  LaneMask bad = {};
+  // ok: the lanes whose states stayed within the bounds on every step so far; |x| by clearing the
+  // sign bit, so the test is three operations a state (NaN compares false, so it is caught).
+  const LaneMask magnitude = LaneMask{} + 0x7fffffffffffffffLL;
+  LaneMask ok = ~LaneMask{};
   size_t step = 0;
   while (step < steps) {
     const double* r = road + 8 * step;
@@ -934,16 +948,16 @@ inline unsigned block_steps(LaneBlock& b, const double* __restrict road, size_t 
     }
     for (int j = 0; j < 4; ++j) {
       x[j] += h6 * (acc[j] + k[j]);  // h/6 (k1 + 2 k2 + 2 k3 + k4), summed in that order
-      bad |= ~((x[j] <= bound) & (x[j] >= -bound));  // also catches NaN
+      ok &= (Lanes)((LaneMask)x[j] & magnitude) <= bound;
     }
     ++step;
-    if (StopAtBad && (lane_bits(bad) & live) != 0) break;
+    if (StopAtBad && (lane_bits(~ok) & live) != 0) break;
   }
   for (int j = 0; j < 4; ++j) b.x[j] = x[j];
   if (Record)
     for (int o = 0; o < 3; ++o) b.sy[o] = sy[o], b.sy2[o] = sy2[o];
   *taken = step;
-  return lane_bits(bad);
+  return lane_bits(~ok);
 }
 
 template <bool Record>
@@ -1048,7 +1062,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "parallel_isd",
-    "f76007a3754fcd41",
+    "719d4a05d4f61ba6",
     4, 8, 3, 51,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,
@@ -1057,7 +1071,9 @@ const isd_model kModel = {
     rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch,
     simulate_road, simulate_road_batch,
     linear_p,
-    0, nullptr, nullptr, 0, nullptr, 0, nullptr, nullptr, nullptr, nullptr};
+    0, nullptr, nullptr, 0, nullptr, 0, nullptr, nullptr, nullptr, nullptr,
+    ISD_COMPILED_TARGET, kLanes,  // target, batch_lanes
+};
 
 }  // namespace
 

@@ -9,6 +9,17 @@
 
 namespace {
 
+#if defined(__AVX512F__)
+#define ISD_LANES 8
+#else
+#define ISD_LANES 4
+#endif
+#if defined(__GNUC__) && !defined(__clang__)
+#define ISD_COLD __attribute__((optimize("O1")))
+#else
+#define ISD_COLD
+#endif
+
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 const char* const kStateNames[] = {"x_sprung", "v_sprung", "x_unsprung", "v_unsprung", "v_mid"};
@@ -20,7 +31,7 @@ const double kParamLo[] = {kNaN, kNaN, kNaN, 0.0, 0.0, 0.0, 0.0, 0.0};
 const double kParamHi[] = {kNaN, kNaN, kNaN, 30000.0, 300.0, 3000.0, 1.0, 300.0};
 const int kOutputInputOrder[] = {-1, -1, 0};
 
-int prepare(const double* p, double* cache) {
+ISD_COLD int prepare(const double* p, double* cache) {
   (void)p;
   (void)cache;
   const double r0 = p[0] * p[1] * p[4];
@@ -100,7 +111,7 @@ void outputs(const double* cache, const double* x, const double* u, double* y) {
   y[2] = r2;
 }
 
-void jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
+ISD_COLD void jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
   (void)p;
   (void)cache;
   (void)x;
@@ -136,7 +147,7 @@ void jac_x(const double* p, const double* cache, const double* x, const double* 
   J[24] = -cache[6];
 }
 
-void jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
+ISD_COLD void jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
   (void)p;
   (void)cache;
   (void)x;
@@ -158,7 +169,7 @@ void jac_u(const double* p, const double* cache, const double* x, const double* 
   J[14] = 0.0;
 }
 
-void jac_p(const double* p, const double* cache, const double* x, const double* u, double* J) {
+ISD_COLD void jac_p(const double* p, const double* cache, const double* x, const double* u, double* J) {
   (void)p;
   (void)cache;
   (void)x;
@@ -214,7 +225,7 @@ void jac_p(const double* p, const double* cache, const double* x, const double* 
   J[39] = t7;
 }
 
-void out_jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
+ISD_COLD void out_jac_x(const double* p, const double* cache, const double* x, const double* u, double* J) {
   (void)p;
   (void)cache;
   (void)x;
@@ -238,7 +249,7 @@ void out_jac_x(const double* p, const double* cache, const double* x, const doub
   J[14] = 0.0;
 }
 
-void out_jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
+ISD_COLD void out_jac_u(const double* p, const double* cache, const double* x, const double* u, double* J) {
   (void)p;
   (void)cache;
   (void)x;
@@ -254,7 +265,7 @@ void out_jac_u(const double* p, const double* cache, const double* x, const doub
   J[8] = 0.0;
 }
 
-void linear(const double* p, const double* cache, double* A, double* B, double* C, double* D) {
+ISD_COLD void linear(const double* p, const double* cache, double* A, double* B, double* C, double* D) {
   (void)p;
   (void)cache;
   A[0] = 0.0;
@@ -352,7 +363,7 @@ void outputs_batch(size_t count, const double* __restrict cache, const double* _
   }
 }
 
-void linear_p(const double* p, const double* cache, double* dA, double* dB, double* dC, double* dD) {
+ISD_COLD void linear_p(const double* p, const double* cache, double* dA, double* dB, double* dC, double* dD) {
   (void)p;
   (void)cache;
   (void)dA;
@@ -972,7 +983,7 @@ size_t simulate_road(const double* cache, double* z, const double* w, size_t ste
   return simulate_road_t<false>(cache, z, w, steps, dt, a, g, blowup, nullptr, nullptr);
 }
 
-constexpr int kLanes = 8;      // one AVX-512 register of doubles (two AVX2, four SSE2 ones)
+constexpr int kLanes = ISD_LANES;
 constexpr size_t kChunk = 256;  // steps whose road stages are computed at a time
 typedef double Lanes __attribute__((vector_size(8 * kLanes)));
 typedef decltype(Lanes{} < Lanes{}) LaneMask;
@@ -1009,7 +1020,10 @@ inline unsigned block_steps(LaneBlock& b, const double* __restrict road, size_t 
   Lanes sy[3], sy2[3];
   if (Record)
     for (int o = 0; o < 3; ++o) sy[o] = b.sy[o], sy2[o] = b.sy2[o];
-  LaneMask bad = {};
+  // ok: the lanes whose states stayed within the bounds on every step so far; |x| by clearing the
+  // sign bit, so the test is three operations a state (NaN compares false, so it is caught).
+  const LaneMask magnitude = LaneMask{} + 0x7fffffffffffffffLL;
+  LaneMask ok = ~LaneMask{};
   size_t step = 0;
   while (step < steps) {
     const double* r = road + 8 * step;
@@ -1074,16 +1088,16 @@ inline unsigned block_steps(LaneBlock& b, const double* __restrict road, size_t 
     }
     for (int j = 0; j < 5; ++j) {
       x[j] += h6 * (acc[j] + k[j]);  // h/6 (k1 + 2 k2 + 2 k3 + k4), summed in that order
-      bad |= ~((x[j] <= bound) & (x[j] >= -bound));  // also catches NaN
+      ok &= (Lanes)((LaneMask)x[j] & magnitude) <= bound;
     }
     ++step;
-    if (StopAtBad && (lane_bits(bad) & live) != 0) break;
+    if (StopAtBad && (lane_bits(~ok) & live) != 0) break;
   }
   for (int j = 0; j < 5; ++j) b.x[j] = x[j];
   if (Record)
     for (int o = 0; o < 3; ++o) b.sy[o] = sy[o], b.sy2[o] = sy2[o];
   *taken = step;
-  return lane_bits(bad);
+  return lane_bits(~ok);
 }
 
 template <bool Record>
@@ -1188,7 +1202,7 @@ size_t simulate_road_batch(size_t count, const double* cache, double* x, double*
 const isd_model kModel = {
     ISD_MODEL_ABI_VERSION,
     "series_isd",
-    "555f0480b6a4b9e7",
+    "b9efb6c36d187ab4",
     5, 8, 3, 30,  // n_states, n_params, n_outputs, n_cache
     kStateNames, kParamNames, kOutputNames,
     kParamDefault, kParamLo, kParamHi,
@@ -1197,7 +1211,9 @@ const isd_model kModel = {
     rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch,
     simulate_road, simulate_road_batch,
     linear_p,
-    0, nullptr, nullptr, 0, nullptr, 0, nullptr, nullptr, nullptr, nullptr};
+    0, nullptr, nullptr, 0, nullptr, 0, nullptr, nullptr, nullptr, nullptr,
+    ISD_COMPILED_TARGET, kLanes,  // target, batch_lanes
+};
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 #include "isd/codegen/loader.h"
 #include "isd/generated/registry.h"
 #include "isd/reference/reference.h"
+#include "isa_context.h"
 
 #include <benchmark/benchmark.h>
 
@@ -12,6 +13,9 @@
 #include <cmath>
 #include <random>
 #include <vector>
+
+// generated/series_isd.cpp compiled for the x86-64 baseline (bench/codegen/CMakeLists.txt).
+extern "C" const isd_model* isd_model_series_isd_x86_64(void);
 
 namespace {
 
@@ -49,6 +53,12 @@ const isd_model& generated() {
   return m.raw();
 }
 const isd_model& reference() { return *isd_reference_model("series_isd"); }
+const isd_model& generated_x86_64() { return *isd_model_series_isd_x86_64(); }
+
+// What the two generated tables were compiled for, and their batch kernels' block widths.
+std::string target_of(const isd_model& m) {
+  return std::string(m.target != nullptr ? m.target : "?") + ", batch blocks of " + std::to_string(m.batch_lanes);
+}
 
 // RK4 with the road held over each step: the same loop for every model.
 template <class Rhs>
@@ -227,6 +237,9 @@ void BM_FusedRK4_Generated(benchmark::State& s) { fused_rk4(s, generated()); }
 void BM_FusedRK4_Reference(benchmark::State& s) { fused_rk4(s, reference()); }
 void BM_FusedBatch64_Generated(benchmark::State& s) { fused_rk4_batch(s, generated()); }
 void BM_FusedBatch64_Reference(benchmark::State& s) { fused_rk4_batch(s, reference()); }
+void BM_Rhs_Generated_x86_64(benchmark::State& s) { compiled_rhs(s, generated_x86_64()); }
+void BM_FusedRK4_Generated_x86_64(benchmark::State& s) { fused_rk4(s, generated_x86_64()); }
+void BM_FusedBatch64_Generated_x86_64(benchmark::State& s) { fused_rk4_batch(s, generated_x86_64()); }
 
 BENCHMARK(BM_Rhs_Generated);
 BENCHMARK(BM_Rhs_Reference);
@@ -240,7 +253,18 @@ BENCHMARK(BM_FusedRK4_Generated)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FusedRK4_Reference)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FusedBatch64_Generated)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_FusedBatch64_Reference)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Rhs_Generated_x86_64);
+BENCHMARK(BM_FusedRK4_Generated_x86_64)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_FusedBatch64_Generated_x86_64)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  isd::bench::add_context("generated_series_isd", target_of(generated()));
+  isd::bench::add_context("generated_series_isd_x86_64", target_of(generated_x86_64()));
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

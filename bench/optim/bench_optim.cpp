@@ -10,6 +10,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "isa_context.h"
+
 #include <algorithm>
 #include <cmath>
 #include <vector>

@@ -8,6 +8,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include "isa_context.h"
+
 namespace {
 
 using namespace isd;

@@ -93,7 +93,10 @@ int run_bench(const BenchArgs& a) {
   const Prepared pr = prepare(m, l.params);
   const std::string isa = codegen::native_isa();
   const char* cxx = std::getenv("ISD_CXX");
-  const std::string compiler = std::string(cxx && *cxx ? cxx : "c++") + " -O3 -march=native";
+  const std::string compiler = std::string(cxx && *cxx ? cxx : "c++") + " -O3 -march=" + codegen::target_march();
+  // What the loaded table was compiled for, and the batch kernel's block width on it.
+  const std::string target = m->target != nullptr && *m->target ? m->target : isa;
+  const int lanes = m->batch_lanes;
 
   std::unique_ptr<codegen::UserObject> user;
   ReferenceRhs ref = nullptr;
@@ -154,6 +157,44 @@ int run_bench(const BenchArgs& a) {
              static_cast<double>(kSteps);
     if (diverged) step_s = NAN, warning("the RK4 kernel diverged at these parameters (dt = 1 ms): no timing");
   }
+  // The fused batch kernel: 64 members (the parameters spread by ±10 %, so the lanes differ) over
+  // the same 10 s of road, in member-steps per second.
+  double batch_member_step_s = NAN;
+  if (m->simulate_road_batch != nullptr && m->input_order < 2) {
+    const double dt = 1e-3;
+    constexpr std::size_t kSteps = 10000, kMembers = 64;
+    const std::vector<double> w = sim::white_noise(kSteps, dt, a.seed);
+    const size_t nc = static_cast<size_t>(m->n_cache), ns = static_cast<size_t>(n),
+                 ny = static_cast<size_t>(m.n_outputs());
+    std::vector<double> cache(nc * kMembers), xb(ns * kMembers), sy(ny * kMembers), sy2(sy.size());
+    std::vector<unsigned char> alive(kMembers);
+    std::vector<size_t> fail(kMembers);
+    for (size_t i = 0; i < kMembers; ++i) {
+      std::vector<double> p = l.params;
+      for (double& v : p) v *= 0.9 + 0.2 * static_cast<double>(i) / (kMembers - 1);
+      std::vector<double> ci = pr.cache;  // a spread member that is not admissible runs the design itself
+      try {
+        ci = prepare(m, p).cache;
+      } catch (const InadmissibleError&) {
+      }
+      for (size_t k = 0; k < nc; ++k) cache[k * kMembers + i] = ci[k];
+    }
+    bool diverged = false;
+    batch_member_step_s = seconds_per_call(
+                              [&] {
+                                double q = 0;
+                                std::fill(xb.begin(), xb.end(), 0.0);
+                                std::fill(alive.begin(), alive.end(), 1);
+                                if (m->simulate_road_batch(kMembers, cache.data(), xb.data(), &q, w.data(), kSteps, dt,
+                                                           road.pole(), road.gain(), 1e6, alive.data(), fail.data(),
+                                                           sy.data(), sy2.data()) != kSteps ||
+                                    std::count(alive.begin(), alive.end(), 0) > 0)
+                                  diverged = true;
+                              },
+                              a.min_time) /
+                          static_cast<double>(kSteps * kMembers);
+    if (diverged) batch_member_step_s = NAN, warning("the batch kernel diverged near these parameters: no timing");
+  }
   sim::RmsResult cov;
   const double cov_s = seconds_per_call([&] { cov = sim::rms_covariance(m, l.params, road); }, a.min_time);
   const bool cov_ok = cov.ok();
@@ -167,10 +208,13 @@ int run_bench(const BenchArgs& a) {
     j["network"] = m.name();
     j["isa"] = isa;
     j["compiler"] = compiler;
+    j["target"] = target;
+    j["batch_lanes"] = lanes;
     j["states"] = n;
     j["rhs_ns"] = number(rhs_s * 1e9);
     j["rk4_step_ns"] = number(step_s * 1e9);
     j["rk4_steps_per_s"] = number(1.0 / step_s);
+    j["batch64_member_steps_per_s"] = number(1.0 / batch_member_step_s);
     j["covariance_us"] = cov_ok ? number(cov_s * 1e6) : ordered_json();
     if (ref) {
       j["reference"] = {{"file", a.reference},           {"object", user->object},
@@ -179,7 +223,7 @@ int run_bench(const BenchArgs& a) {
     }
     print_json(j);
   } else {
-    std::cout << "# isd bench " << m.name() << ": " << n << " states, ISA " << isa << " (" << compiler
+    std::cout << "# isd bench " << m.name() << ": " << n << " states, ISA " << target << " (" << compiler
               << "); wall-clock, best of 3, on a machine others may share\n";
     std::cout << "generated rhs       " << fmt(rhs_s * 1e9, 4) << " ns/call\n";
     if (std::isfinite(step_s))
@@ -187,6 +231,9 @@ int run_bench(const BenchArgs& a) {
                 << " M steps/s)\n";
     else
       std::cout << "fused RK4 kernel    not available for this model\n";
+    if (std::isfinite(batch_member_step_s))
+      std::cout << "fused batch kernel  " << fmt(1e-6 / batch_member_step_s, 4) << " M member-steps/s (64 members, "
+                << lanes << " a block, " << fmt(step_s / batch_member_step_s, 3) << "x the single kernel)\n";
     if (cov_ok)
       std::cout << "covariance RMS      " << fmt(cov_s * 1e6, 4) << " µs/call\n";
     else

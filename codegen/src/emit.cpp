@@ -144,15 +144,15 @@ std::vector<Function> functions(const DerivedModel& dm, const CacheHoister& em, 
   const std::string jac_args = "const double* p, const double* cache, const double* x, const double* u, double* J)";
   const std::string rb = "const double* __restrict cache, const double* __restrict x, const double* __restrict u, ";
   std::vector<Function> fns = {
-      {"int prepare(const double* p, double* cache)", {"p", "cache"}, prep},
+      {"ISD_COLD int prepare(const double* p, double* cache)", {"p", "cache"}, prep},
       {"void rhs(" + hot_args + "double* dxdt)", {"cache", "x", "u"}, hot_block("dxdt", hm.f)},
       {"void outputs(" + hot_args + "double* y)", {"cache", "x", "u"}, hot_block("y", hm.h)},
-      {"void jac_x(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hm.fx, "  ")},
-      {"void jac_u(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hm.fu, "  ")},
-      {"void jac_p(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hm.fp, "  ")},
-      {"void out_jac_x(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hm.hx, "  ")},
-      {"void out_jac_u(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hm.hu, "  ")},
-      {"void linear(const double* p, const double* cache, double* A, double* B, double* C, double* D)",
+      {"ISD_COLD void jac_x(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hm.fx, "  ")},
+      {"ISD_COLD void jac_u(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hm.fu, "  ")},
+      {"ISD_COLD void jac_p(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hm.fp, "  ")},
+      {"ISD_COLD void out_jac_x(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hm.hx, "  ")},
+      {"ISD_COLD void out_jac_u(" + jac_args, {"p", "cache", "x", "u"}, block(em.hot(), "J", hm.hu, "  ")},
+      {"ISD_COLD void linear(const double* p, const double* cache, double* A, double* B, double* C, double* D)",
        {"p", "cache"},
        block(em.hot(), "A", hm.A, "  ") + block(em.hot(), "B", hm.B, "  ") + block(em.hot(), "C", hm.C, "  ") +
            block(em.hot(), "D", hm.D, "  ")},
@@ -251,7 +251,24 @@ std::string source_text(const DerivedModel& dm, const CacheHoister& em, const Ho
   const std::string name = emit_user_text(dm.name, UserText::Identifier);
   src << "#include \"" << name
       << ".h\"\n\n#include <cmath>\n#include <cstddef>\n#include <cstring>\n#include <limits>\n\n"
-      << "namespace {\n\n";
+      << "namespace {\n\n"
+      // The batch kernel's block width for the target (ISD_COMPILED_TARGET of isd/model.h names
+      // it), from the compiler's predefined macros, so one emitted text serves every machine. As
+      // measured (docs/codegen.md): a block keeps about thirty values live; AVX-512's 32 registers
+      // hold them at 8 lanes; on AVX2 (16 registers of 4) 8 lanes spill and 4 run 1.6x faster; with
+      // SSE2 alone 4 lanes (two registers a value) beat 2 by 1.4x, the second register hiding the
+      // step's latency.
+      << "#if defined(__AVX512F__)\n#define ISD_LANES 8\n#else\n#define ISD_LANES 4\n#endif\n"
+         // The per-design functions (prepare, the Jacobians, the linearisation and its parameter
+         // derivatives) are straight-line code called once a design, never a step, and most of the
+         // text of a big model: compiled -O1 they take about half the compile time of -O3 (half car
+         // 1.66 s -> 0.99 s of CPU) at no measurable cost to a covariance evaluation, whose time is
+         // the Lyapunov solve. Only GCC has the attribute; clang compiles them as the rest.
+         "#if defined(__GNUC__) && !defined(__clang__)\n"
+         "#define ISD_COLD __attribute__((optimize(\"O1\")))\n"
+         "#else\n"
+         "#define ISD_COLD\n"
+         "#endif\n\n";
   if (need_nan) src << "constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();\n\n";
   auto names = [&](const char* var, const std::vector<std::string>& v) {
     if (v.empty()) return;
@@ -297,7 +314,8 @@ std::string source_text(const DerivedModel& dm, const CacheHoister& em, const Ho
       << "    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch,\n"
       << (dm.several_inputs ? "    nullptr, nullptr,  // no fused road kernels: several inputs\n"
                             : "    simulate_road, simulate_road_batch,\n")
-      << "    linear_p" << input_table_fields(dm) << "};\n\n"
+      << "    linear_p" << input_table_fields(dm) << ",\n"
+      << "    ISD_COMPILED_TARGET, " << (dm.several_inputs ? "0" : "kLanes") << ",  // target, batch_lanes\n};\n\n"
       << "}  // namespace\n\n"
       << "extern \"C\" const isd_model* isd_model_" << name << "(void) { return &kModel; }\n";
 

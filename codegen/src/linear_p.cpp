@@ -40,9 +40,10 @@ Function linear_p_function(const DerivedModel& dm, CacheHoister& em) {
       blk.assign(std::string(lhs) + "[" + std::to_string(i) + "]", (*exprs)[i]);
     body += blk.code("  ");
   }
-  return {"void linear_p(const double* p, const double* cache, double* dA, double* dB, double* dC, double* dD)",
-          {"p", "cache", "dA", "dB", "dC", "dD"},
-          body};
+  return {
+      "ISD_COLD void linear_p(const double* p, const double* cache, double* dA, double* dB, double* dC, double* dD)",
+      {"p", "cache", "dA", "dB", "dC", "dD"},
+      body};
 }
 
 }  // namespace isd::codegen::detail

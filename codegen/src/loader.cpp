@@ -8,6 +8,7 @@
 #include "cache.h"
 #include "process.h"
 
+#include <cctype>
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
@@ -137,24 +138,25 @@ void warn(const LoadOptions& options, const std::string& message) {
 namespace detail {
 // What the compiler will generate code for: its predefined macros under the run-time flags, which
 // name its version (__VERSION__), the target and every instruction-set extension -march=native
-// resolved to on this CPU (__AVX2__, __AVX512F__, ...). Asked once per compiler and process.
+// resolved to on this CPU (__AVX2__, __AVX512F__, ...). Asked once per compiler, flags and process.
 std::string compiler_identity(const std::vector<std::string>& compiler) {
   static std::mutex m;
-  static std::map<std::vector<std::string>, std::string> known;
-  {
-    std::lock_guard<std::mutex> lock(m);
-    if (auto it = known.find(compiler); it != known.end()) return it->second;
-  }
+  static std::map<std::vector<std::string>, std::string> known;  // by compiler and flags
   std::vector<std::string> argv = compiler;
   for (const auto& f : compile_flags())
     if (f != "-shared") argv.push_back(f);
+  {
+    std::lock_guard<std::mutex> lock(m);
+    if (auto it = known.find(argv); it != known.end()) return it->second;
+  }
+  const std::vector<std::string> key = argv;
   for (const char* a : {"-dM", "-E", "-x", "c++", "/dev/null"}) argv.emplace_back(a);
   const detail::ProcessResult r = detail::run_process(argv);
   // A compiler that cannot run gets no entry: the compile itself reports it.
   if (!r.started) return "";
   const std::string id = "exit " + std::to_string(r.exit_code) + "\n" + r.output;
   std::lock_guard<std::mutex> lock(m);
-  return known.emplace(compiler, id).first->second;
+  return known.emplace(key, id).first->second;
 }
 
 }  // namespace detail
@@ -193,10 +195,21 @@ std::optional<std::string> read_cached(const fs::path& so, const fs::path& sum, 
 
 }  // namespace
 
-const std::vector<std::string>& compile_flags() {
-  static const std::vector<std::string> flags{"-std=c++17",      "-O3",   "-march=native",
-                                              "-fno-math-errno", "-fPIC", "-shared"};
-  return flags;
+std::string target_march() {
+  const std::string m = env("ISD_MARCH");
+  if (m.empty()) return "native";
+  // Passed as one argument, never through a shell; still, only a CPU name's characters.
+  for (const char ch : m)
+    if (!(std::isalnum(static_cast<unsigned char>(ch)) || ch == '-' || ch == '_' || ch == '.'))
+      throw std::runtime_error("ISD_MARCH='" + m +
+                               "' is not a CPU name for -march= (letters, digits, '-', '_' and '.' only)");
+  return m;
+}
+
+std::vector<std::string> compile_flags() {
+  // $ISD_MARCH is read on every call, and the flags are part of every cache key and of the compiler
+  // identity's, so objects for different targets never mix.
+  return {"-std=c++17", "-O3", "-march=" + target_march(), "-fno-math-errno", "-fPIC", "-shared"};
 }
 
 std::string cache_directory(const LoadOptions& options) {

@@ -310,7 +310,9 @@ std::string batch_kernel(const KernelInputs& in) {
           "(A a, B b) {\n  Lanes v = Lanes{} + a, e = Lanes{} + b;\n  for (int l = 0; l < kLanes; ++l) v[l] = std::" +
           fn + "(v[l], e[l]);\n  return v;\n}\n";
 
-  s += "constexpr int kLanes = 8;      // one AVX-512 register of doubles (two AVX2, four SSE2 ones)\n"
+  // kLanes (the block width) comes from the target block at the top of the file: one vector register
+  // of doubles per value, so that a block's states, cache and sums stay in registers.
+  s += "constexpr int kLanes = ISD_LANES;\n"
        "constexpr size_t kChunk = 256;  // steps whose road stages are computed at a time\n"
        "typedef double Lanes __attribute__((vector_size(8 * kLanes)));\n"
        "typedef decltype(Lanes{} < Lanes{}) LaneMask;\n"
@@ -354,7 +356,10 @@ std::string batch_kernel(const KernelInputs& in) {
          "];\n"
          "  if (Record)\n    for (int o = 0; o < " +
          NY + "; ++o) sy[o] = b.sy[o], sy2[o] = b.sy2[o];\n";
-  s += "  LaneMask bad = {};\n"
+  s += "  // ok: the lanes whose states stayed within the bounds on every step so far; |x| by clearing the\n"
+       "  // sign bit, so the test is three operations a state (NaN compares false, so it is caught).\n"
+       "  const LaneMask magnitude = LaneMask{} + 0x7fffffffffffffffLL;\n"
+       "  LaneMask ok = ~LaneMask{};\n"
        "  size_t step = 0;\n"
        "  while (step < steps) {\n"
        "    const double* r = road + 8 * step;\n"
@@ -366,14 +371,14 @@ std::string batch_kernel(const KernelInputs& in) {
        steps_body + "    for (int j = 0; j < " + NS +
        "; ++j) {\n"
        "      x[j] += h6 * (acc[j] + k[j]);  // h/6 (k1 + 2 k2 + 2 k3 + k4), summed in that order\n"
-       "      bad |= ~((x[j] <= bound) & (x[j] >= -bound));  // also catches NaN\n"
+       "      ok &= (Lanes)((LaneMask)x[j] & magnitude) <= bound;\n"
        "    }\n"
        "    ++step;\n"
-       "    if (StopAtBad && (lane_bits(bad) & live) != 0) break;\n"
+       "    if (StopAtBad && (lane_bits(~ok) & live) != 0) break;\n"
        "  }\n" +
        loop("  ", "b.x[j] = x[j];");
   if (ny > 0) s += "  if (Record)\n    for (int o = 0; o < " + NY + "; ++o) b.sy[o] = sy[o], b.sy2[o] = sy2[o];\n";
-  s += "  *taken = step;\n  return lane_bits(bad);\n}\n\n";
+  s += "  *taken = step;\n  return lane_bits(~ok);\n}\n\n";
 
   s += batch_driver(in);
   return s;

@@ -316,7 +316,9 @@ const isd_model model = {ISD_MODEL_ABI_VERSION,
                          nullptr,
                          nullptr,
                          nullptr,
-                         nullptr};
+                         nullptr,
+                         ISD_COMPILED_TARGET,
+                         0};  // batch_lanes: members innermost, not blocks
 }  // namespace passive
 
 // ------------------------------------------------------------------------------------------------
@@ -488,7 +490,9 @@ const isd_model model = {ISD_MODEL_ABI_VERSION,
                          nullptr,
                          nullptr,
                          nullptr,
-                         nullptr};
+                         nullptr,
+                         ISD_COMPILED_TARGET,
+                         0};  // batch_lanes: members innermost, not blocks
 }  // namespace parallel
 
 // ------------------------------------------------------------------------------------------------
@@ -667,7 +671,9 @@ const isd_model model = {ISD_MODEL_ABI_VERSION,
                          nullptr,
                          nullptr,
                          nullptr,
-                         nullptr};
+                         nullptr,
+                         ISD_COMPILED_TARGET,
+                         0};  // batch_lanes: members innermost, not blocks
 }  // namespace series
 
 }  // namespace

@@ -195,8 +195,13 @@ TEST_F(UserTools, BenchTimesTheCompiledModelAndChecksAReference) {
   const Result r = isd("bench passive --reference ref.cpp --min-time 0.01 --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = parse(r);
-  for (const char* k : {"rhs_ns", "rk4_step_ns", "covariance_us"}) EXPECT_GT(j[k].get<double>(), 0.0) << k;
+  for (const char* k : {"rhs_ns", "rk4_step_ns", "batch64_member_steps_per_s", "covariance_us"})
+    EXPECT_GT(j[k].get<double>(), 0.0) << k;
   EXPECT_FALSE(j["isa"].get<std::string>().empty());
+  // The compiled table names its target, the run-time compiler's ISA, and its block width.
+  EXPECT_EQ(j["target"], j["isa"]);
+  const int lanes = j["batch_lanes"].get<int>();
+  EXPECT_EQ(lanes, j["isa"] == "avx512" ? 8 : 4) << j["isa"];
   EXPECT_TRUE(j["reference"]["agrees"].get<bool>());
   EXPECT_EQ(j["reference"]["states_checked"], 100);
   EXPECT_LE(j["reference"]["max_relative_difference"].get<double>(), 1e-12);

@@ -190,11 +190,14 @@ TEST(Emit, HotPathHasNoParameterArithmeticDivisionOrPow) {
   EXPECT_EQ(kernel.find("rhs("), std::string::npos);
   EXPECT_EQ(kernel.find("p["), std::string::npos);
   EXPECT_NE(kernel.find("k4[4] = "), std::string::npos);  // series_isd has 5 states
-  // ABI 4: a single-road model's input metadata is zero after linear_p.
-  EXPECT_NE(
-      code.source.find("simulate_road, simulate_road_batch,\n    linear_p,\n    0, nullptr, nullptr, 0, nullptr, 0, "
-                       "nullptr, nullptr, nullptr, nullptr};"),
-      std::string::npos);
+  // ABI 4: a single-road model's input metadata is zero after linear_p; ABI 5: then its target and
+  // the batch kernel's block width, both chosen by the compiler's target macros.
+  EXPECT_NE(code.source.find(
+                "simulate_road, simulate_road_batch,\n    linear_p,\n    0, nullptr, nullptr, 0, nullptr, 0, "
+                "nullptr, nullptr, nullptr, nullptr,\n    ISD_COMPILED_TARGET, kLanes,  // target, batch_lanes\n};"),
+            std::string::npos);
+  EXPECT_NE(code.source.find("#if defined(__AVX512F__)\n#define ISD_LANES 8\n#else\n#define ISD_LANES 4\n#endif\n"),
+            std::string::npos);
   // linear_p (ABI 3): its entries are cache entries, so it is loads and stores only.
   const auto lp = code.source.find("void linear_p(");
   ASSERT_NE(lp, std::string::npos);

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <random>
 #include <thread>
 
 namespace isd::codegen::detail {
@@ -209,6 +210,89 @@ TEST_F(Jit, FailingCompilerReportsItsOutput) {
     EXPECT_NE(what.find("exit status 3"), std::string::npos) << what;
     EXPECT_NE(what.find("this compiler only complains"), std::string::npos) << what;
   }
+}
+
+// $ISD_MARCH chooses the run-time target: each target is its own cache entry, its table names it,
+// and its batch kernel has that target's block width (one vector register of doubles), with every
+// member's result that of the scalar kernel of the same object (targets this CPU cannot run are
+// left out).
+TEST_F(Jit, EachTargetHasItsOwnObjectAndBlockWidth) {
+  struct Target {
+    const char* march;
+    const char* name;
+    int lanes;
+    bool runs;
+  };
+  __builtin_cpu_init();
+  const Target targets[] = {{"x86-64", "sse2", 4, true},
+                            {"x86-64-v3", "avx2", 4, __builtin_cpu_supports("avx2") != 0},
+                            {"x86-64-v4", "avx512", 8, __builtin_cpu_supports("avx512f") != 0}};
+  std::vector<double> first;  // member 0's sums on the first target
+  int n_compiled = 0;
+  for (const Target& t : targets) {
+    SCOPED_TRACE(t.march);
+    if (!t.runs) continue;  // loading it would fault on an instruction this CPU lacks
+    ::setenv("ISD_MARCH", t.march, 1);
+    const LoadedNetwork l = load_network(net_, options_);
+    ::unsetenv("ISD_MARCH");
+    ++n_compiled;
+    EXPECT_EQ(l.origin, "compiled");
+    const isd_model& m = l.model.raw();
+    ASSERT_NE(m.target, nullptr);
+    EXPECT_STREQ(m.target, t.name);
+    EXPECT_EQ(m.batch_lanes, t.lanes);
+    ASSERT_NE(m.simulate_road_batch, nullptr);
+    const size_t cnt = 13, n = static_cast<size_t>(m.n_states), ny = static_cast<size_t>(m.n_outputs),
+                 nc = static_cast<size_t>(m.n_cache);
+    std::vector<double> w(3000);
+    std::mt19937_64 rng(5);
+    std::normal_distribution<double> N(0.0, std::sqrt(1000.0));
+    for (double& v : w) v = N(rng);
+    std::vector<double> cache(nc * cnt), x(n * cnt, 0.0), sy(ny * cnt, 0.0), sy2(ny * cnt, 0.0);
+    std::vector<std::vector<double>> caches;
+    for (size_t i = 0; i < cnt; ++i) {
+      std::vector<double> p = l.model.defaults();
+      p[static_cast<size_t>(l.model.param_index("c"))] *= 0.6 + 0.05 * static_cast<double>(i);
+      caches.push_back(isd::prepare(l.model, p).cache);
+      for (size_t k = 0; k < nc; ++k) cache[k * cnt + i] = caches.back()[k];
+    }
+    std::vector<unsigned char> alive(cnt, 1);
+    std::vector<size_t> fail(cnt, 0);
+    double q = 0.01;
+    ASSERT_EQ(m.simulate_road_batch(cnt, cache.data(), x.data(), &q, w.data(), w.size(), 1e-3, 0.06, 0.05, 1e6,
+                                    alive.data(), fail.data(), sy.data(), sy2.data()),
+              w.size());
+    for (size_t i = 0; i < cnt; ++i) {
+      std::vector<double> z(n + 1, 0.0), s1(ny, 0.0), s2(ny, 0.0);
+      z[n] = 0.01;
+      ASSERT_EQ(
+          m.simulate_road(caches[i].data(), z.data(), w.data(), w.size(), 1e-3, 0.06, 0.05, 1e6, s1.data(), s2.data()),
+          w.size());
+      EXPECT_EQ(alive[i], 1);
+      for (size_t o = 0; o < ny; ++o)  // rounding only: FMA contraction may differ between the kernels
+        EXPECT_NEAR(sy2[o * cnt + i], s2[o], 1e-12 * std::fabs(s2[o])) << "member " << i << " output " << o;
+    }
+    // The targets differ in rounding only.
+    if (first.empty())
+      for (size_t o = 0; o < ny; ++o) first.push_back(sy2[o * cnt]);
+    else
+      for (size_t o = 0; o < ny; ++o) EXPECT_NEAR(sy2[o * cnt], first[o], 1e-9 * std::fabs(first[o]));
+  }
+  EXPECT_EQ(objects().size(), static_cast<size_t>(n_compiled)) << "one cache entry a target";
+  EXPECT_EQ(compiles_, n_compiled);
+}
+
+TEST_F(Jit, MarchThatIsNotACpuNameIsRefused) {
+  ::setenv("ISD_MARCH", "native -fplugin=/tmp/x.so", 1);
+  try {
+    load_network(net_, options_);
+    ::unsetenv("ISD_MARCH");
+    FAIL() << "no exception";
+  } catch (const std::runtime_error& e) {
+    ::unsetenv("ISD_MARCH");
+    EXPECT_NE(std::string(e.what()).find("ISD_MARCH"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(compiles_, 0);
 }
 
 TEST_F(Jit, ShippedNetworkIsBuiltInUnlessDisabled) {

@@ -166,7 +166,9 @@ inline const isd_model oscillator_model = {ISD_MODEL_ABI_VERSION,
                                            nullptr,
                                            nullptr,
                                            nullptr,
-                                           nullptr};
+                                           nullptr,
+                                           "",
+                                           0};
 
 // ───────────── statespace ─────────────
 constexpr int kSsN = 6, kSsNy = 3;
@@ -301,7 +303,9 @@ inline const isd_model& statespace_model() {
                               nullptr,
                               nullptr,
                               nullptr,
-                              nullptr};
+                              nullptr,
+                              "",
+                              0};
   return m;
 }
 

@@ -35,10 +35,27 @@ extern "C" {
 /* Version 2 appended the fused road kernels (simulate_road, simulate_road_batch); version 3 gave
  * simulate_road_batch per-member failure reporting (alive in/out, fail_step) and appended linear_p
  * (the parameter derivatives of the linearisation); version 4 appended the input metadata (several
- * roads with delays and tracks, white-noise force inputs). Tables built for an older version are
- * refused, and so are run-time compiled objects of an older version. */
-#define ISD_MODEL_ABI_VERSION 4
+ * roads with delays and tracks, white-noise force inputs); version 5 appended what the code was
+ * compiled for (target, batch_lanes). Tables built for an older version are refused, and so are
+ * run-time compiled objects of an older version. */
+#define ISD_MODEL_ABI_VERSION 5
 #define ISD_N_INPUTS 3
+
+/* The widest vector extension the including translation unit is compiled for, as
+ * isd_model::target names it (from the compiler's predefined macros, i.e. its -march). */
+#if defined(__AVX512F__)
+#define ISD_COMPILED_TARGET "avx512"
+#elif defined(__AVX2__)
+#define ISD_COMPILED_TARGET "avx2"
+#elif defined(__AVX__)
+#define ISD_COMPILED_TARGET "avx"
+#elif defined(__SSE4_2__)
+#define ISD_COMPILED_TARGET "sse4.2"
+#elif defined(__SSE2__)
+#define ISD_COMPILED_TARGET "sse2"
+#else
+#define ISD_COMPILED_TARGET "other"
+#endif
 
 /* Name of the symbol a run-time compiled shared object exports: `const isd_model* isd_model_entry(void)`. */
 #define ISD_MODEL_ENTRY_SYMBOL "isd_model_entry"
@@ -163,6 +180,15 @@ typedef struct isd_model {
   void (*road_delays)(const double* p, double speed, double* tau);
   /* intensity[n_forces] from p. */
   void (*force_intensities)(const double* p, double* intensity);
+
+  /* ---- What the code was compiled for (ABI 5). ---- */
+  /* The widest instruction set the compiler targeted ("avx512", "avx2", "avx", "sse4.2", "sse2" or "other"),
+   * from its predefined macros: the build's -march for built-in tables, the run-time compiler's
+   * for compiled ones; NULL or "" when unknown (hand-written tables may leave it so). */
+  const char* target;
+  /* Members a block of simulate_road_batch advances together in vector registers (chosen per
+   * target: one register of doubles per value); 0 without a fused batch kernel. */
+  int batch_lanes;
 } isd_model;
 
 /* Number of entries of u: 3 per road (one road when n_roads is 0), then one per force input. */

@@ -88,7 +88,12 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options = {}
 /// The directory compiled models are cached in (not created; load_emitted() creates it 0700).
 std::string cache_directory(const LoadOptions& options = {});
 
-/// The compiler flags used for run-time compiles.
-const std::vector<std::string>& compile_flags();
+/// The compiler flags used for run-time compiles (-march= from target_march()).
+std::vector<std::string> compile_flags();
+
+/// The -march= value of the run-time compiles: $ISD_MARCH (e.g. x86-64-v3 to build for, or measure,
+/// an AVX2 machine of a cluster from an AVX-512 one), else "native". Throws std::runtime_error for a
+/// value that is not a CPU name.
+std::string target_march();
 
 }  // namespace isd::codegen
