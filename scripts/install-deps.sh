@@ -9,7 +9,8 @@ packages=(cmake g++ make pkg-config python3 clang-format
           libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libssl-dev
           gnuplot-nox
           libopenmpi-dev openmpi-bin
-          pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib)
+          pybind11-dev python3-dev python3-numpy python3-pytest python3-matplotlib
+          python3-mpmath)
 if [[ "${1:-}" == "--browser" ]]; then packages+=(chromium); fi
 
 missing=()

@@ -6,3 +6,17 @@ if(TARGET isd_generated)
   target_link_libraries(bench_sim PRIVATE isd_generated)
   target_compile_definitions(bench_sim PRIVATE ISD_BENCH_HAVE_GENERATED)
 endif()
+
+# The whole-process baseline (docs/analysis.md): a hand-written program, standalone (no isd code),
+# compiled as a careful user would, -O3 for this machine. bench/sim/whole_process.py times it
+# against `isd rms`; the CTest below only checks that both simulate the same car (nothing timed).
+add_executable(handwritten_series_isd handwritten_series_isd.cpp)
+target_compile_options(handwritten_series_isd PRIVATE -O3)
+target_link_libraries(handwritten_series_isd PRIVATE isd_warnings isd_native)
+if(ISD_BUILD_TESTS)
+  find_package(Python3 COMPONENTS Interpreter)
+  add_test(NAME whole_process_same_car
+           COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/whole_process.py --check
+                   --isd $<TARGET_FILE:isd> --handwritten $<TARGET_FILE:handwritten_series_isd>)
+  set_tests_properties(whole_process_same_car PROPERTIES LABELS "integration" TIMEOUT 120)
+endif()

@@ -1,6 +1,7 @@
 // Speed of the analyses on the reference models (and on the generated ones when available).
 // Targets (docs/analysis.md): covariance RMS of the 6-state augmented series model ≤ 5 µs;
-// single-trajectory RK4 ≥ 30 M steps/s; 100 s at 1 ms ≤ 5 ms including noise generation.
+// single-trajectory RK4 ≥ 30 M steps/s; 100 s at 1 ms ≤ 3 ms including noise generation (issue
+// #21); normal variates ≥ 500 M/s (normal_source_fill, against the polar method it replaced).
 //   bench_sim --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include "isd/reference/reference.h"
 #include "isd/sim/analysis.h"
@@ -10,7 +11,9 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cmath>
 #include <memory>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -101,6 +104,37 @@ void batch(benchmark::State& state, const std::string& which) {
       benchmark::Counter(steps * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+// The generator NormalSource replaced (issue #21): Marsaglia's polar method on std::mt19937_64, kept
+// here only so that one run shows both speeds.
+void polar_mt19937_fill(benchmark::State& state) {
+  std::mt19937_64 engine(1);
+  bool has_spare = false;
+  double spare = 0;
+  auto next = [&] {
+    if (has_spare) {
+      has_spare = false;
+      return spare;
+    }
+    constexpr double k2to53 = 1.0 / 9007199254740992.0;
+    double u, v, s;
+    do {
+      u = 2.0 * static_cast<double>(engine() >> 11) * k2to53 - 1.0;
+      v = 2.0 * static_cast<double>(engine() >> 11) * k2to53 - 1.0;
+      s = u * u + v * v;
+    } while (s >= 1.0 || s == 0.0);
+    const double f = std::sqrt(-2.0 * std::log(s) / s);
+    spare = v * f;
+    has_spare = true;
+    return u * f;
+  };
+  std::vector<double> buf(4096);
+  for (auto _ : state) {
+    for (double& x : buf) x = next();
+    benchmark::DoNotOptimize(buf.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4096);
+}
+
 void road_noise(benchmark::State& state) {
   NormalSource src(1);
   std::vector<double> buf(4096);
@@ -134,6 +168,8 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond);
   }
   benchmark::RegisterBenchmark("normal_source_fill", road_noise)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("normal_polar_mt19937_fill (replaced)", polar_mt19937_fill)
+      ->Unit(benchmark::kMicrosecond);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -1,5 +1,5 @@
 // The random road (docs/road.md): road classes, the filtered-white-noise model, its PSD, and the
-// reproducible normal variates every simulation is driven by.
+// held noise every simulation is driven by (the normal variates themselves: normal.cpp).
 #include "isd/sim/road.h"
 
 #include "road_step.hpp"
@@ -54,33 +54,6 @@ void RoadSpec::validate() const {
                                 std::to_string(f0_hz));
   positive(n0_per_m, "n0 (reference spatial frequency, 1/m)");
   positive(intensity_scale, "intensity scale s");
-}
-
-NormalSource::NormalSource(std::uint64_t seed) : engine_(seed) {}
-
-// Marsaglia's polar method: two uniforms on (−1, 1) inside the unit disc give two independent
-// normals u·√(−2 ln s / s), v·√(−2 ln s / s). The uniforms take the top 53 bits of the engine, which
-// is fully specified, so the sequence is the same everywhere.
-double NormalSource::operator()() {
-  if (has_spare_) {
-    has_spare_ = false;
-    return spare_;
-  }
-  constexpr double k2to53 = 1.0 / 9007199254740992.0;
-  double u, v, s;
-  do {
-    u = 2.0 * static_cast<double>(engine_() >> 11) * k2to53 - 1.0;
-    v = 2.0 * static_cast<double>(engine_() >> 11) * k2to53 - 1.0;
-    s = u * u + v * v;
-  } while (s >= 1.0 || s == 0.0);
-  const double f = std::sqrt(-2.0 * std::log(s) / s);
-  spare_ = v * f;
-  has_spare_ = true;
-  return u * f;
-}
-
-void NormalSource::fill(double* out, std::size_t n, double scale) {
-  for (std::size_t i = 0; i < n; ++i) out[i] = scale * (*this)();
 }
 
 std::vector<double> white_noise(std::size_t n, double dt, std::uint64_t seed) {

@@ -11,6 +11,7 @@
 
 #include <cstdint>
 #include <fstream>
+#include <random>
 
 namespace isd::codegen::detail {
 extern const char* const kModelHeaderText;

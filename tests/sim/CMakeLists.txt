@@ -18,3 +18,25 @@ target_link_libraries(sim_test_rms_trust PRIVATE PkgConfig::GINAC)
 # Several inputs (issue #16): the test networks of tests/networks, compiled at run time.
 target_link_libraries(sim_test_inputs PRIVATE isd_loader)
 target_compile_definitions(sim_test_inputs PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")
+
+# The generator's sequence must not depend on which vector kernel runs (sim/src/normal.cpp): the
+# pinned bits again with each narrower kernel forced.
+foreach(kernel IN ITEMS baseline avx2)
+  add_test(NAME NormalSource.PinnedBits.${kernel} COMMAND sim_test_normal --gtest_filter=NormalSource.PinnedBits)
+  set_tests_properties(NormalSource.PinnedBits.${kernel} PROPERTIES LABELS "unit" ENVIRONMENT ISD_NORMAL_KERNEL=${kernel})
+endforeach()
+
+# 1.3·10^8 variates for the 5σ tail: label slow (the default and sanitizer test presets skip it).
+add_executable(sim_slow_normal_tails slow_normal_tails.cpp)
+target_link_libraries(sim_slow_normal_tails PRIVATE isd_sim isd_warnings GTest::gtest_main)
+gtest_discover_tests(sim_slow_normal_tails PROPERTIES LABELS "slow" DISCOVERY_TIMEOUT 60 TIMEOUT 600)
+
+# Freshness: the checked-in ziggurat tables are what scripts/ziggurat_tables.py writes (it needs
+# python3-mpmath, scripts/install-deps.sh).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME ziggurat_tables_freshness
+           COMMAND sh -c "\"$0\" \"$1\" | diff -u \"$2\" -" ${Python3_EXECUTABLE}
+                   ${PROJECT_SOURCE_DIR}/scripts/ziggurat_tables.py ${PROJECT_SOURCE_DIR}/sim/src/ziggurat_tables.hpp)
+  set_tests_properties(ziggurat_tables_freshness PROPERTIES LABELS "freshness")
+endif()

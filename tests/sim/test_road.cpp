@@ -1,5 +1,5 @@
-// The random road: classes, validation, the reproducible normal source, and the PSD of a long
-// seeded profile against the model's target within its chi-square band.
+// The random road: classes, validation, the held noise (the normal source itself: test_normal.cpp), and the PSD of a
+// long seeded profile against the model's target within its chi-square band.
 #include "isd/sim/analysis.h"
 #include "isd/sim/road.h"
 #include "isd/reference/reference.h"
@@ -68,40 +68,6 @@ TEST(Road, ValidateNamesTheBadField) {
   EXPECT_NO_THROW(r.validate());
   r.intensity_scale = std::nan("");
   EXPECT_THROW(r.validate(), std::invalid_argument);
-}
-
-TEST(NormalSource, ReproducibleAndStandard) {
-  NormalSource a(42), b(42), c(43);
-  std::vector<double> va(200000);
-  bool differs = false;
-  for (double& v : va) {
-    v = a();
-    EXPECT_EQ(v, b());
-    differs |= v != c();
-  }
-  EXPECT_TRUE(differs);
-  double m = 0, m2 = 0, m4 = 0;
-  for (double v : va) m += v, m2 += v * v, m4 += v * v * v * v;
-  const double n = static_cast<double>(va.size());
-  m /= n, m2 /= n, m4 /= n;
-  EXPECT_NEAR(m, 0.0, 5 / std::sqrt(n));
-  EXPECT_NEAR(m2, 1.0, 5 * std::sqrt(2 / n));
-  EXPECT_NEAR(m4, 3.0, 5 * std::sqrt(96 / n));
-  // fill() continues the same sequence.
-  NormalSource d(42);
-  std::vector<double> vd(5);
-  d.fill(vd.data(), vd.size(), 2.0);
-  for (size_t i = 0; i < vd.size(); ++i) EXPECT_EQ(vd[i], 2.0 * va[i]);
-}
-
-TEST(NormalSource, PinnedSequence) {
-  // std::mt19937_64 is specified by the standard, so the polar-method sequence is too. These values
-  // were computed independently (a Python transcription of mt19937_64 and the polar method); they
-  // pin the method against silent changes (e.g. a switch to std::normal_distribution).
-  NormalSource s(1);
-  EXPECT_DOUBLE_EQ(s(), -0.039399956754155314);
-  EXPECT_DOUBLE_EQ(s(), -0.38683176162103955);
-  EXPECT_DOUBLE_EQ(s(), -0.24894784633514516);
 }
 
 TEST(Road, WhiteNoiseHasVarianceOneOverDt) {

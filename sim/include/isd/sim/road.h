@@ -13,7 +13,6 @@
 
 #include <cstdint>
 #include <optional>
-#include <random>
 #include <string>
 #include <vector>
 
@@ -43,19 +42,31 @@ struct RoadSpec {
   void validate() const;
 };
 
-/// Standard normal variates from std::mt19937_64 by the Marsaglia polar method: the same sequence
-/// on every platform and standard library (std::normal_distribution is not).
+/// Standard normal variates, the same sequence for a seed on every build, ISA and compiler
+/// (docs/road.md, "Normal variates"): kLanes = 8 xoshiro256++ streams seeded by splitmix64(seed),
+/// each turned into normals by a 256-layer ziggurat, interleaved lane by lane (variate 8r + j is
+/// lane j's r-th). The fast path is integer work and one multiply, vectorised; the rare tail and
+/// wedge cases run in scalar code on their own lane's stream, so the vector width cannot change
+/// the sequence. n calls of operator() give the same values as fill(n).
 class NormalSource {
  public:
+  static constexpr std::size_t kLanes = 8;  ///< fixed: it defines the interleave
+
   explicit NormalSource(std::uint64_t seed);
-  double operator()();
+  double operator()() {
+    if (pos_ == kBuffer) refill();
+    return buffer_[pos_++];
+  }
   /// out[i] = scale · (next variate), i = 0…n−1: the same sequence as n calls of operator().
   void fill(double* out, std::size_t n, double scale = 1.0);
 
  private:
-  std::mt19937_64 engine_;
-  bool has_spare_ = false;
-  double spare_ = 0.0;
+  static constexpr std::size_t kBuffer = 64 * kLanes;  // whole rounds, for operator()
+  void refill();
+
+  std::uint64_t state_[4][kLanes];  ///< xoshiro256++ word k of lane j (lanes innermost: vectorised)
+  std::size_t pos_ = kBuffer;       ///< next unread variate of buffer_ (kBuffer: empty)
+  double buffer_[kBuffer];
 };
 
 /// n held-noise samples w_k ~ N(0, 1/dt), k = 0…n−1, from `seed`.
