@@ -9,7 +9,7 @@ target_include_directories(isd_sim PUBLIC
 # No isd_native here: sim uses Eigen, and Eigen code must be compiled with the same flags everywhere
 # (see isd_native in the top-level CMakeLists.txt). The hot loops live in the generated kernels.
 # Eigen is private: no public header of sim needs it.
-target_link_libraries(isd_sim PUBLIC isd_core PRIVATE Eigen3::Eigen Threads::Threads isd_warnings isd_fast)
+target_link_libraries(isd_sim PUBLIC isd_core PRIVATE Eigen3::Eigen isd_warnings isd_fast)
 # The normal variates must be the same bits on every build (docs/road.md): no fused multiply-adds in
 # their slow paths, whatever a compiler's default (GCC's gnu++17 contracts across statements).
 set_source_files_properties(src/normal.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -6,13 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
-#include <condition_variable>
 #include <cstdint>
-#include <mutex>
-#include <optional>
 #include <string>
-#include <system_error>
-#include <thread>
 #include <vector>
 
 namespace isd::sim::detail {
@@ -26,86 +21,6 @@ namespace {
 // as the generic loops do, so the batch sums see the same additions.
 // ------------------------------------------------------------------------------------------------
 constexpr std::size_t kFusedBlock = 1024;
-
-// A long single trajectory draws its noise one block ahead on a second thread (NoiseAhead): the
-// kernel is latency-bound on one core, the generator can use the other. The blocks are the same
-// numbers in the same order as src.fill would give (the sequence is the seed's), so results do not
-// change; only runs of at least kAheadMinSteps do it, where a thread's start (~50 µs) is < 1 %.
-constexpr std::size_t kAheadBlock = 1 << 16;
-constexpr std::uint64_t kAheadMinSteps = std::uint64_t{1} << 20;
-
-/// The noise of `total` steps in blocks of kAheadBlock, each drawn while the previous one is used
-/// (two buffers). Falls back to drawing in the caller's thread when no thread can be started.
-class NoiseAhead {
- public:
-  NoiseAhead(std::uint64_t seed, double scale, std::uint64_t total)
-      : src_(seed),
-        scale_(scale),
-        total_(total),
-        buf_{std::vector<double>(kAheadBlock), std::vector<double>(kAheadBlock)} {
-    try {
-      worker_ = std::thread([this] { produce(); });
-    } catch (const std::system_error&) {
-      inline_ = true;
-    }
-  }
-  NoiseAhead(const NoiseAhead&) = delete;
-  NoiseAhead& operator=(const NoiseAhead&) = delete;
-  ~NoiseAhead() {
-    {
-      std::lock_guard<std::mutex> g(m_);
-      stop_ = true;
-    }
-    cv_.notify_all();
-    if (worker_.joinable()) worker_.join();
-  }
-
-  /// Block k's noise (k = 0, 1, … in order; the caller knows its length). Calling it again hands
-  /// the previous block's buffer back.
-  const double* next() {
-    if (inline_) {
-      const std::uint64_t at = taken_ * kAheadBlock;
-      src_.fill(buf_[0].data(), static_cast<std::size_t>(std::min<std::uint64_t>(kAheadBlock, total_ - at)), scale_);
-      ++taken_;
-      return buf_[0].data();
-    }
-    std::unique_lock<std::mutex> g(m_);
-    freed_ = taken_;  // the caller is done with every block before this one
-    cv_.notify_all();
-    cv_.wait(g, [this] { return filled_ > taken_; });
-    return buf_[taken_++ % 2].data();
-  }
-
- private:
-  void produce() {
-    for (std::uint64_t k = 0, at = 0; at < total_; ++k, at += kAheadBlock) {
-      {
-        // Buffer k % 2 last held block k − 2: wait until the caller has moved past it.
-        std::unique_lock<std::mutex> g(m_);
-        cv_.wait(g, [&] { return stop_ || k < freed_ + 2; });
-        if (stop_) return;
-      }
-      src_.fill(buf_[k % 2].data(), static_cast<std::size_t>(std::min<std::uint64_t>(kAheadBlock, total_ - at)),
-                scale_);
-      {
-        std::lock_guard<std::mutex> g(m_);
-        ++filled_;
-      }
-      cv_.notify_all();
-    }
-  }
-
-  NormalSource src_;
-  const double scale_;
-  const std::uint64_t total_;
-  std::vector<double> buf_[2];
-  std::thread worker_;
-  bool inline_ = false;
-  std::mutex m_;
-  std::condition_variable cv_;
-  std::uint64_t filled_ = 0, taken_ = 0, freed_ = 0;  // blocks drawn, handed out, handed back
-  bool stop_ = false;
-};
 
 /// Cuts the steps [i, i + len) of a noise block into segments that lie in one phase (transient, or
 /// one batch of the recorded part). `fn(seg_begin, seg_len, batch_or_-1)`; fn returns false to stop.
@@ -145,26 +60,18 @@ RmsResult run_scalar_fused(const Model& model, const double* cache, const SimPla
   z[static_cast<size_t>(n)] = P.q0;
   std::vector<double> sy(static_cast<size_t>(ny), 0.0), sy2(static_cast<size_t>(ny), 0.0);
   std::vector<double> bsum(static_cast<size_t>(ny) * static_cast<size_t>(P.batches), 0.0);
-  const std::uint64_t total = P.transient + P.samples;
-  const bool ahead = total >= kAheadMinSteps;
-  const std::size_t block = ahead ? kAheadBlock : kFusedBlock;
   NormalSource src(o.seed);
-  std::optional<NoiseAhead> noise_ahead;
-  if (ahead) noise_ahead.emplace(o.seed, P.wscale, total);
+  const std::uint64_t total = P.transient + P.samples;
   std::uint64_t batch = 0;
   std::string msg;
-  for (std::uint64_t i = 0; i < total; i += block) {
-    const std::uint64_t len = std::min<std::uint64_t>(block, total - i);
-    const double* w = noise.data();
-    if (ahead)
-      w = noise_ahead->next();
-    else
-      src.fill(noise.data(), static_cast<size_t>(len), P.wscale);
+  for (std::uint64_t i = 0; i < total; i += kFusedBlock) {
+    const std::uint64_t len = std::min<std::uint64_t>(kFusedBlock, total - i);
+    src.fill(noise.data(), static_cast<size_t>(len), P.wscale);
     const bool ok = for_segments(
         P, i, len, batch,
         [&](std::uint64_t off, std::uint64_t seg, long rec) {
-          const size_t done = kernel(cache, z.data(), w + off, static_cast<size_t>(seg), P.h, P.a, P.g, o.blowup,
-                                     rec >= 0 ? sy.data() : nullptr, rec >= 0 ? sy2.data() : nullptr);
+          const size_t done = kernel(cache, z.data(), noise.data() + off, static_cast<size_t>(seg), P.h, P.a, P.g,
+                                     o.blowup, rec >= 0 ? sy.data() : nullptr, rec >= 0 ? sy2.data() : nullptr);
           if (done == seg) return true;
           int j = 0;
           while (j < n && std::fabs(z[static_cast<size_t>(j)]) <= o.blowup) ++j;

@@ -86,26 +86,6 @@ TEST(FusedKernel, ScalarEqualsTheGenericLoop) {
   }
 }
 
-TEST(FusedKernel, LongRunDrawsItsNoiseAheadWithTheSameNumbers) {
-  // ≥ 2^20 steps: the fused path draws blocks of 65 536 on a second thread (fused.cpp, NoiseAhead);
-  // the generic loop draws one variate a step. Same road, same sums; and a run that diverges while
-  // the next block is being drawn stops cleanly with the generic loop's message.
-  SimOptions o;
-  o.duration_s = 1100.3;  // 1 101 500 steps with the transient: not a multiple of the block
-  o.transient_s = 1.2;
-  o.batches = 9;
-  o.seed = 31;
-  const Pair pr = pair_of(isd_reference_model("series_isd"));
-  const auto p = nonlinear_design(pr.fused);
-  expect_same(rms_simulation(pr.fused, p, RoadSpec{}, o), rms_simulation(pr.generic, p, RoadSpec{}, o), 1e-12,
-              "series_isd, long run");
-  auto q = pr.fused.defaults();
-  q[static_cast<size_t>(pr.fused.param_index("k1"))] = -2e4;  // diverges after a few seconds
-  const auto a = rms_simulation(pr.fused, q, RoadSpec{}, o);
-  EXPECT_EQ(a.status, Status::Diverged);
-  expect_same(a, rms_simulation(pr.generic, q, RoadSpec{}, o), 1e-12, "series_isd, long run, diverging");
-}
-
 TEST(FusedKernel, BatchEqualsTheGenericBatchWithDivergingAndInadmissibleMembers) {
   SimOptions o;
   o.duration_s = 6.1;
