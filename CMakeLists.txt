@@ -36,6 +36,9 @@ find_package(Pagmo REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
+# CVODE (BDF) for stiff networks (docs/analysis.md, "Integrators"); Debian's libsundials-dev ships
+# SUNDIALSConfig.cmake. 6.x: SUNContext_Create takes a void* communicator.
+find_package(SUNDIALS 6 REQUIRED CONFIG)
 
 # Warnings for the hand-written code, as an interface target (no global flags).
 add_library(isd_warnings INTERFACE)

@@ -5,7 +5,7 @@
 set -euo pipefail
 
 packages=(cmake g++ make pkg-config python3 clang-format
-          libginac-dev libcln-dev libeigen3-dev libceres-dev libpagmo-dev
+          libginac-dev libcln-dev libeigen3-dev libceres-dev libpagmo-dev libsundials-dev
           libgtest-dev libgmock-dev libbenchmark-dev libcli11-dev nlohmann-json3-dev libssl-dev
           gnuplot-nox
           libopenmpi-dev openmpi-bin

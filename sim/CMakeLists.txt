@@ -8,8 +8,10 @@ target_include_directories(isd_sim PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # No isd_native here: sim uses Eigen, and Eigen code must be compiled with the same flags everywhere
 # (see isd_native in the top-level CMakeLists.txt). The hot loops live in the generated kernels.
-# Eigen is private: no public header of sim needs it.
-target_link_libraries(isd_sim PUBLIC isd_core PRIVATE Eigen3::Eigen isd_warnings isd_fast)
+# Eigen and SUNDIALS are private: no public header of sim needs them (isdConfig.cmake finds both for
+# a consumer, since the library is static).
+target_link_libraries(isd_sim PUBLIC isd_core PRIVATE Eigen3::Eigen SUNDIALS::cvode SUNDIALS::nvecserial
+                                                      SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense isd_warnings isd_fast)
 
 install(TARGETS isd_sim EXPORT isdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -31,6 +31,25 @@ void add_sim_options(CLI::App& sub, SimArgs& s, bool duration_required) {
   sub.add_option("--dt", s.dt, "RK4 step, s (default 0.001); the road noise is held over each step")->type_name("DT");
   sub.add_option("--transient", s.transient, "discarded start, s (default 5)")->type_name("T");
   add_seed_option(sub, s.seed, "seed of the road realisation, 0 to 4294967295 (default 1)");
+  add_integrator_options(sub, s.integrator, s.rtol);
+}
+
+void add_integrator_options(CLI::App& sub, std::string& integrator, std::optional<double>& rtol) {
+  sub.add_option("--integrator", integrator,
+                 "rk4 | cvode (implicit BDF, for stiff networks) | auto (default: RK4 when it is stable at --dt for "
+                 "the fastest mode, else CVODE)")
+      ->type_name("I");
+  sub.add_option("--rtol", rtol, "CVODE's relative tolerance per step, 1e-12 to 0.1 (default 1e-6)")->type_name("R");
+}
+
+void set_integrator(sim::SimOptions& o, const std::string& integrator, const std::optional<double>& rtol) {
+  try {
+    o.integrator = sim::parse_integrator(integrator);
+  } catch (const std::invalid_argument& e) {
+    throw UsageError(std::string("--integrator: ") + e.what());
+  }
+  if (rtol) o.rtol = *rtol;
+  if (!(o.rtol >= 1e-12 && o.rtol <= 0.1)) throw UsageError("--rtol must be between 1e-12 and 0.1");
 }
 
 sim::SimOptions sim_options(const SimArgs& s) {
@@ -42,6 +61,7 @@ sim::SimOptions sim_options(const SimArgs& s) {
   if (!(o.duration_s > 0) || !(o.dt_s > 0) || !(o.transient_s >= 0))
     throw UsageError("--duration and --dt must be positive and --transient non-negative");
   if (o.duration_s / o.dt_s > 2e9) throw UsageError("--duration/--dt asks for more than 2e9 steps");
+  set_integrator(o, s.integrator, s.rtol);
   return o;
 }
 
@@ -54,6 +74,20 @@ int report_status(sim::Status st, const std::string& what, const std::string& ms
 }
 
 namespace {
+
+/// The run's settings for --json ("simulation"): what was asked for and the integrator that ran.
+ordered_json simulation_json(const sim::SimOptions& so, const sim::RmsResult& r) {
+  ordered_json j = {{"duration_s", so.duration_s},   {"dt_s", so.dt_s},
+                    {"transient_s", so.transient_s}, {"seed", so.seed},
+                    {"batches", so.batches},         {"integrator", r.integrator}};
+  if (r.integrator == "cvode") j["rtol"] = so.rtol;
+  return j;
+}
+
+/// Which integrator ran, and why, on stderr (the result on stdout is unchanged).
+void say_integrator(const sim::RmsResult& r) {
+  if (!r.integrator_note.empty()) message(r.integrator_note);
+}
 
 ordered_json rms_json(const Loaded& l, const sim::RmsResult& r) {
   const Model& model = l.net.model;
@@ -120,16 +154,12 @@ int run_rms(const RmsArgs& a) {
   // null / "refused" with a note), then fails with the reason: a failure while running, exit 1.
   const bool partial = !r.ok() && r.reason == "ill-conditioned" && !r.rms.empty();
   if (!r.ok() && !partial) return report_status(r.status, "rms of '" + model.name() + "'", r.message);
+  if (method == sim::RmsMethod::Simulation) say_integrator(r);
   if (a.common.json) {
     ordered_json j = rms_json(l, r);
     j["network"] = model.name();
     j["road"] = road_json(road);
-    if (method == sim::RmsMethod::Simulation)
-      j["simulation"] = {{"duration_s", so.duration_s},
-                         {"dt_s", so.dt_s},
-                         {"transient_s", so.transient_s},
-                         {"seed", so.seed},
-                         {"batches", so.batches}};
+    if (method == sim::RmsMethod::Simulation) j["simulation"] = simulation_json(so, r);
     print_json(j);
   } else {
     print_rms_text(l, r);
@@ -376,6 +406,7 @@ int run_simulate(const SimulateArgs& a) {
     h = sim::simulate(model, l.params, road, so, a.decimate);
   }
   if (!h.rms.ok()) return report_status(h.rms.status, "simulation of '" + model.name() + "'", h.rms.message);
+  say_integrator(h.rms);
   const bool to_file = !a.csv.empty() && a.csv != "-";
   if (to_file) {
     support::OutputFile out(a.csv);  // removed again if anything below throws or a signal comes
@@ -389,6 +420,7 @@ int run_simulate(const SimulateArgs& a) {
     ordered_json j = rms_json(l, h.rms);
     j["network"] = model.name();
     j["samples"] = h.t.size();
+    j["simulation"] = simulation_json(so, h.rms);
     if (!a.csv.empty()) j["csv"] = a.csv;
     print_json(j);
   } else if (a.csv.empty()) {

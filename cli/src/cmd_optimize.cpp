@@ -4,6 +4,7 @@
 #include "common.h"
 #include "distributed.h"
 #include "problem.h"
+#include "sim_args.h"
 
 #include "isd/draw/schematic.h"
 #include "isd/optim/calibrate.h"
@@ -52,6 +53,8 @@ struct OptimizeArgs {
   std::optional<unsigned> population, generations;
   std::vector<std::string> variables;
   std::optional<double> duration, dt;
+  std::string integrator = "auto";
+  std::optional<double> rtol;
   std::string output;
   unsigned starts = 1;
   std::optional<std::string> checkpoint;
@@ -287,6 +290,7 @@ int run_optimize(const OptimizeArgs& a) {
   if (a.duration) pb.sim.duration_s = *a.duration;
   if (a.dt) pb.sim.dt_s = *a.dt;
   pb.sim.seed = a.seed;
+  set_integrator(pb.sim, a.integrator, a.rtol);
 
   Loaded l = load(a.common.network, a.common.sets, a.common.fills);
   pb.model = l.net.model;
@@ -500,6 +504,7 @@ Runner add_optimize(CLI::App& app) {
   sub->add_option("--duration", a->duration, "simulation method: simulated time per evaluation, s (default 100)")
       ->type_name("T");
   sub->add_option("--dt", a->dt, "simulation method: RK4 step, s (default 0.001)")->type_name("DT");
+  add_integrator_options(*sub, a->integrator, a->rtol);
   sub->add_option("--output", a->output, "also write the JSON result to FILE (written on interruption too)")
       ->type_name("FILE");
   sub->add_option("--starts", a->starts,

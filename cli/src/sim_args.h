@@ -21,9 +21,16 @@ void check_points(int points);
 struct SimArgs {
   std::optional<double> duration, dt, transient;
   std::uint64_t seed = 1;
+  std::string integrator = "auto";
+  std::optional<double> rtol;
 };
 void add_sim_options(CLI::App& sub, SimArgs& s, bool duration_required);
 sim::SimOptions sim_options(const SimArgs& s);
+
+/// --integrator rk4|cvode|auto and --rtol (rms, simulate, sweep, optimize).
+void add_integrator_options(CLI::App& sub, std::string& integrator, std::optional<double>& rtol);
+/// Sets o.integrator and o.rtol from the options; UsageError when they are not valid.
+void set_integrator(sim::SimOptions& o, const std::string& integrator, const std::optional<double>& rtol);
 
 /// Exit status and stderr message for an analysis that did not produce numbers.
 int report_status(sim::Status st, const std::string& what, const std::string& msg);

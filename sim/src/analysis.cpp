@@ -57,6 +57,25 @@ const char* to_string(RmsMethod m) {
   return "unknown";
 }
 
+Integrator parse_integrator(const std::string& name) {
+  if (name == "auto") return Integrator::Auto;
+  if (name == "rk4") return Integrator::Rk4;
+  if (name == "cvode") return Integrator::Cvode;
+  throw std::invalid_argument("unknown integrator '" + name + "' (expected rk4, cvode or auto)");
+}
+
+const char* to_string(Integrator i) {
+  switch (i) {
+    case Integrator::Auto:
+      return "auto";
+    case Integrator::Rk4:
+      return "rk4";
+    case Integrator::Cvode:
+      return "cvode";
+  }
+  return "unknown";
+}
+
 RmsResult rms(const Model& model, const std::vector<double>& p, const RoadSpec& road, RmsMethod method,
               const SimOptions& sim, const EqlOptions& eql) {
   switch (method) {

@@ -66,6 +66,15 @@ Rk4Stability rk4_stability(const Model& model, const double* p, const double* ca
 bool check_rk4_step(const Model& model, const double* p, const double* cache, const RoadSpec& road, double dt,
                     RmsResult& out);
 
+/// The integrator a run of (p, cache) at o.dt_s uses (o.integrator with Auto resolved: RK4 when dt is
+/// within its stability limit for the fastest mode of the linearisation, else CVODE), and `note`,
+/// why. False, with `out` the refusal, when RK4 is asked for (or auto has no CVODE: `cvode_available`
+/// false, a network of several inputs) and dt is above the limit, or CVODE is asked for where it is
+/// not available.
+bool choose_integrator(const Model& model, const double* p, const double* cache, const RoadSpec& road,
+                       const SimOptions& o, bool cvode_available, Integrator& chosen, std::string& note,
+                       RmsResult& out);
+
 /// RMS and batch-means 95 % half-width from per-batch sums of y² (batch_means.cpp).
 void finish_rms(const double* bsum, std::uint64_t N, int B, double tq, double& rms, double& ci);
 

@@ -13,6 +13,7 @@
 #include <limits>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace isd::sim {
@@ -38,7 +39,10 @@ RmsResult run(const Model& model, const std::vector<double>& p, const RoadSpec& 
   if (!plan_simulation(model, road, options, plan, out)) return out;
   std::vector<double> cache(static_cast<size_t>(std::max(model->n_cache, 1)));
   if (!prepare_into(model, p.data(), cache.data(), RmsMethod::Simulation, out)) return out;
-  if (!check_rk4_step(model, p.data(), cache.data(), road, options.dt_s, out)) return out;
+  // CVODE does not take several inputs yet (the delayed roads read RK4's stage history).
+  Integrator integrator = Integrator::Rk4;
+  std::string note;
+  if (!choose_integrator(model, p.data(), cache.data(), road, options, false, integrator, note, out)) return out;
   const int n = model.n_states(), ny = model.n_outputs(), nr = model->n_roads, nf = model->n_forces,
             nt = model->n_tracks, nu = isd_model_n_inputs(&model.raw());
   const std::vector<double> tau = road_delays(model, p, road.speed_m_per_s);
@@ -175,6 +179,8 @@ RmsResult run(const Model& model, const std::vector<double>& p, const RoadSpec& 
   for (double f : frac) interpolated = interpolated || f > 0;
   if (interpolated)
     out.notes.push_back("a road delay is not a multiple of dt: its profile is interpolated linearly between steps");
+  out.integrator = to_string(integrator);
+  out.integrator_note = std::move(note);
   return out;
 }
 

@@ -2,8 +2,8 @@
 // design (docs/analysis.md): the stability function of RK4 is R(z) = 1 + z + z²/2 + z³/6 + z⁴/24,
 // and a step h is stable when |R(λh)| ≤ 1 for every eigenvalue λ with Re λ < 0 (the eigenvalues
 // with Re λ ≥ 0 are the design's instability, not the step's, and are reported as divergence).
-// The simulation drivers refuse a step above it before running, so every caller gets a named
-// failure instead of an exploding trajectory.
+// With --integrator rk4 the simulation drivers refuse a step above it before running, so every
+// caller gets a named failure instead of an exploding trajectory; auto runs CVODE there (cvode.cpp).
 #include "isd/sim/analysis.h"
 
 #include "analysis_internal.hpp"
@@ -13,6 +13,8 @@
 #include <cmath>
 #include <complex>
 #include <sstream>
+#include <string>
+#include <utility>
 #include <vector>
 
 namespace isd::sim {
@@ -68,18 +70,81 @@ Rk4Stability rk4_stability(const Model& model, const double* p, const double* ca
   return out;
 }
 
-bool check_rk4_step(const Model& model, const double* p, const double* cache, const RoadSpec& road, double dt,
-                    RmsResult& out) {
-  const Rk4Stability s = rk4_stability(model, p, cache, road);
-  if (!(dt > s.max_dt)) return true;
+namespace {
+
+std::string unstable_message(const Model& model, const Rk4Stability& s, double dt) {
   std::ostringstream os;
   os.precision(4);
   os << "RK4 at dt = " << dt << " s is unstable for the fastest mode of '" << model.name() << "' (eigenvalue "
      << format_complex(s.fastest) << " 1/s, " << std::abs(s.fastest) / (2 * 3.14159265358979323846)
      << " Hz): |R(λ dt)| > 1; the largest stable step is dt = " << s.max_dt << " s";
-  out = failure(RmsMethod::Simulation, Status::Unsupported, os.str());
+  return os.str();
+}
+
+RmsResult step_too_large(std::string message) {
+  RmsResult out = failure(RmsMethod::Simulation, Status::Unsupported, std::move(message));
   out.reason = "step-too-large";
+  return out;
+}
+
+}  // namespace
+
+bool check_rk4_step(const Model& model, const double* p, const double* cache, const RoadSpec& road, double dt,
+                    RmsResult& out) {
+  const Rk4Stability s = rk4_stability(model, p, cache, road);
+  if (!(dt > s.max_dt)) return true;
+  out = step_too_large(unstable_message(model, s, dt));
   return false;
+}
+
+bool choose_integrator(const Model& model, const double* p, const double* cache, const RoadSpec& road,
+                       const SimOptions& o, bool cvode_available, Integrator& chosen, std::string& note,
+                       RmsResult& out) {
+  if (o.integrator == Integrator::Cvode) {
+    if (!cvode_available || model.n_states() == 0) {
+      out = failure(RmsMethod::Simulation, Status::Unsupported,
+                    "CVODE does not simulate '" + model.name() + "': " +
+                        (model.n_states() == 0 ? "it has no states" : "a network of several inputs is RK4 only"));
+      out.reason = "cvode-unsupported";
+      return false;
+    }
+    chosen = Integrator::Cvode;
+    note = "integrator cvode (asked for)";
+    return true;
+  }
+  const Rk4Stability s = rk4_stability(model, p, cache, road);
+  const bool stable = !(o.dt_s > s.max_dt);
+  const char* where = model->is_nonlinear != 0 ? " of its linearisation at the static equilibrium" : "";
+  std::ostringstream os;
+  os.precision(4);
+  if (o.integrator == Integrator::Rk4 || stable || !cvode_available || model.n_states() == 0) {
+    if (!stable) {
+      std::string msg = unstable_message(model, s, o.dt_s);
+      msg += o.integrator == Integrator::Auto
+                 ? " (CVODE, auto's choice there, does not take a network of several inputs)"
+                 : "; CVODE takes this step (integrator cvode or auto)";
+      out = step_too_large(std::move(msg));
+      return false;
+    }
+    chosen = Integrator::Rk4;
+    if (o.integrator == Integrator::Rk4) {
+      note = "integrator rk4 (asked for)";
+    } else {
+      os << "integrator rk4 (auto: RK4 is stable at dt = " << o.dt_s << " s for the fastest mode" << where;
+      if (std::isfinite(s.max_dt))
+        os << ", eigenvalue " << format_complex(s.fastest) << " 1/s; its largest stable step is " << s.max_dt << " s)";
+      else
+        os << ")";
+      note = os.str();
+    }
+    return true;
+  }
+  chosen = Integrator::Cvode;
+  os << "integrator cvode (auto: " << unstable_message(model, s, o.dt_s);
+  if (model->is_nonlinear != 0) os << ", on the linearisation at the static equilibrium";
+  os << "; CVODE BDF with rtol " << o.rtol << " instead)";
+  note = os.str();
+  return true;
 }
 
 }  // namespace detail

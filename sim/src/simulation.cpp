@@ -27,6 +27,9 @@ bool plan_simulation(const Model& model, const RoadSpec& road, const SimOptions&
     throw std::invalid_argument("simulation: dt and duration must be positive and the transient non-negative");
   if (o.batches < 2) throw std::invalid_argument("simulation: batches must be >= 2 for a confidence interval");
   if (!(o.blowup > 0)) throw std::invalid_argument("simulation: blowup must be positive");
+  // Below 1e-12 the local error test asks for less than a few ulps of the state; above 0.1 it
+  // controls nothing.
+  if (!(o.rtol >= 1e-12 && o.rtol <= 0.1)) throw std::invalid_argument("simulation: rtol must be in [1e-12, 0.1]");
   plan.a = road.pole();
   plan.g = road.gain();
   plan.h = o.dt_s;
@@ -35,8 +38,7 @@ bool plan_simulation(const Model& model, const RoadSpec& road, const SimOptions&
   if (steps + steps_transient > static_cast<double>(o.max_steps)) {
     std::ostringstream os;
     os << "simulation of '" << model.name() << "' needs " << steps + steps_transient
-       << " RK4 steps (transient + duration at dt = " << o.dt_s
-       << " s), over the step budget max_steps = " << o.max_steps;
+       << " steps (transient + duration at dt = " << o.dt_s << " s), over the step budget max_steps = " << o.max_steps;
     out = failure(RmsMethod::Simulation, Status::Unsupported, os.str());
     return false;
   }
@@ -96,11 +98,6 @@ struct StateBuf<0, Width> {
   std::vector<double> v;
   explicit StateBuf(int n) : v(static_cast<size_t>(n) * Width) {}
   double* data() { return v.data(); }
-};
-
-struct Recorder {
-  int decimate = 1;
-  TimeHistory* th = nullptr;
 };
 
 /// One trajectory. bsum[o·B + b] accumulates y_o² of batch b. Returns false on divergence (message set).
@@ -324,9 +321,18 @@ RmsResult rms_simulation(const Model& model, const std::vector<double>& p, const
   if (road.white_velocity() &&
       !white_velocity_outputs_stationary(model, p.data(), cache.data(), RmsMethod::Simulation, out))
     return out;
-  if (!check_rk4_step(model, p.data(), cache.data(), road, options.dt_s, out)) return out;
-  if (model->simulate_road != nullptr) return run_scalar_fused(model, cache.data(), plan, options);
-  return run_scalar_dispatch(model, cache.data(), plan, options, nullptr);
+  Integrator integrator = Integrator::Rk4;
+  std::string note;
+  if (!choose_integrator(model, p.data(), cache.data(), road, options, true, integrator, note, out)) return out;
+  if (integrator == Integrator::Cvode)
+    out = run_scalar_cvode(model, p.data(), cache.data(), plan, options, nullptr);
+  else if (model->simulate_road != nullptr)
+    out = run_scalar_fused(model, cache.data(), plan, options);
+  else
+    out = run_scalar_dispatch(model, cache.data(), plan, options, nullptr);
+  out.integrator = to_string(integrator);
+  out.integrator_note = std::move(note);
+  return out;
 }
 
 std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vector<std::vector<double>>& ps,
@@ -349,15 +355,26 @@ std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vecto
     return results;
   }
   const int n = model.n_states(), ny = model.n_outputs(), nk = std::max(model->n_cache, 1);
-  // Admissible members, in order; the others are answered at once.
+  // Admissible members that RK4 runs, in order, advanced together; the members that need CVODE run
+  // one at a time (on the same road), the others are answered at once.
   std::vector<size_t> members;
   std::vector<double> one(static_cast<size_t>(nk));
-  for (size_t i = 0; i < ps.size(); ++i)
-    if (prepare_into(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i]) &&
-        (!road.white_velocity() ||
-         white_velocity_outputs_stationary(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i])) &&
-        check_rk4_step(model, ps[i].data(), one.data(), road, options.dt_s, results[i]))
+  for (size_t i = 0; i < ps.size(); ++i) {
+    Integrator integrator = Integrator::Rk4;
+    std::string note;
+    if (!prepare_into(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i]) ||
+        (road.white_velocity() &&
+         !white_velocity_outputs_stationary(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i])) ||
+        !choose_integrator(model, ps[i].data(), one.data(), road, options, true, integrator, note, results[i]))
+      continue;
+    if (integrator == Integrator::Cvode) {
+      results[i] = run_scalar_cvode(model, ps[i].data(), one.data(), plan, options, nullptr);
+    } else {
       members.push_back(i);
+    }
+    results[i].integrator = to_string(integrator);
+    results[i].integrator_note = std::move(note);
+  }
   const double tq = student_t_quantile(0.975, plan.batches - 1);
   for (size_t c0 = 0; c0 < members.size(); c0 += kChunk) {
     const size_t cnt = std::min(kChunk, members.size() - c0);
@@ -426,7 +443,9 @@ TimeHistory simulate(const Model& model, const std::vector<double>& p, const Roa
   if (road.white_velocity() &&
       !white_velocity_outputs_stationary(model, p.data(), cache.data(), RmsMethod::Simulation, th.rms))
     return th;
-  if (!check_rk4_step(model, p.data(), cache.data(), road, options.dt_s, th.rms)) return th;
+  Integrator integrator = Integrator::Rk4;
+  std::string note;
+  if (!choose_integrator(model, p.data(), cache.data(), road, options, true, integrator, note, th.rms)) return th;
   const size_t keep = static_cast<size_t>((plan.samples + static_cast<std::uint64_t>(decimate) - 1) /
                                           static_cast<std::uint64_t>(decimate));
   th.t.reserve(keep);
@@ -434,7 +453,10 @@ TimeHistory simulate(const Model& model, const std::vector<double>& p, const Roa
   th.y.assign(static_cast<size_t>(model.n_outputs()), {});
   for (auto& v : th.y) v.reserve(keep);
   Recorder rec{decimate, &th};
-  th.rms = run_scalar_dispatch(model, cache.data(), plan, options, &rec);
+  th.rms = integrator == Integrator::Cvode ? run_scalar_cvode(model, p.data(), cache.data(), plan, options, &rec)
+                                           : run_scalar_dispatch(model, cache.data(), plan, options, &rec);
+  th.rms.integrator = to_string(integrator);
+  th.rms.integrator_note = std::move(note);
   return th;
 }
 

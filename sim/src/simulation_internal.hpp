@@ -1,6 +1,6 @@
-// Private to isd_sim: what the generic RK4 driver (simulation.cpp) and the driver of the models'
-// fused road kernels (fused.cpp) share — the checked plan of a run, the divergence message and the
-// batch-means result of one trajectory.
+// Private to isd_sim: what the generic RK4 driver (simulation.cpp), the driver of the models'
+// fused road kernels (fused.cpp) and the CVODE driver (cvode.cpp) share — the checked plan of a run, the divergence
+// message and the batch-means result of one trajectory.
 #pragma once
 
 #include "analysis_internal.hpp"
@@ -22,6 +22,17 @@ struct SimPlan {
 /// Checks the options (throws std::invalid_argument) and fills `plan`; false with `out` set when the
 /// run would exceed the step budget.
 bool plan_simulation(const Model& model, const RoadSpec& road, const SimOptions& o, SimPlan& plan, RmsResult& out);
+
+/// Where a scalar run records its time history: every `decimate`-th sample into *th.
+struct Recorder {
+  int decimate = 1;
+  TimeHistory* th = nullptr;
+};
+
+/// One trajectory by CVODE (cvode.cpp): the same road, samples and batch sums as the RK4 loop, with
+/// the state advanced from one noise breakpoint to the next by BDF at relative tolerance o.rtol.
+RmsResult run_scalar_cvode(const Model& model, const double* p, const double* cache, const SimPlan& P,
+                           const SimOptions& o, Recorder* rec);
 
 /// "simulation of 'NAME' diverged: state S = v at t = … s" (state index n is the road's q).
 std::string divergence_message(const Model& model, int j, double value, double t, double transient);

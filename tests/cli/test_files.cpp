@@ -221,13 +221,14 @@ TEST_F(Files, SimulateCsvToStdoutStreamsTheContractHeader) {
 
 TEST_F(Files, OptimizeWithEveryDesignInfeasibleSaysSoInsteadOfCrashing) {
   const std::string args =
-      "optimize series_isd --method simulation --dt 0.01 --set k2=5e6 --generations 1 --population 6";
+      "optimize series_isd --method simulation --dt 0.01 --set k2=5e6 --generations 1 --population 6 "
+      "--integrator rk4";
   for (const char* json : {"", " --json"}) {
     const Result r = isd(args + json);
     EXPECT_EQ(r.status, 1) << json << "\n" << r.err;
     EXPECT_NE(r.err.find("no admissible design was found"), std::string::npos) << r.err;
     // RK4 at dt = 0.01 s is unstable for the stiff tyre: every design is refused before it runs,
-    // and the count names why (issue #13: the step-size refusal).
+    // and the count names why (issue #13: the step-size refusal; auto would run CVODE, issue #21).
     EXPECT_NE(r.err.find("unsupported (step-too-large)"), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
   }

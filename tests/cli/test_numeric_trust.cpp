@@ -104,12 +104,40 @@ TEST_F(Trust, NearMarginalParallelDesignPrintsTrustedValues) {
 
 TEST_F(Trust, SimulationStepAboveRk4LimitIsRefusedBeforeRunning) {
   for (const std::string cmd : {"simulate", "rms --method simulation"}) {
-    const Result r = isd(cmd + " " + kNetworks + "/series_isd.isd --set k2=5e6 --dt 0.01 --duration 10");
+    const Result r =
+        isd(cmd + " " + kNetworks + "/series_isd.isd --set k2=5e6 --dt 0.01 --duration 10 --integrator rk4");
     EXPECT_EQ(r.status, 2) << cmd << ": " << r.err;
     EXPECT_NE(r.err.find("largest stable step is dt = "), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("fastest mode"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("CVODE takes this step"), std::string::npos) << r.err;
     EXPECT_TRUE(r.out.empty()) << r.out;
   }
+}
+
+// Issue #21: the default --integrator auto runs CVODE where RK4 would be unstable at --dt, RK4
+// elsewhere, and says which on stderr and in the JSON's "simulation" block.
+TEST_F(Trust, AutoIntegratorSaysWhichItChoseAndWhy) {
+  for (const std::string cmd : {"simulate", "rms --method simulation"}) {
+    Result r = isd(cmd + " " + kNetworks + "/series_isd.isd --set k2=5e6 --dt 0.01 --duration 10 --json");
+    ASSERT_EQ(r.status, 0) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("isd: integrator cvode (auto: RK4 at dt = 0.01 s is unstable"), std::string::npos) << r.err;
+    json j = json::parse(r.out);
+    EXPECT_EQ(j["simulation"]["integrator"], "cvode") << j.dump();
+    EXPECT_EQ(j["simulation"]["rtol"], 1e-6) << j.dump();
+    EXPECT_TRUE(j["rms"]["SWS"].is_number()) << j.dump();
+    r = isd(cmd + " " + kNetworks + "/series_isd.isd --duration 1 --json --rtol 1e-7");
+    ASSERT_EQ(r.status, 0) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("isd: integrator rk4 (auto: RK4 is stable at dt = 0.001 s"), std::string::npos) << r.err;
+    j = json::parse(r.out);
+    EXPECT_EQ(j["simulation"]["integrator"], "rk4") << j.dump();
+    EXPECT_FALSE(j["simulation"].contains("rtol")) << j.dump();  // RK4 has none
+    r = isd(cmd + " " + kNetworks + "/series_isd.isd --duration 1 --integrator cvode --rtol 1e-5");
+    ASSERT_EQ(r.status, 0) << cmd << ": " << r.err;
+    EXPECT_NE(r.err.find("isd: integrator cvode (asked for)"), std::string::npos) << r.err;
+  }
+  EXPECT_EQ(isd("rms series_isd --method simulation --integrator euler").status, 2);
+  EXPECT_EQ(isd("rms series_isd --method simulation --rtol 0").status, 2);
+  EXPECT_EQ(isd("rms series_isd --method simulation --rtol 1").status, 2);
 }
 
 // A design so marginal (k1 = 1e-16, c = 1e-9) that even quadruple precision cannot vouch for any

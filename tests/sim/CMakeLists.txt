@@ -18,3 +18,7 @@ target_link_libraries(sim_test_rms_trust PRIVATE PkgConfig::GINAC)
 # Several inputs (issue #16): the test networks of tests/networks, compiled at run time.
 target_link_libraries(sim_test_inputs PRIVATE isd_loader)
 target_compile_definitions(sim_test_inputs PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")
+
+# The implicit integrator (issue #21): the stiff quarter car of tests/networks, compiled at run time.
+target_link_libraries(sim_test_cvode PRIVATE isd_loader)
+target_compile_definitions(sim_test_cvode PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")

@@ -43,11 +43,13 @@ TEST(Rk4Stability, LimitLiesOnTheStabilityBoundaryOfTheFastestMode) {
 }
 
 // The case: series ISD with k2 = 5e6 at dt = 0.01 diverged (or worse, printed a number);
-// now every driver refuses it before running, naming the fastest mode and the largest stable dt.
+// now, with RK4 asked for, every driver refuses it before running, naming the fastest mode and the
+// largest stable dt (Integrator::Auto runs CVODE there: test_cvode.cpp).
 TEST(Rk4Stability, StepAboveTheLimitIsRefusedByEverySimulationDriver) {
   const isd::Model m = ref("series_isd");
   const std::vector<double> p = stiff_series(m);
   SimOptions o;
+  o.integrator = Integrator::Rk4;
   o.dt_s = 0.01;
   o.duration_s = 10;
   o.transient_s = 1;

@@ -26,14 +26,28 @@ enum class RmsMethod { Covariance, Simulation, EquivalentLinearization };
 RmsMethod parse_rms_method(const std::string& name);
 const char* to_string(RmsMethod m);
 
+/// The time integrator of a simulation (docs/analysis.md, "Integrators").
+enum class Integrator {
+  Auto,  ///< RK4 when it is stable at dt for the fastest mode of the linearisation (rk4_stable_dt), else CVODE
+  Rk4,   ///< classical RK4 at the fixed step dt; a dt above its stability limit is refused ("step-too-large")
+  Cvode  ///< SUNDIALS CVODE (variable-order BDF, Newton on the model's jac_x, dense LU) between the noise breakpoints
+};
+/// "auto", "rk4", "cvode"; throws std::invalid_argument otherwise.
+Integrator parse_integrator(const std::string& name);
+const char* to_string(Integrator i);
+
 struct SimOptions {
   double duration_s = 100.0;  ///< simulated time after the transient
-  double dt_s = 1e-3;         ///< RK4 step; the noise is held over each step
-  double transient_s = 5.0;   ///< discarded start (q(0) is drawn from its stationary law)
+  double dt_s = 1e-3;  ///< RK4 step / CVODE's noise breakpoints and sample interval; the noise is held over each step
+  double transient_s = 5.0;  ///< discarded start (q(0) is drawn from its stationary law)
   std::uint64_t seed = 1;
   int batches = 20;                       ///< batch means for the 95 % confidence half-width
   double blowup = 1e6;                    ///< |state| above this counts as divergence
-  std::uint64_t max_steps = 100'000'000;  ///< step budget per evaluation
+  std::uint64_t max_steps = 100'000'000;  ///< step budget per evaluation (steps of dt)
+  Integrator integrator = Integrator::Auto;
+  /// CVODE only: relative tolerance of each internal step; the absolute tolerance of state j is
+  /// rtol times the largest |x_j| reached so far (at least 1e-9 in SI units), docs/analysis.md.
+  double rtol = 1e-6;
 };
 
 struct EqlOptions {
@@ -53,6 +67,10 @@ struct RmsResult {
   std::vector<double> ci95;        ///< per output, simulation only: 95 % half-width (batch means)
   std::vector<std::string> notes;  ///< e.g. "DTL depends on the road velocity, which is white noise: infinite RMS"
   int iterations = 0;              ///< equivalent linearisation: fixed-point iterations used
+  /// Simulation only: the integrator that ran ("rk4" or "cvode"; SimOptions::Integrator::Auto resolved),
+  /// and why (for auto: RK4's stability limit against dt). Empty when the run was refused before it.
+  std::string integrator;
+  std::string integrator_note;
   /// Covariance of a several-input model only (inputs.h): input_variance[c][o] is output o's variance
   /// due to input channel c alone (the tracks in model order, then the forces); the channels are
   /// independent, so Σ_c input_variance[c][o] = rms[o]². +inf where rms[o] is. Empty otherwise.
@@ -87,8 +105,8 @@ RmsGradient rms_covariance_gradient(const Model& model, const std::vector<double
 RmsResult rms_equivalent_linearization(const Model& model, const std::vector<double>& p, const RoadSpec& road,
                                        const EqlOptions& options = {});
 
-/// Fixed-step RK4 of the nonlinear model under the held-noise road; RMS after the transient with a
-/// 95 % batch-means confidence half-width.
+/// Simulation of the nonlinear model under the held-noise road (fixed-step RK4 or CVODE, as
+/// options.integrator says); RMS after the transient with a 95 % batch-means confidence half-width.
 RmsResult rms_simulation(const Model& model, const std::vector<double>& p, const RoadSpec& road,
                          const SimOptions& options);
 
@@ -100,10 +118,10 @@ struct Rk4Stability {
 
 /// The largest step at which RK4 (stability function R(z) = 1 + z + z²/2 + z³/6 + z⁴/24) is stable
 /// for every eigenvalue with Re λ < 0 of the linearisation at p (road filter pole included), by
-/// bisection. The simulation drivers (rms_simulation, rms_simulation_batch, simulate) refuse a
-/// larger dt before running: Status::Unsupported, reason "step-too-large", the message naming the
-/// fastest mode and this limit. max_dt is infinite when no eigenvalue is damped; a design that
-/// prepare() refuses gives the default (infinite, 0).
+/// bisection. With Integrator::Rk4 the simulation drivers (rms_simulation, rms_simulation_batch,
+/// simulate) refuse a larger dt before running: Status::Unsupported, reason "step-too-large", the
+/// message naming the fastest mode and this limit; Integrator::Auto runs CVODE there instead. max_dt is infinite when
+/// no eigenvalue is damped; a design that prepare() refuses gives the default (infinite, 0).
 Rk4Stability rk4_stable_dt(const Model& model, const std::vector<double>& p, const RoadSpec& road);
 
 /// Dispatch on method.
