@@ -1,7 +1,9 @@
 // Speed of the analyses on the reference models (and on the generated ones when available).
 // Targets (docs/analysis.md): covariance RMS of the 6-state augmented series model ≤ 5 µs;
 // single-trajectory RK4 ≥ 30 M steps/s; 100 s at 1 ms ≤ 5 ms including noise generation.
+// CVODE against RK4 per simulated second, on series_isd and on the stiff Maxwell-mount quarter car.
 //   bench_sim --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
+#include "isd/codegen/loader.h"
 #include "isd/reference/reference.h"
 #include "isd/sim/analysis.h"
 #ifdef ISD_BENCH_HAVE_GENERATED
@@ -10,7 +12,10 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+#include <filesystem>
 #include <memory>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -101,6 +106,43 @@ void batch(benchmark::State& state, const std::string& which) {
       benchmark::Counter(steps * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
+/// The stiff quarter car (tests/networks/qc_maxwell_mount.isd, a Maxwell top mount with time
+/// constant 0.1 ms), compiled on first use into a private cache that is removed at exit.
+const isd::Model& maxwell() {
+  static const std::filesystem::path dir = [] {
+    std::string t = (std::filesystem::temp_directory_path() / "isd-bench-XXXXXX").string();
+    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    std::atexit([] { std::filesystem::remove_all(dir); });
+    return std::filesystem::path(t);
+  }();
+  static const isd::codegen::LoadedNetwork net = [] {
+    isd::codegen::LoadOptions o;
+    o.cache_dir = dir.string();
+    return isd::codegen::load_network(ISD_TEST_NETWORKS_DIR "/qc_maxwell_mount.isd", o);
+  }();
+  return net.model;
+}
+
+// Cost per simulated second of each integrator (issue #21): 10 s (1 s transient + 9 s recorded)
+// per iteration, road noise and batch means included; the counter is CPU seconds per simulated
+// second. RK4 runs where it is stable (on the stiff network only at a step below its 0.28 ms limit).
+void integrator(benchmark::State& state, const std::string& which, Integrator integ, double dt) {
+  const isd::Model m = which == "qc_maxwell_mount" ? maxwell() : isd::Model(find_model("ref:" + which));
+  const auto p = m.defaults();
+  SimOptions o;
+  o.integrator = integ;
+  o.dt_s = dt;
+  o.transient_s = 1;
+  o.duration_s = 9;
+  for (auto _ : state) {
+    const RmsResult r = rms_simulation(m, p, RoadSpec{}, o);
+    if (!r.ok()) return state.SkipWithError(r.message.c_str());
+    benchmark::DoNotOptimize(r.rms.data());
+  }
+  state.counters["cpu_s_per_sim_s"] = benchmark::Counter(10.0 * static_cast<double>(state.iterations()),
+                                                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
 void road_noise(benchmark::State& state) {
   NormalSource src(1);
   std::vector<double> buf(4096);
@@ -134,6 +176,17 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond);
   }
   benchmark::RegisterBenchmark("normal_source_fill", road_noise)->Unit(benchmark::kMicrosecond);
+  benchmark::RegisterBenchmark("integrator_10s/rk4/series_isd/dt=1ms", integrator, "series_isd", Integrator::Rk4, 1e-3)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("integrator_10s/cvode/series_isd/dt=1ms", integrator, "series_isd", Integrator::Cvode,
+                               1e-3)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("integrator_10s/rk4/qc_maxwell_mount/dt=0.25ms", integrator, "qc_maxwell_mount",
+                               Integrator::Rk4, 2.5e-4)
+      ->Unit(benchmark::kMillisecond);
+  benchmark::RegisterBenchmark("integrator_10s/cvode/qc_maxwell_mount/dt=1ms", integrator, "qc_maxwell_mount",
+                               Integrator::Cvode, 1e-3)
+      ->Unit(benchmark::kMillisecond);
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -51,13 +51,15 @@ PYBIND11_MODULE(isd, m) {
       .def("rms", &Network::rms, py::arg("method") = "covariance",
            "Stationary RMS under the random road, as `isd rms --json`: {network, method, rms: {OUT: v}, "
            "ci95 (simulation), iterations (equivalent-linearization), notes, road, simulation}. Keywords: "
-           "road, speed, g0, f0, intensity_scale, kappa; duration, dt, transient, seed (simulation).")
+           "road, speed, g0, f0, intensity_scale, kappa; duration, dt, transient, seed, integrator "
+           "('auto', 'rk4', 'cvode'), rtol (simulation).")
       .def("freq", &Network::freq, py::arg("f_hz"), py::arg("method") = "linear", py::arg("amplitude") = py::none(),
            "{OUT: complex H(j2πf) per unit road displacement} (method 'linear'); the nonlinear methods "
            "('harmonic-balance', 'sine-dwell') give magnitudes. Road keywords as rms().")
       .def("simulate", &Network::simulate, py::arg("duration"), py::arg("dt") = 1e-3, py::arg("seed") = 1,
-           py::arg("transient") = 5.0, py::arg("decimate") = 1,
-           "Time histories under a road realisation: {t, q, [q_NODE…], OUT…} as NumPy arrays.")
+           py::arg("transient") = 5.0, py::arg("decimate") = 1, py::arg("integrator") = "auto", py::arg("rtol") = 1e-6,
+           "Time histories under a road realisation: {t, q, [q_NODE…], OUT…} as NumPy arrays; integrator "
+           "'auto' (RK4 where it is stable at dt, else CVODE), 'rk4' or 'cvode', rtol CVODE's tolerance.")
       .def("linear", &Network::linear, "(A, B, C, D) of x' = A x + B u, y = C x + D u at the parameter values")
       .def(
           "derive",

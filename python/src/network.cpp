@@ -72,9 +72,17 @@ py::array_t<double> matrix(const std::vector<double>& m, int rows, int cols) {
   return a;
 }
 
-/// The same checks as `isd rms/simulate` apply to --duration, --dt and --transient.
-sim::SimOptions sim_options(double duration, double dt, double transient, unsigned long long seed) {
+/// The same checks as `isd rms/simulate` apply to --duration, --dt, --transient, --integrator, --rtol.
+sim::SimOptions sim_options(double duration, double dt, double transient, unsigned long long seed,
+                            const std::string& integrator, double rtol) {
   sim::SimOptions o;
+  try {
+    o.integrator = sim::parse_integrator(integrator);
+  } catch (const std::invalid_argument& e) {
+    throw InputError(e.what());
+  }
+  if (!(rtol >= 1e-12 && rtol <= 0.1)) throw InputError("rtol must be between 1e-12 and 0.1");
+  o.rtol = rtol;
   o.duration_s = duration;
   o.dt_s = dt;
   o.transient_s = transient;
@@ -143,6 +151,8 @@ py::dict Network::rms(const std::string& method_name, const py::kwargs& kw) cons
   // The simulation options are keywords too (as on the command line).
   double duration = 100, dt = 1e-3, transient = 5;
   unsigned long long seed = 1;
+  std::string integrator = "auto";
+  double rtol = 1e-6;
   py::kwargs road_kw;
   for (const auto& [k, v] : kw) {
     const std::string key = k.cast<std::string>();
@@ -154,12 +164,16 @@ py::dict Network::rms(const std::string& method_name, const py::kwargs& kw) cons
       transient = v.cast<double>();
     else if (key == "seed")
       seed = v.cast<unsigned long long>();
+    else if (key == "integrator")
+      integrator = v.cast<std::string>();
+    else if (key == "rtol")
+      rtol = v.cast<double>();
     else
       road_kw[k] = v;
   }
   const sim::RmsMethod method = cli::rms_method(method_name);
   const sim::RoadSpec road = cli::road_from(road_options(road_kw, "rms"));
-  const sim::SimOptions so = sim_options(duration, dt, transient, seed);
+  const sim::SimOptions so = sim_options(duration, dt, transient, seed, integrator, rtol);
   const Model& model = loaded_.net.model;
   sim::RmsResult r;
   {
@@ -187,6 +201,8 @@ py::dict Network::rms(const std::string& method_name, const py::kwargs& kw) cons
     s["transient_s"] = so.transient_s;
     s["seed"] = so.seed;
     s["batches"] = so.batches;
+    s["integrator"] = r.integrator;  // the one that ran, as `isd rms --json`
+    if (r.integrator == "cvode") s["rtol"] = so.rtol;
     d["simulation"] = s;
   }
   return d;
@@ -237,9 +253,9 @@ py::dict Network::freq(const std::vector<double>& f_hz, const std::string& metho
 }
 
 py::dict Network::simulate(double duration, double dt, unsigned long long seed, double transient, int decimate,
-                           const py::kwargs& kw) const {
+                           const std::string& integrator, double rtol, const py::kwargs& kw) const {
   const sim::RoadSpec road = cli::road_from(road_options(kw, "simulate"));
-  const sim::SimOptions so = sim_options(duration, dt, transient, seed);
+  const sim::SimOptions so = sim_options(duration, dt, transient, seed, integrator, rtol);
   if (decimate < 1) throw InputError("decimate must be >= 1");
   const Model& model = loaded_.net.model;
   sim::TimeHistory h;

@@ -38,7 +38,7 @@ class Network {
   pybind11::dict freq(const std::vector<double>& f_hz, const std::string& method, const pybind11::object& amplitude,
                       const pybind11::kwargs& kw) const;
   pybind11::dict simulate(double duration, double dt, unsigned long long seed, double transient, int decimate,
-                          const pybind11::kwargs& kw) const;
+                          const std::string& integrator, double rtol, const pybind11::kwargs& kw) const;
   pybind11::tuple linear() const;
 
   /// `isd SUBCOMMAND NET --set … --fill … OPTIONS… --json`: this network as the CLI sees it.

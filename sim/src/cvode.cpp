@@ -37,7 +37,7 @@ namespace {
 
 /// The smallest absolute tolerance scale of a state, SI units (m, m/s, N): the run starts from
 /// rest, where every state's own size is still 0.
-constexpr double kMinStateScale = 1e-9;
+constexpr double kMinStateScale = 1e-6;
 
 /// What the callbacks see of the current step.
 struct Step {

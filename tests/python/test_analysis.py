@@ -147,3 +147,19 @@ def test_gil_is_released_during_a_long_computation(passive):
 def isd_network_path(name):
     import os
     return os.path.join(os.environ["ISD_SOURCE_DIR"], "networks", name + ".isd")
+
+
+def test_integrator_keywords_reach_the_simulation_as_on_the_cli():
+    # Issue #21: a stiff tyre at dt = 0.01 s is beyond RK4's limit, so auto runs CVODE, as `isd rms` does.
+    net = isd.load("series_isd", set={"k2": 5e6})
+    r = net.rms(method="simulation", duration=10, dt=0.01, seed=3)
+    j = cli_json("rms", "series_isd", "--set", "k2=5e6", "--method", "simulation", "--duration", "10",
+                 "--dt", "0.01", "--seed", "3")
+    assert r["simulation"]["integrator"] == "cvode" == j["simulation"]["integrator"]
+    assert r["rms"] == j["rms"]
+    with pytest.raises(Exception, match="step"):
+        net.rms(method="simulation", duration=10, dt=0.01, integrator="rk4")
+    s = isd.load("series_isd").simulate(1.0, integrator="cvode", rtol=1e-8)
+    assert len(s["t"]) == 1000
+    with pytest.raises(Exception, match="integrator"):
+        net.simulate(1.0, integrator="euler")

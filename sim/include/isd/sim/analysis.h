@@ -46,7 +46,7 @@ struct SimOptions {
   std::uint64_t max_steps = 100'000'000;  ///< step budget per evaluation (steps of dt)
   Integrator integrator = Integrator::Auto;
   /// CVODE only: relative tolerance of each internal step; the absolute tolerance of state j is
-  /// rtol times the largest |x_j| reached so far (at least 1e-9 in SI units), docs/analysis.md.
+  /// rtol times the largest |x_j| reached so far (at least 1e-6 in SI units), docs/analysis.md.
   double rtol = 1e-6;
 };
 
