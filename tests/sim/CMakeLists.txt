@@ -40,3 +40,6 @@ if(Python3_Interpreter_FOUND)
                    ${PROJECT_SOURCE_DIR}/scripts/ziggurat_tables.py ${PROJECT_SOURCE_DIR}/sim/src/ziggurat_tables.hpp)
   set_tests_properties(ziggurat_tables_freshness PROPERTIES LABELS "freshness")
 endif()
+# The implicit integrator (issue #21): the stiff quarter car of tests/networks, compiled at run time.
+target_link_libraries(sim_test_cvode PRIVATE isd_loader)
+target_compile_definitions(sim_test_cvode PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")
