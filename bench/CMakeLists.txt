@@ -1,5 +1,5 @@
 # Google Benchmark programs; not part of the test run. Each step's benchmarks live in bench/<step>/.
-foreach(step IN ITEMS codegen sim optim search)
+foreach(step IN ITEMS synth codegen sim optim search)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${step}/CMakeLists.txt")
     add_subdirectory(${step})
   endif()

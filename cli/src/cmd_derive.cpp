@@ -5,6 +5,7 @@
 #include "isd/codegen/emit_network.h"
 #include "isd/codegen/standalone.h"
 #include "isd/synth/derive.h"
+#include "isd/synth/derive_linear.h"
 #include "isd/synth/positive_real.h"
 
 #include <filesystem>
@@ -53,8 +54,18 @@ struct DeriveArgs {
   CommonOptions common;
   std::vector<std::string> port;
   bool numeric = false;
-  std::string format;  ///< --format (with --numeric): text, json, matlab, csv
+  std::string format;                       ///< --format (with --numeric): text, json, matlab, csv
+  std::string transfer_functions = "auto";  ///< --transfer-functions: auto, symbolic, none
 };
+
+// Beyond this many states `auto` leaves the symbolic transfer functions out: their numerators and
+// denominators are determinants of polynomial matrices whose expanded terms grow combinatorially
+// with the network (the 14-state full car takes minutes, a 50-mass chain would never finish), while
+// the equations themselves derive in seconds (docs/derivation.md, "Cost").
+constexpr size_t kAutoTransferFunctionStates = 12;
+// And beyond this many parameters: a stiffness summing 10⁴ of them makes every determinant's
+// expansion a product of 10⁴-term sums (minutes), where the equations take a second.
+constexpr size_t kAutoTransferFunctionParams = 100;
 
 /// --set on the symbolic model: each named parameter is replaced by its value, an exact rational
 /// (the shortest decimal that reads back as the double), in everything printed. The parameter list
@@ -123,7 +134,23 @@ int run_derive(const DeriveArgs& a) {
   synth::Network net = parse_filled(path, a.common.fills);
   const GiNaC::exmap values = set_values(net, a.common.sets);
   if (net.road_node.empty() && !net.port_a.empty()) return run_derive_port(a, path, net, values);
-  synth::DerivedModel m = synth::derive(net);
+  if (a.transfer_functions != "auto" && a.transfer_functions != "symbolic" && a.transfer_functions != "none")
+    throw UsageError("--transfer-functions must be auto, symbolic or none, not '" + a.transfer_functions + "'");
+  // derive() is derive_linear() plus the symbolic transfer functions: they are asked for, or small.
+  synth::DerivedModel m = synth::derive_linear(net);
+  std::string tf_note;
+  if (a.transfer_functions == "symbolic" ||
+      (a.transfer_functions == "auto" && m.states.size() <= kAutoTransferFunctionStates &&
+       m.params.size() <= kAutoTransferFunctionParams))
+    synth::add_transfer_functions(m);
+  else if (a.transfer_functions == "auto")
+    tf_note = "left out: " + std::to_string(m.states.size()) + " states, " + std::to_string(m.params.size()) +
+              " parameters (auto derives them up to " + std::to_string(kAutoTransferFunctionStates) + " states and " +
+              std::to_string(kAutoTransferFunctionParams) +
+              " parameters: beyond, the symbolic determinants grow combinatorially); --transfer-functions "
+              "symbolic forces them, --numeric gives them at the parameter values";
+  else
+    tf_note = "left out (--transfer-functions none)";
   substitute(m, values);
   std::optional<GiNaC::ex> y;
   std::vector<std::string> port = a.port;
@@ -163,6 +190,7 @@ int run_derive(const DeriveArgs& a) {
     for (size_t i = 0; i < m.transfer_functions.size(); ++i)
       tf[m.output_names[i]] = rational_in_s(m.transfer_functions[i], m.s);
     j["transfer_functions"] = tf;
+    if (!tf_note.empty()) j["transfer_functions_note"] = tf_note;
     if (y) {
       j["admittance"] = synth::rational_string(*y, m.s);
       j["port"] = port;
@@ -212,6 +240,7 @@ int run_derive(const DeriveArgs& a) {
   o << "\ntransfer functions from road displacement Q(s) (linearised about zero deflection):\n";
   for (size_t i = 0; i < m.transfer_functions.size(); ++i)
     o << "  " << m.output_names[i] << "(s)/Q(s) = " << rational_in_s(m.transfer_functions[i], m.s) << '\n';
+  if (!tf_note.empty()) o << "  (" << tf_note << ")\n";
   if (!m.conditions.empty()) {
     o << "\nthe model exists when:\n";
     for (const auto& c : m.conditions) o << "  " << str(c.expr) << " != 0   (else: " << c.reason << ")\n";
@@ -261,6 +290,10 @@ Runner add_derive(CLI::App& app) {
   sub->add_flag("--numeric", a->numeric,
                 "A, B, C, D, eigenvalues and transfer-function coefficients, poles and zeros as numbers at the "
                 "values after --set");
+  sub->add_option("--transfer-functions", a->transfer_functions,
+                  "auto (default: symbolic up to " + std::to_string(kAutoTransferFunctionStates) + " states and " +
+                      std::to_string(kAutoTransferFunctionParams) + " parameters, else left out), symbolic, none")
+      ->type_name("MODE");
   sub->add_option("--format", a->format, "with --numeric: text (default), json (= --json), matlab (an ss model), csv")
       ->type_name("F");
   sub->footer(

@@ -63,8 +63,10 @@ ex CacheHoister::hoist(const ex& e) {
 }
 
 bool CacheHoister::has_param(const ex& e) const {
-  for (const auto& kv : pbind_)
-    if (e.has(kv.first)) return true;
+  // One walk over e with a lookup per symbol: e.has(p) for every parameter would cost
+  // (parameters × size of e), minutes for a stiffness that sums 10⁴ parameters.
+  for (GiNaC::const_preorder_iterator it = e.preorder_begin(); it != e.preorder_end(); ++it)
+    if (GiNaC::is_a<GiNaC::symbol>(*it) && pbind_.count(*it)) return true;
   return false;
 }
 

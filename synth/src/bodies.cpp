@@ -44,7 +44,7 @@ GiNaC::numeric real_at_defaults(const GiNaC::ex& e, const GiNaC::exmap& defaults
                                 const std::string& what) {
   GiNaC::ex v;
   try {
-    v = e.subs(defaults).evalf();
+    v = e.subs(defaults, GiNaC::subs_options::no_pattern).evalf();
   } catch (const std::exception& ex) {
     throw Error(loc, "cannot evaluate " + what + " at the parameters' defaults: " + ex.what());
   }

@@ -399,7 +399,7 @@ class Deriver {
   /// placeholders become the laws at the unexpanded deflections. The sign of each shared coefficient
   /// is chosen by its canonical text, so the result does not depend on GiNaC's term order.
   ex present(const ex& tidy_e) const {
-    if (!tidy_e.is_polynomial(atoms_)) return tidy_e.subs(realise_).normal();
+    if (!tidy_e.is_polynomial(atoms_)) return tidy_e.subs(realise_, GiNaC::subs_options::no_pattern).normal();
     struct Group {
       ex coeff, sum;
     };
@@ -426,7 +426,7 @@ class Deriver {
     }
     ex out = 0;
     for (const Group& g : groups) out += g.coeff * g.sum;
-    return out.subs(realise_);
+    return out.subs(realise_, GiNaC::subs_options::no_pattern);
   }
 
   static ex signed_force(const Element& e, const std::string& node, const ex& f) { return e.a == node ? -f : f; }
@@ -458,27 +458,67 @@ class Deriver {
     for (unsigned r = 0; r < n; ++r) {
       const ex e = residual[r].expand();
       for (unsigned c = 0; c < n; ++c) jac(r, c) = e.diff(z[c]).normal();
-      rhs[r] = -e.subs(zero);
+      rhs[r] = -e.subs(zero, GiNaC::subs_options::no_pattern);
     }
   }
 
-  /// z = Jac⁻¹·rhs with the parameter-only inverse in normal form and each z tidy: the atoms never
-  /// enter a gcd computation.
-  std::vector<ex> solve(const matrix& jac, const std::vector<ex>& rhs) const {
+  /// The connected blocks of jac (rows and columns joined by a non-zero entry), each sorted. A
+  /// chain of masses each coupled only to its own massless node (series inerter–damper links) has
+  /// 2×2 blocks: solving, inverting and taking determinants block by block costs the blocks' sizes,
+  /// where GiNaC's elimination on the whole matrix grows far faster than its size.
+  static std::vector<std::vector<unsigned>> blocks(const matrix& jac) {
     const unsigned n = jac.rows();
-    const matrix inv = jac.inverse();
-    std::vector<ex> z(n);
-    for (unsigned r = 0; r < n; ++r) {
-      ex sum = 0;
-      for (unsigned c = 0; c < n; ++c) sum += inv(r, c).normal() * rhs[c];
-      z[r] = tidy(sum);
+    std::vector<unsigned> root(n);
+    for (unsigned i = 0; i < n; ++i) root[i] = i;
+    std::function<unsigned(unsigned)> find = [&](unsigned i) { return root[i] == i ? i : root[i] = find(root[i]); };
+    for (unsigned r = 0; r < n; ++r)
+      for (unsigned c = 0; c < n; ++c)
+        if (!jac(r, c).is_zero()) root[find(r)] = find(c);
+    std::map<unsigned, std::vector<unsigned>> by_root;
+    for (unsigned i = 0; i < n; ++i) by_root[find(i)].push_back(i);
+    std::vector<std::vector<unsigned>> out;
+    for (auto& [r, members] : by_root) out.push_back(std::move(members));
+    std::sort(out.begin(), out.end());
+    return out;
+  }
+
+  static matrix sub_matrix(const matrix& jac, const std::vector<unsigned>& idx) {
+    const unsigned k = static_cast<unsigned>(idx.size());
+    matrix out(k, k);
+    for (unsigned r = 0; r < k; ++r)
+      for (unsigned c = 0; c < k; ++c) out(r, c) = jac(idx[r], idx[c]);
+    return out;
+  }
+
+  /// z = Jac⁻¹·rhs with the parameter-only inverse in normal form and each z tidy: the atoms never
+  /// enter a gcd computation. Block by block (blocks()): the inverse of a block-diagonal matrix is
+  /// that of its blocks, so the result is the same.
+  std::vector<ex> solve(const matrix& jac, const std::vector<ex>& rhs) const {
+    std::vector<ex> z(jac.rows());
+    for (const std::vector<unsigned>& idx : blocks(jac)) {
+      const matrix inv = sub_matrix(jac, idx).inverse();
+      for (unsigned r = 0; r < idx.size(); ++r) {
+        ex sum = 0;
+        for (unsigned c = 0; c < idx.size(); ++c) sum += inv(r, c).normal() * rhs[idx[c]];
+        z[idx[r]] = tidy(sum);
+      }
     }
     return z;
   }
 
   /// det J must not vanish identically; where it depends on parameters it becomes a condition.
+  /// det J is the product of its blocks' determinants; expanded, as the whole determinant was,
+  /// unless that would multiply out many factors (a 2^n-term polynomial for n two-term blocks).
   void check_det(const matrix& jac, const std::string& what, const SourceLoc& loc, const std::vector<size_t>& nodes) {
-    const ex det = jac.determinant().normal();
+    ex det = 1;
+    size_t terms = 1;
+    for (const std::vector<unsigned>& idx : blocks(jac)) {
+      const ex d = sub_matrix(jac, idx).determinant().normal();
+      det = det * d;
+      terms *= is_exactly_a<GiNaC::add>(d) ? d.nops() : 1;
+    }
+    constexpr size_t kMaxExpandedTerms = 256;
+    if (terms <= kMaxExpandedTerms) det = det.expand().normal();
     std::string list;
     for (size_t i : nodes) list += (list.empty() ? "'" : ", '") + names_[i] + "'";
     if (det.is_zero())
@@ -771,7 +811,7 @@ class Deriver {
         }
       }
       m_.output_names.push_back(o.name);
-      m_.outputs.push_back(present(tidy(o.expr.subs(sub))));
+      m_.outputs.push_back(present(tidy(o.expr.subs(sub, GiNaC::subs_options::no_pattern))));
     }
   }
   // rhs and outputs may use states, inputs and parameters only: anything else is a bug here.

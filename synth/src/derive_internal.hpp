@@ -37,6 +37,11 @@ LeverCoordinates lever_coordinates(const Network& net, const std::vector<std::st
 /// a − b.
 Weights difference(const Weights& a, const Weights& b);
 
+/// normal(e), in a form equal in value; for an expression of more than a few dozen symbols whose
+/// denominator is a monomial (a sum of 10⁴ parameters over a mass) without GiNaC's gcd, whose cost
+/// grows with the square of the number of symbols (fast_normal.cpp). Other expressions: e.normal().
+GiNaC::ex cheap_normal(const GiNaC::ex& e);
+
 /// Fills m.input_order, m.output_input_order, m.nonlinear and the linearisation A, B, C, D at
 /// x = 0, u = 0 from m.rhs and m.outputs (linearise.cpp).
 void linearise(DerivedModel& m);

@@ -96,7 +96,8 @@ void check_determinacy(const Network& net) {
       if (u.element->kind != ElementKind::Inerter || !u.element->coefficient) continue;
       if (first == nullptr) first = u.element;
       try {
-        all_zero = all_zero && u.element->coefficient->subs(defaults).evalf().is_zero();
+        all_zero =
+            all_zero && u.element->coefficient->subs(defaults, GiNaC::subs_options::no_pattern).evalf().is_zero();
       } catch (const std::exception&) {
         all_zero = false;  // not evaluable at the defaults: the reader has said so already
       }

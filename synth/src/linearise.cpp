@@ -67,7 +67,8 @@ void linearise(DerivedModel& m) {
   auto jac = [&](const std::vector<ex>& f, const std::vector<symbol>& by) {
     matrix J(static_cast<unsigned>(f.size()), static_cast<unsigned>(by.size()));
     for (unsigned r = 0; r < f.size(); ++r)
-      for (unsigned c = 0; c < by.size(); ++c) J(r, c) = f[r].diff(by[c]).subs(zero).normal();
+      for (unsigned c = 0; c < by.size(); ++c)
+        J(r, c) = cheap_normal(f[r].diff(by[c]).subs(zero, GiNaC::subs_options::no_pattern));
     return J;
   };
   const std::vector<symbol> inputs(m.inputs.begin(), m.inputs.end());

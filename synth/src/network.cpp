@@ -749,7 +749,7 @@ class FileReader {
     lv.ratio_loc = SourceLoc{net_.file, line, col};
     GiNaC::ex value;
     try {
-      value = lv.ratio.subs(defaults_).evalf();
+      value = lv.ratio.subs(defaults_, GiNaC::subs_options::no_pattern).evalf();
     } catch (const std::exception& ex) {
       fail(line, col, "cannot evaluate the ratio of lever '" + lv.name + "' at the parameters' defaults: " + ex.what());
     }
@@ -947,7 +947,7 @@ class FileReader {
     const int line = pe.expr.line, col = pe.expr.text.column;
     GiNaC::ex value;
     try {
-      value = e.coefficient->subs(defaults_).evalf();
+      value = e.coefficient->subs(defaults_, GiNaC::subs_options::no_pattern).evalf();
     } catch (const std::exception& ex) {
       fail(line, col, "cannot evaluate the coefficient of '" + e.name + "' at the parameters' defaults: " + ex.what());
     }
@@ -1071,7 +1071,7 @@ class FileReader {
   double at_defaults(const GiNaC::ex& e, const PendingExpr& pe, const std::string& what) {
     GiNaC::ex value;
     try {
-      value = e.subs(defaults_).subs(net_.speed == 20).evalf();
+      value = e.subs(defaults_, GiNaC::subs_options::no_pattern).subs(net_.speed == 20).evalf();
     } catch (const std::exception& ex) {
       fail(pe.line, pe.text.column, "cannot evaluate " + what + " at the parameters' defaults: " + ex.what());
     }

@@ -1,0 +1,63 @@
+// The derivation's cost against the size of the network (docs/derivation.md, "Cost"): parse and
+// derive_linear() (what the load path of `isd rms` / `isd simulate` runs: equations, outputs,
+// A, B, C, D, conditions; no symbolic transfer functions) of generated chains of N masses, and of a
+// quarter car whose stiffness is a sum of 10⁴ parameters. The chains are written by
+// synth::chain_network_text(): each link a spring, a damper and an inerter branch. Complexity is
+// fitted over N (`_BigO`, `_RMS`). Report medians: --benchmark_repetitions=5.
+#include "isd/synth/chain.h"
+#include "isd/synth/derive_linear.h"
+
+#include <benchmark/benchmark.h>
+
+namespace {
+
+using namespace isd;
+
+void derive_text(benchmark::State& state, const std::string& text) {
+  size_t states = 0;
+  for (auto _ : state) {
+    const synth::DerivedModel m = synth::derive_linear(synth::parse_network(text, "bench.isd"));
+    states = m.states.size();
+    benchmark::DoNotOptimize(m.A.rows());
+  }
+  state.counters["states"] = static_cast<double>(states);
+  state.SetComplexityN(state.range(0));
+}
+
+// Series inerter–damper links (the series ISD's branch, a massless node per link): the inertance
+// matrix splits into one block per mass.
+void BM_DeriveChainSeries(benchmark::State& state) {
+  derive_text(state, synth::chain_network_text(static_cast<size_t>(state.range(0)), synth::ChainInerter::Series));
+}
+BENCHMARK(BM_DeriveChainSeries)
+    ->ArgName("masses")
+    ->Arg(2)
+    ->Arg(4)
+    ->Arg(8)
+    ->Arg(16)
+    ->Arg(32)
+    ->Arg(50)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
+
+// Inerters beside the springs: the inertance matrix couples neighbouring masses, and its inverse in
+// normal form (every entry a ratio of expanded polynomials) grows exponentially with N — the case
+// this derivation does not yet handle beyond a few masses (docs/derivation.md, "Cost").
+void BM_DeriveChainParallel(benchmark::State& state) {
+  derive_text(state, synth::chain_network_text(static_cast<size_t>(state.range(0)), synth::ChainInerter::Parallel));
+}
+BENCHMARK(BM_DeriveChainParallel)->ArgName("masses")->DenseRange(2, 5)->Unit(benchmark::kMillisecond)->Complexity();
+
+void BM_DeriveManyParameters(benchmark::State& state) {
+  derive_text(state, synth::many_parameters_network_text(static_cast<size_t>(state.range(0))));
+}
+BENCHMARK(BM_DeriveManyParameters)
+    ->ArgName("params")
+    ->RangeMultiplier(10)
+    ->Range(10, 10000)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
+
+}  // namespace
+
+BENCHMARK_MAIN();
