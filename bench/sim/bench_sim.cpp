@@ -140,52 +140,54 @@ void polar_mt19937_fill(benchmark::State& state) {
     benchmark::DoNotOptimize(buf.data());
   }
   state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4096);
-  /// The stiff quarter car (tests/networks/qc_maxwell_mount.isd, a Maxwell top mount with time
-  /// constant 0.1 ms), compiled on first use into a private cache that is removed at exit.
-  const isd::Model& maxwell() {
-    static const std::filesystem::path dir = [] {
-      std::string t = (std::filesystem::temp_directory_path() / "isd-bench-XXXXXX").string();
-      if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-      std::atexit([] { std::filesystem::remove_all(dir); });
-      return std::filesystem::path(t);
-    }();
-    static const isd::codegen::LoadedNetwork net = [] {
-      isd::codegen::LoadOptions o;
-      o.cache_dir = dir.string();
-      return isd::codegen::load_network(ISD_TEST_NETWORKS_DIR "/qc_maxwell_mount.isd", o);
-    }();
-    return net.model;
-  }
+}
 
-  // Cost per simulated second of each integrator (issue #21): 10 s (1 s transient + 9 s recorded)
-  // per iteration, road noise and batch means included; the counter is CPU seconds per simulated
-  // second. RK4 runs where it is stable (on the stiff network only at a step below its 0.28 ms limit).
-  void integrator(benchmark::State & state, const std::string& which, Integrator integ, double dt) {
-    const isd::Model m = which == "qc_maxwell_mount" ? maxwell() : isd::Model(find_model("ref:" + which));
-    const auto p = m.defaults();
-    SimOptions o;
-    o.integrator = integ;
-    o.dt_s = dt;
-    o.transient_s = 1;
-    o.duration_s = 9;
-    for (auto _ : state) {
-      const RmsResult r = rms_simulation(m, p, RoadSpec{}, o);
-      if (!r.ok()) return state.SkipWithError(r.message.c_str());
-      benchmark::DoNotOptimize(r.rms.data());
-    }
-    state.counters["cpu_s_per_sim_s"] = benchmark::Counter(10.0 * static_cast<double>(state.iterations()),
-                                                           benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
-  }
+/// The stiff quarter car (tests/networks/qc_maxwell_mount.isd, a Maxwell top mount with time
+/// constant 0.1 ms), compiled on first use into a private cache that is removed at exit.
+const isd::Model& maxwell() {
+  static const std::filesystem::path dir = [] {
+    std::string t = (std::filesystem::temp_directory_path() / "isd-bench-XXXXXX").string();
+    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
+    std::atexit([] { std::filesystem::remove_all(dir); });
+    return std::filesystem::path(t);
+  }();
+  static const isd::codegen::LoadedNetwork net = [] {
+    isd::codegen::LoadOptions o;
+    o.cache_dir = dir.string();
+    return isd::codegen::load_network(ISD_TEST_NETWORKS_DIR "/qc_maxwell_mount.isd", o);
+  }();
+  return net.model;
+}
 
-  void road_noise(benchmark::State & state) {
-    NormalSource src(1);
-    std::vector<double> buf(4096);
-    for (auto _ : state) {
-      src.fill(buf.data(), buf.size(), 1.0);
-      benchmark::DoNotOptimize(buf.data());
-    }
-    state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4096);
+// Cost per simulated second of each integrator (issue #21): 10 s (1 s transient + 9 s recorded)
+// per iteration, road noise and batch means included; the counter is CPU seconds per simulated
+// second. RK4 runs where it is stable (on the stiff network only at a step below its 0.28 ms limit).
+void integrator(benchmark::State& state, const std::string& which, Integrator integ, double dt) {
+  const isd::Model m = which == "qc_maxwell_mount" ? maxwell() : isd::Model(find_model("ref:" + which));
+  const auto p = m.defaults();
+  SimOptions o;
+  o.integrator = integ;
+  o.dt_s = dt;
+  o.transient_s = 1;
+  o.duration_s = 9;
+  for (auto _ : state) {
+    const RmsResult r = rms_simulation(m, p, RoadSpec{}, o);
+    if (!r.ok()) return state.SkipWithError(r.message.c_str());
+    benchmark::DoNotOptimize(r.rms.data());
   }
+  state.counters["cpu_s_per_sim_s"] = benchmark::Counter(10.0 * static_cast<double>(state.iterations()),
+                                                         benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+}
+
+void road_noise(benchmark::State& state) {
+  NormalSource src(1);
+  std::vector<double> buf(4096);
+  for (auto _ : state) {
+    src.fill(buf.data(), buf.size(), 1.0);
+    benchmark::DoNotOptimize(buf.data());
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * 4096);
+}
 
 }  // namespace
 
