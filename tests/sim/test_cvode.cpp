@@ -1,5 +1,6 @@
 // The implicit integrator (issue #21, "Stiff networks"): CVODE between the noise breakpoints, and
 // --integrator auto's choice between it and RK4. Seeded; nothing here is timed.
+#include "scratch_dir.h"
 #include "isd/codegen/loader.h"
 #include "isd/reference/reference.h"
 #include "isd/sim/analysis.h"
@@ -20,18 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path& cache_dir() {
-  static const fs::path dir = [] {
-    std::string t = (fs::temp_directory_path() / "isd-cvode-XXXXXX").string();
-    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    return fs::path(t);
-  }();
-  return dir;
-}
-struct CleanUp : ::testing::Environment {
-  void TearDown() override { fs::remove_all(cache_dir()); }
-};
-const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
+const fs::path& cache_dir() { return isd::test::scratch_dir(); }
 
 /// The stiff quarter car of tests/networks, compiled once for the program.
 const isd::Model& maxwell() {

@@ -13,6 +13,7 @@
 //   b > 0:  ‖G_BA‖₂²  = [b³kt² − 2b²k kt M + b²kt² ms + b c² kt M + b k² M² − 2b k kt ms mu
 //                        + c² kt ms mu + k² ms mu M] / (2 c ms² (b M + ms mu))
 //           ‖G_DTL‖₂² = ‖G_DTL‖₂²(b = 0) + [b² kt² M − 2b k kt M² + b kt² ms (ms + 2mu)] / (2 c ms²)
+#include "scratch_dir.h"
 #include "isd/codegen/loader.h"
 #include "isd/sim/analysis.h"
 #include "isd/sim/road.h"
@@ -38,19 +39,7 @@ constexpr double ms = 250, mu = 35, kt = 150000, M = ms + mu;
 const std::string kRefusal =
     "XB is not stationary under a white road velocity (f0 = 0): it follows the road's random walk";
 
-/// One cache directory for the whole program, so every network is compiled once.
-const fs::path& cache_dir() {
-  static const fs::path dir = [] {
-    std::string t = (fs::temp_directory_path() / "isd-h2-road-XXXXXX").string();
-    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    return fs::path(t);
-  }();
-  return dir;
-}
-struct CleanUp : ::testing::Environment {
-  void TearDown() override { fs::remove_all(cache_dir()); }
-};
-const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
+const fs::path& cache_dir() { return isd::test::scratch_dir(); }
 
 const isd::Model& load(const std::string& file) {
   static std::map<std::string, isd::codegen::LoadedNetwork> loaded;

@@ -1,6 +1,7 @@
 // Several inputs (issue #16): delayed roads on one track, independent tracks, white-noise forces —
 // the covariance's time-domain route against the direct frequency-domain integral, against the
 // closed form of a mass–spring–damper, and against long seeded simulations.
+#include "scratch_dir.h"
 #include "isd/codegen/loader.h"
 #include "isd/sim/analysis.h"
 #include "isd/sim/inputs.h"
@@ -20,18 +21,7 @@ namespace fs = std::filesystem;
 
 namespace {
 
-const fs::path& cache_dir() {
-  static const fs::path dir = [] {
-    std::string t = (fs::temp_directory_path() / "isd-inputs-XXXXXX").string();
-    if (::mkdtemp(t.data()) == nullptr) throw std::runtime_error("mkdtemp failed");
-    return fs::path(t);
-  }();
-  return dir;
-}
-struct CleanUp : ::testing::Environment {
-  void TearDown() override { fs::remove_all(cache_dir()); }
-};
-const auto* const kCleanUp = ::testing::AddGlobalTestEnvironment(new CleanUp);
+const fs::path& cache_dir() { return isd::test::scratch_dir(); }
 
 const isd::Model& load(const std::string& file) {
   static std::map<std::string, isd::codegen::LoadedNetwork> loaded;
