@@ -3,6 +3,7 @@ project(isd VERSION 0.1.0 DESCRIPTION "Inerter-spring-damper networks: symbolic 
 
 # The data flow, one folder a step (docs/architecture.md):
 #   networks/*.isd → synth (GiNaC) → codegen (C++ text) → generated/ (plain C++) → sim → optim → report, cli
+#   an admittance Y(s) → realise (positive-real test, realisation methods) → search, cli
 set(CMAKE_CXX_STANDARD 17)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
 set(CMAKE_CXX_EXTENSIONS OFF)
@@ -98,7 +99,7 @@ endif()
 
 # Each step of the flow, in dependency order. Tests and benchmarks of a step live in tests/<step>
 # and bench/, and are added by tests/ and bench/ (logically last).
-foreach(step IN ITEMS support synth draw codegen generated reference sim optim search distrib report cli python)
+foreach(step IN ITEMS support synth realise draw codegen generated reference sim optim search distrib report cli python)
   add_subdirectory(${step})
 endforeach()
 

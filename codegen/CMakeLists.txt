@@ -22,13 +22,38 @@ target_link_libraries(isd_codegen PUBLIC isd_synth isd_core PkgConfig::GINAC PRI
 
 # The cache records each object's SHA-256 (OpenSSL's EVP) and checks it before loading.
 find_package(OpenSSL REQUIRED COMPONENTS Crypto)
-# The emission cache (src/emission_cache.h) keys entries by the generator's fingerprint: a digest of
-# the sources of the parser, the derivation and the emitter, made at build time.
-file(GLOB ISD_GENERATOR_SOURCES CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/synth/src/*.cpp ${PROJECT_SOURCE_DIR}/synth/src/*.h ${PROJECT_SOURCE_DIR}/synth/src/*.hpp
-  ${PROJECT_SOURCE_DIR}/synth/include/isd/synth/*.h
-  ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/*.hpp ${CMAKE_CURRENT_SOURCE_DIR}/src/*.in
-  ${CMAKE_CURRENT_SOURCE_DIR}/include/isd/codegen/*.h ${PROJECT_SOURCE_DIR}/core/include/isd/model.h)
+# The emission cache (src/emission_cache.h) keys entries by the generator's fingerprint, a digest made
+# at build time of exactly what the emitted code depends on, and nothing else, so that editing an
+# unrelated file (a realisation method, the loader, a comment in the CLI) keeps every user's cache:
+#  - the emitter: the sources of isd_codegen that emit_network_file() links (the standalone build's
+#    files and model_h_text are not on that path) and the headers they include;
+#  - what it emits from: synth's parser, composition and derivation (the objects of libisd_synth.a
+#    that emit_network_file() pulls in at link time) and their headers;
+#  - the model ABI the emitted code is compiled against (core/include/isd/model.h);
+#  - the entry format itself (emission_cache.h/.cpp).
+# synth's admittance.cpp, canonical.cpp, chain.cpp and parse_admittance.cpp, support/ (file reading
+# only) and the loader's own sources are deliberately outside. The CTest
+# codegen_fingerprint_covers_the_emitter (tests/codegen) links emit_network_file() and fails when an
+# object it pulls in, or a project header one of these files includes, is missing from this list.
+set(ISD_GENERATOR_SOURCES
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/emit.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/emit_network.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/expr.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/hash.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/hoist.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/linear_p.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/road_kernels.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/user_text.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/emit_internal.hpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/emission_cache.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/emission_cache.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/isd/codegen/emit.h ${CMAKE_CURRENT_SOURCE_DIR}/include/isd/codegen/emit_network.h
+  ${CMAKE_CURRENT_SOURCE_DIR}/include/isd/codegen/expr.h ${CMAKE_CURRENT_SOURCE_DIR}/include/isd/codegen/user_text.h
+  ${PROJECT_SOURCE_DIR}/core/include/isd/model.h)
+foreach(f IN ITEMS admittance_element.cpp admittance_element.h bodies.cpp bodies.h compose.cpp compose_internal.h
+                   derive.cpp derive_internal.hpp determinacy.cpp expression.cpp expression.h fast_normal.cpp
+                   levers.cpp linearise.cpp network.cpp nonsmooth.cpp nonsmooth.h print.cpp problem.cpp)
+  list(APPEND ISD_GENERATOR_SOURCES ${PROJECT_SOURCE_DIR}/synth/src/${f})
+endforeach()
+foreach(f IN ITEMS compose.h derive.h derive_linear.h network.h problem.h)
+  list(APPEND ISD_GENERATOR_SOURCES ${PROJECT_SOURCE_DIR}/synth/include/isd/synth/${f})
+endforeach()
+set(ISD_GENERATOR_SOURCES ${ISD_GENERATOR_SOURCES} PARENT_SCOPE)
 add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fingerprint/generator_fingerprint.h
   COMMAND ${CMAKE_COMMAND} -DOUT=${CMAKE_CURRENT_BINARY_DIR}/fingerprint/generator_fingerprint.h
           -DROOT=${PROJECT_SOURCE_DIR} "-DSOURCES=${ISD_GENERATOR_SOURCES}" -P ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.cmake

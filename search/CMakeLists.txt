@@ -1,14 +1,14 @@
-# isd_search: structure search — the series–parallel candidates within a budget of parts and the
-# removal of candidates with the same admittance family, their numeric linear models (no compile per
-# candidate) and the search itself (docs/search.md).
+# isd_search: structure search for a slot of a network — the series–parallel candidates of realise/
+# (one per admittance family), their numeric linear models (no compile per candidate), the search
+# itself and the optimisation over an admittance class (docs/search.md).
 file(GLOB ISD_SEARCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/src/*.cpp)
 add_library(isd_search STATIC ${ISD_SEARCH_SOURCES})
 add_library(isd::search ALIAS isd_search)
 set_target_properties(isd_search PROPERTIES EXPORT_NAME search)
 target_include_directories(isd_search PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(isd_search PUBLIC PkgConfig::GINAC isd_synth isd_optim isd_sim isd_core
-  PRIVATE Ceres::ceres Eigen3::Eigen isd_warnings)
+target_link_libraries(isd_search PUBLIC PkgConfig::GINAC isd_realise isd_synth isd_optim isd_sim isd_core
+  PRIVATE isd_warnings)
 
 install(TARGETS isd_search EXPORT isdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -1,7 +1,7 @@
 # Tests are logically last: each step's tests live in tests/<step>/ and may use every library.
 # Labels: unit, golden, integration, freshness, slow, browser.
 set(ISD_TEST_DATA_DIR "${CMAKE_CURRENT_SOURCE_DIR}/data")
-foreach(step IN ITEMS support synth draw codegen reference sim optim search report cli python architecture install format)
+foreach(step IN ITEMS support synth realise draw codegen reference sim optim search report cli python architecture install format)
   if(EXISTS "${CMAKE_CURRENT_SOURCE_DIR}/${step}/CMakeLists.txt")
     add_subdirectory(${step})
   endif()
@@ -12,7 +12,7 @@ endforeach()
 # install test, which installs every program) already ran in the ci stage, and building them under
 # the sanitizers would take that stage past CI's time limit on 2 cores.
 add_custom_target(isd_unit_tests)
-foreach(step IN ITEMS support synth draw codegen sim optim search)
+foreach(step IN ITEMS support synth realise draw codegen sim optim search)
   get_property(step_targets DIRECTORY ${step} PROPERTY BUILDSYSTEM_TARGETS)
   add_dependencies(isd_unit_tests ${step_targets})
 endforeach()

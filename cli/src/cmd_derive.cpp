@@ -6,7 +6,7 @@
 #include "isd/codegen/standalone.h"
 #include "isd/synth/derive.h"
 #include "isd/synth/derive_linear.h"
-#include "isd/synth/positive_real.h"
+#include "isd/realise/positive_real.h"
 
 #include <filesystem>
 #include <iostream>
@@ -100,7 +100,7 @@ int run_derive_port(const DeriveArgs& a, const std::string& path, const synth::N
                     const GiNaC::exmap& values) {
   const std::vector<std::string> port = a.port.empty() ? std::vector<std::string>{net.port_a, net.port_b} : a.port;
   const GiNaC::ex y = synth::admittance(net, port[0], port[1], net.s).subs(values).normal();
-  const std::string text = synth::rational_string(y, net.s);
+  const std::string text = realise::rational_string(y, net.s);
   if (a.common.json) {
     nlohmann::ordered_json j;
     j["network"] = net.name;
@@ -192,7 +192,7 @@ int run_derive(const DeriveArgs& a) {
     j["transfer_functions"] = tf;
     if (!tf_note.empty()) j["transfer_functions_note"] = tf_note;
     if (y) {
-      j["admittance"] = synth::rational_string(*y, m.s);
+      j["admittance"] = realise::rational_string(*y, m.s);
       j["port"] = port;
     } else {
       j["admittance"] = nullptr;
@@ -246,8 +246,8 @@ int run_derive(const DeriveArgs& a) {
     for (const auto& c : m.conditions) o << "  " << str(c.expr) << " != 0   (else: " << c.reason << ")\n";
   }
   if (y)
-    o << "\nadmittance Y(s) = F/V between " << port[0] << " and " << port[1] << ": " << synth::rational_string(*y, m.s)
-      << '\n';
+    o << "\nadmittance Y(s) = F/V between " << port[0] << " and " << port[1] << ": "
+      << realise::rational_string(*y, m.s) << '\n';
   return kOk;
 }
 

@@ -37,7 +37,7 @@ void apply_host_sets(synth::Network& net, const std::vector<std::string>& sets) 
 namespace {
 
 using nlohmann::ordered_json;
-using Kind = search::Structure::Kind;
+using Kind = realise::Structure::Kind;
 
 struct EnumerateArgs {
   CommonOptions common;
@@ -57,7 +57,7 @@ struct EnumerateArgs {
 };
 
 // --bounds KIND=LO,HI
-void apply_bounds(const std::vector<std::string>& texts, search::KindBounds& b) {
+void apply_bounds(const std::vector<std::string>& texts, realise::KindBounds& b) {
   for (const std::string& t : texts) {
     const size_t eq = t.find('='), comma = t.find(',');
     if (eq == std::string::npos || comma == std::string::npos || comma < eq)
@@ -189,7 +189,7 @@ distrib::Json candidate_task_json(const search::Candidate& c) {
   return j;
 }
 
-search::Candidate candidate_from_task_json(const distrib::Json& j, const search::Structure& s) {
+search::Candidate candidate_from_task_json(const distrib::Json& j, const realise::Structure& s) {
   using distrib::decode_double;
   auto doubles = [](const distrib::Json& a) {
     std::vector<double> v;
@@ -198,7 +198,7 @@ search::Candidate candidate_from_task_json(const distrib::Json& j, const search:
   };
   search::Candidate c;
   c.structure = s;
-  c.elements = search::structure_elements(s);
+  c.elements = realise::structure_elements(s);
   c.text = j.at("text").get<std::string>();
   c.admittance = j.at("admittance").get<std::string>();
   c.values = doubles(j.at("values"));

@@ -4,7 +4,7 @@
 #include "realisation.h"
 
 #include "isd/search/enumerate.h"
-#include "isd/synth/positive_real.h"
+#include "isd/realise/positive_real.h"
 
 #include <chrono>
 #include <iostream>
@@ -48,19 +48,19 @@ ClassOutcome optimize_class_cli(const ClassRequest& a) {
   message(std::to_string(out.r.faces) + " faces, " + std::to_string(out.r.faces_feasible) +
           " with a feasible design; the best: " + out.r.face.text());
   try {
-    Searched found = realise(out.r.admittance, out.r.laplace, synth::SynthesisMethod::Auto, 5);
+    realise::Realisation found = realise::synthesize(out.r.admittance, out.r.laplace, realise::SynthesisMethod::Auto);
     // The exact values of a 12-digit Y can run to hundreds of digits, more than a network file's
     // numbers may have (100): such values are written as the shortest decimals that read back as their
     // doubles, and the realisation says so.
     bool rounded = false;
-    for (synth::SynthElement& e : found.r.elements)
-      if (synth::value_text(e.value).size() > 60) {
+    for (realise::SynthElement& e : found.elements)
+      if (realise::value_text(e.value).size() > 60) {
         e.value = exact_decimal(GiNaC::ex_to<GiNaC::numeric>(GiNaC::evalf(e.value)).to_double());
         rounded = true;
       }
     if (rounded)
-      found.r.notes.push_back("element values with more than 60 digits rounded to doubles (17 significant digits)");
-    const std::string text = synth::realisation_text(found.r, "realised", out.r.admittance_text);
+      found.notes.push_back("element values with more than 60 digits rounded to doubles (17 significant digits)");
+    const std::string text = realise::realisation_text(found, "realised", out.r.admittance_text);
     out.realisation = realisation_json(found, out.r.admittance_text, text);
   } catch (const std::exception& e) {
     out.realisation_error = e.what();

@@ -1,14 +1,14 @@
 // `isd pr-check` and `isd synthesize`: positive-realness of an admittance and its realisation as
-// springs, dampers, inerters (and levers) — a thin layer over synth/positive_real.h and synthesis.h.
+// springs, dampers, inerters (and levers) — a thin layer over realise/positive_real.h and synthesis.h.
 #include "commands.h"
 #include "common.h"
 #include "realisation.h"
 
-#include "isd/search/realise.h"
+#include "isd/synth/parse_admittance.h"
 #include "isd/support/files.h"
 #include "isd/synth/derive.h"
-#include "isd/synth/positive_real.h"
-#include "isd/synth/synthesis.h"
+#include "isd/realise/positive_real.h"
+#include "isd/realise/synthesis.h"
 
 #include <algorithm>
 #include <cmath>
@@ -81,13 +81,13 @@ int run_pr_check(const Source& a) {
   GiNaC::symbol s("s");
   std::string described;
   const GiNaC::ex y = admittance_of(a, s, described);
-  synth::PositiveRealReport r;
+  realise::PositiveRealReport r;
   try {
-    r = synth::check_positive_real(y, s);
+    r = realise::check_positive_real(y, s);
   } catch (const std::invalid_argument& e) {
     throw UsageError(std::string(e.what()));
   }
-  const std::string ytext = synth::rational_string(y, s);
+  const std::string ytext = realise::rational_string(y, s);
   if (a.json) {
     nlohmann::ordered_json j;
     j["admittance"] = ytext;
@@ -113,45 +113,9 @@ int run_pr_check(const Source& a) {
 
 }  // namespace
 
-// The structure search (search/realise.h) joins `series-parallel` and `auto` for admittances of
-// degree up to 3: it runs only when it could use fewer elements than the exact methods' result
-// (so an exact method wins a tie), and its result says when the values are floating.
-Searched realise(const GiNaC::ex& y, const GiNaC::symbol& s, synth::SynthesisMethod m, int max_elements) {
-  const bool searchable = m == synth::SynthesisMethod::Auto || m == synth::SynthesisMethod::SeriesParallel;
-  const GiNaC::ex nd = y.normal().numer_denom();
-  const int degree = std::max(nd.op(0).degree(s), nd.op(1).degree(s));
-  if (!searchable || degree > 3) return {synth::synthesize(y, s, m), std::nullopt};
-  std::optional<synth::Realisation> exact;
-  std::string refused;
-  try {
-    exact = synth::synthesize(y, s, m);
-  } catch (const synth::MethodDoesNotApply& e) {
-    refused = e.what();
-  }
-  search::RealiseOptions o;
-  o.budget.max_elements = max_elements;
-  if (exact) o.budget.max_elements = std::min(max_elements, static_cast<int>(exact->elements.size()) - 1);
-  if (o.budget.max_elements < 1) return {*exact, std::nullopt};
-  const search::RealiseResult found = search::realise_by_structure(y, s, o);
-  if (!found.found) {
-    if (!exact)
-      throw synth::MethodDoesNotApply(refused + "; " + found.summary +
-                                      " (a larger --max-elements searches more structures)");
-    exact->why += "; structure search: " + found.summary + " with fewer elements than this";
-    return {*exact, std::nullopt};
-  }
-  Searched out{found.found->realisation, found.found};
-  const std::string label = m == synth::SynthesisMethod::Auto ? "auto chose series-parallel by " : "";
-  out.r.why = label + found.summary +
-              (exact ? "; fewer elements than " + exact->method + "'s " + std::to_string(exact->elements.size()) +
-                           " (" + exact->why + ")"
-                     : "; the exact methods did not apply (" + refused + ")");
-  return out;
-}
-
-nlohmann::ordered_json realisation_json(const Searched& found, const std::string& ytext, const std::string& text) {
-  const synth::Realisation& r = found.r;
-  const bool floating = found.structure && !found.structure->exact;
+nlohmann::ordered_json realisation_json(const realise::Realisation& r, const std::string& ytext,
+                                        const std::string& text) {
+  const bool floating = !r.exact_values;
   const int levers = r.count("lever");
   nlohmann::ordered_json j;
   j["method"] = r.method;
@@ -163,7 +127,7 @@ nlohmann::ordered_json realisation_json(const Searched& found, const std::string
     el["kind"] = e.kind;
     el["name"] = e.name;
     el["value"] = number(GiNaC::ex_to<GiNaC::numeric>(GiNaC::evalf(e.value)).to_double());
-    el["exact"] = floating ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(synth::value_text(e.value));
+    el["exact"] = floating ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(realise::value_text(e.value));
     el["a"] = e.a;
     el["b"] = e.b;
     if (e.kind == "lever") el["c"] = e.c, el["d"] = e.d;
@@ -178,9 +142,8 @@ nlohmann::ordered_json realisation_json(const Searched& found, const std::string
   j["notes"] = r.notes;
   j["check"] = r.check;
   j["values"] = floating ? "floating" : "exact";
-  j["structure"] = found.structure ? nlohmann::ordered_json(search::structure_text(found.structure->structure))
-                                   : nlohmann::ordered_json(nullptr);
-  if (floating) j["max_relative_error"] = number(found.structure->max_relative_error);
+  j["structure"] = r.structure.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.structure);
+  if (floating) j["max_relative_error"] = number(r.max_relative_error);
   return j;
 }
 
@@ -209,7 +172,7 @@ void check_ours(const std::string& path) {
 int run_synthesize(const SynthArgs& a) {
   if (!a.src.network.empty() || !a.src.port.empty())
     throw UsageError("synthesize takes --admittance EXPR (use `isd derive NET --port A B` for a network's)");
-  const auto m = synth::synthesis_method_from_name(a.method);
+  const auto m = realise::synthesis_method_from_name(a.method);
   if (!m)
     throw UsageError("unknown --method '" + a.method +
                      "' (auto, foster1, foster2, cauer1, cauer2, series-parallel, bott-duffin, brune)");
@@ -218,23 +181,22 @@ int run_synthesize(const SynthArgs& a) {
   std::string described;
   const GiNaC::ex y = admittance_of(a.src, s, described);
   if (a.max_elements < 1 || a.max_elements > 6) throw UsageError("--max-elements must be between 1 and 6");
-  Searched found;
+  realise::Realisation r;
   try {
-    found = realise(y, s, *m, a.max_elements);
-  } catch (const synth::MethodDoesNotApply& e) {
+    r = realise::synthesize(y, s, *m, {a.max_elements});
+  } catch (const realise::MethodDoesNotApply& e) {
     throw UsageError("--method " + a.method + " does not apply: " + e.what());
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
-  const synth::Realisation& r = found.r;
-  const bool floating = found.structure && !found.structure->exact;
-  const std::string ytext = synth::rational_string(y, s);
-  const std::string text = synth::realisation_text(r, "synthesised", ytext);
+  const bool floating = !r.exact_values;
+  const std::string ytext = realise::rational_string(y, s);
+  const std::string text = realise::realisation_text(r, "synthesised", ytext);
   if (!a.out.empty()) write_file_atomic(a.out, text);
 
   const int levers = r.count("lever");
   if (a.src.json) {
-    nlohmann::ordered_json j = realisation_json(found, ytext, text);
+    nlohmann::ordered_json j = realisation_json(r, ytext, text);
     if (!a.out.empty()) j["file"] = a.out;
     print_json(j);
   } else if (a.out.empty()) {

@@ -1,9 +1,10 @@
 #include "common.h"
 
 #include "isd/generated/registry.h"
+#include "isd/synth/parse_admittance.h"
 #include "isd/support/files.h"
 #include "isd/synth/compose.h"
-#include "isd/synth/positive_real.h"
+#include "isd/realise/positive_real.h"
 
 #include <unistd.h>
 
@@ -224,7 +225,7 @@ void warn_unless_positive_real(const synth::Network& net, const std::vector<doub
   for (const synth::Element& e : net.elements) {
     if (e.kind != synth::ElementKind::Admittance) continue;
     try {
-      const synth::PositiveRealReport r = synth::check_positive_real(e.law.subs(values).normal(), net.s);
+      const realise::PositiveRealReport r = realise::check_positive_real(e.law.subs(values).normal(), net.s);
       if (!r.positive_real)
         warning("admittance '" + e.name + "' is not positive real at these parameter values (" +
                 (r.reasons.empty() ? std::string("see isd pr-check") : r.reasons.front()) +

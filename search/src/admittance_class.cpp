@@ -4,8 +4,8 @@
 #include "isd/search/linear_model.h"
 #include "isd/synth/compose.h"
 #include "isd/synth/derive_linear.h"
-#include "isd/synth/positive_real.h"
-#include "isd/synth/synthesis.h"
+#include "isd/realise/positive_real.h"
+#include "isd/realise/synthesis.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +16,7 @@
 namespace isd::search {
 namespace {
 
-using Kind = Structure::Kind;
+using Kind = realise::Structure::Kind;
 
 std::string coefficient_name(bool numerator, int power) { return (numerator ? "n" : "d") + std::to_string(power); }
 
@@ -43,8 +43,9 @@ std::string polynomial_text(const std::vector<int>& powers, bool numerator, int 
 void coefficient_range(bool numerator, int j, int l, const ClassOptions& o, double& lo, double& hi) {
   const int m = j - l;
   if (numerator) {
-    const int kind = m <= -1 ? static_cast<int>(Kind::Spring) : m == 0 ? static_cast<int>(Kind::Damper)
-                                                                       : static_cast<int>(Kind::Inerter);
+    const int kind = m <= -1  ? static_cast<int>(Kind::Spring)
+                     : m == 0 ? static_cast<int>(Kind::Damper)
+                              : static_cast<int>(Kind::Inerter);
     lo = o.bounds.lo[kind], hi = o.bounds.hi[kind];
     if (m >= 2) lo *= std::pow(o.time_lo_s, m - 1), hi *= std::pow(o.time_hi_s, m - 1);
   } else {
@@ -312,8 +313,8 @@ ClassResult optimize_class(const synth::Network& host, const std::string& slot, 
     FaceOutcome f = optimise_face(host, slot, faces[i], o);
     if (f.have && f.r.feasible) ++out.faces_feasible;
     // Feasible before infeasible, then J; the simpler face (earlier) on a tie.
-    if (f.have && (!best.have || (f.r.feasible && !best.r.feasible) ||
-                   (f.r.feasible == best.r.feasible && f.r.J < best.r.J)))
+    if (f.have &&
+        (!best.have || (f.r.feasible && !best.r.feasible) || (f.r.feasible == best.r.feasible && f.r.J < best.r.J)))
       best = std::move(f);
     if (o.progress) o.progress(i + 1, faces.size());
   }
@@ -334,28 +335,29 @@ ClassResult optimize_class(const synth::Network& host, const std::string& slot, 
   std::vector<GiNaC::numeric> n, d;
   double n_max = 0, d_max = 0;
   for (double v : out.numerator) n.push_back(v > 0 ? rational12(v) : GiNaC::numeric(0)), n_max = std::max(n_max, v);
-  for (double v : out.denominator)
-    d.push_back(v > 0 ? rational12(v) : GiNaC::numeric(0)), d_max = std::max(d_max, v);
+  for (double v : out.denominator) d.push_back(v > 0 ? rational12(v) : GiNaC::numeric(0)), d_max = std::max(d_max, v);
   const GiNaC::ex N = polynomial(n, s), D = polynomial(d, s);
   GiNaC::ex y = (N / D).normal();
-  if (synth::check_positive_real(y, s).positive_real) {
+  if (realise::check_positive_real(y, s).positive_real) {
     out.note = "the optimum's coefficients rounded to 12 significant digits";
   } else {
     bool ok = false;
     for (int e = -12; e <= -4 && !ok; ++e) {
       const GiNaC::numeric delta = rational12(std::pow(10.0, e) * n_max / d_max);
       const GiNaC::ex shifted = ((N + delta * D) / D).normal();
-      if (synth::check_positive_real(shifted, s).positive_real) {
+      if (realise::check_positive_real(shifted, s).positive_real) {
         y = shifted, ok = true;
-        out.note = "the optimum lies on the positive-real boundary: its coefficients rounded to 12 significant "
-                   "digits, plus a parallel damper of " +
-                   synth::value_text(delta) + " N*s/m (1e" + std::to_string(e) + " relative) to make Y exactly positive real";
+        out.note =
+            "the optimum lies on the positive-real boundary: its coefficients rounded to 12 significant "
+            "digits, plus a parallel damper of " +
+            realise::value_text(delta) + " N*s/m (1e" + std::to_string(e) +
+            " relative) to make Y exactly positive real";
       }
     }
     if (!ok) throw std::runtime_error("the optimum's admittance is not exactly positive real after rounding");
   }
   out.admittance = y;
-  out.admittance_text = synth::rational_string(y, s);
+  out.admittance_text = realise::rational_string(y, s);
   return out;
 }
 

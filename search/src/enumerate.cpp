@@ -4,7 +4,7 @@
 #include "isd/search/linear_model.h"
 #include "isd/synth/compose.h"
 #include "isd/synth/derive_linear.h"
-#include "isd/synth/positive_real.h"
+#include "isd/realise/positive_real.h"
 
 #include <algorithm>
 #include <chrono>
@@ -14,11 +14,12 @@
 namespace isd::search {
 namespace {
 
-using Kind = Structure::Kind;
+using Kind = realise::Structure::Kind;
 
 // The start values of a candidate's file: the geometric middle of each kind's range (the GA starts
 // from a random population anyway; the file's defaults only have to be admissible).
-std::vector<double> middle_values(const std::vector<StructureElement>& elements, const KindBounds& b) {
+std::vector<double> middle_values(const std::vector<realise::StructureElement>& elements,
+                                  const realise::KindBounds& b) {
   std::vector<double> v;
   for (const auto& e : elements) {
     const int k = static_cast<int>(e.kind);
@@ -39,17 +40,17 @@ void check_slot(const synth::Network& host, const std::string& slot) {
 }  // namespace
 
 // Derives, optimises and scores one structure in the slot.
-Candidate evaluate_candidate(const synth::Network& host, const std::string& slot, const Structure& s,
+Candidate evaluate_candidate(const synth::Network& host, const std::string& slot, const realise::Structure& s,
                              const EnumerateOptions& o) {
   Candidate c;
   c.structure = s;
-  c.text = structure_text(s);
-  c.elements = structure_elements(s);
+  c.text = realise::structure_text(s);
+  c.elements = realise::structure_elements(s);
   const GiNaC::symbol laplace("s");
-  c.admittance = synth::rational_string(structure_admittance(s, laplace), laplace);
+  c.admittance = realise::rational_string(realise::structure_admittance(s, laplace), laplace);
   c.J = NAN;
   const std::vector<double> start = middle_values(c.elements, o.bounds);
-  c.network = structure_network_text(s, "candidate", start, o.bounds);
+  c.network = realise::structure_network_text(s, "candidate", start, o.bounds);
 
   using Clock = std::chrono::steady_clock;
   const auto t0 = Clock::now();
@@ -71,7 +72,7 @@ Candidate evaluate_candidate(const synth::Network& host, const std::string& slot
   optim::DesignProblem pb;
   pb.model = model;
   pb.base_params = model.defaults();
-  for (const StructureElement& e : c.elements) {
+  for (const realise::StructureElement& e : c.elements) {
     const int k = static_cast<int>(e.kind);
     pb.variables.push_back(optim::make_variable(model, slot + "." + e.name, o.bounds.lo[k], o.bounds.hi[k]));
   }
@@ -111,12 +112,12 @@ Candidate evaluate_candidate(const synth::Network& host, const std::string& slot
   c.feasible = r.feasible;
   c.evaluations = r.evaluations;
   if (!r.feasible) c.reason = "the best design found violates a constraint";
-  c.network = structure_network_text(s, "candidate", c.values, o.bounds);
+  c.network = realise::structure_network_text(s, "candidate", c.values, o.bounds);
   return c;
 }
 
-KindBounds default_kind_bounds() {
-  KindBounds b;
+realise::KindBounds default_kind_bounds() {
+  realise::KindBounds b;
   b.given = true;
   b.lo[static_cast<int>(Kind::Spring)] = 100, b.hi[static_cast<int>(Kind::Spring)] = 500000;
   b.lo[static_cast<int>(Kind::Damper)] = 100, b.hi[static_cast<int>(Kind::Damper)] = 20000;
@@ -130,10 +131,10 @@ EnumeratePlan plan_enumeration(const synth::Network& host, const std::string& sl
     if (!(o.bounds.lo[k] > 0) || !(o.bounds.hi[k] > o.bounds.lo[k]) || !std::isfinite(o.bounds.hi[k]))
       throw std::invalid_argument("element bounds must satisfy 0 < LO < HI < infinity");
   EnumeratePlan plan;
-  const std::vector<Structure> all = series_parallel_structures(o.budget);
+  const std::vector<realise::Structure> all = realise::series_parallel_structures(o.budget);
   plan.structures = all.size();
   if (all.empty()) throw std::invalid_argument("no series-parallel structure fits the budget");
-  plan.kept = distinct_by_admittance(all, o.dedup_seed).kept;
+  plan.kept = realise::distinct_by_admittance(all, o.dedup_seed).kept;
   return plan;
 }
 

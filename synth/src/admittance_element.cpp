@@ -38,7 +38,7 @@ void check_admittance_law(const std::string& name, const ex& y, const symbol& s,
                          "derivatives of the acceleration)");
   // Positive realness is not required of Y (a non-passive law is allowed).
   // Whether Y is positive real depends on the parameter values: the command line warns when it is
-  // not at the values of a run (cli/src/common.cpp, synth::check_positive_real).
+  // not at the values of a run (cli/src/common.cpp, realise::check_positive_real).
 }
 
 AdmittanceRealisation realise_admittance(const Element& e, const symbol& s, std::vector<Condition>& conditions) {

@@ -69,3 +69,5 @@ target_compile_definitions(cli_test_scale_out PRIVATE ISD_MPIEXEC="${ISD_MPIEXEC
 # Issue #20's user tools: freq --psd against the covariance, units, isd report, isd bench, --help examples.
 isd_cli_test(cli_test_usertools test_usertools_cli.cpp)
 target_compile_definitions(cli_test_usertools PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")
+# One realisation whatever the door (#29): realise::synthesize() against `isd synthesize --json`.
+isd_cli_test(cli_test_realisation_doors test_realisation_doors.cpp isd_realise isd_synth)

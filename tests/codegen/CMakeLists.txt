@@ -24,3 +24,19 @@ isd_codegen_test(test_emission_cache integration)
 # Non-smooth force laws end to end (emitter, linearisation, equivalent linearisation, simulation).
 isd_codegen_test(test_nonsmooth unit isd_sim Eigen3::Eigen)
 target_compile_definitions(codegen_test_nonsmooth PRIVATE ISD_NETWORKS_DIR="${ISD_NETWORKS_DIR}")
+# The generator fingerprint covers the emitter (codegen/CMakeLists.txt, docs/codegen.md): a program
+# that calls only emit_network_file() is linked with a map, and every project object it pulls in
+# and every header the listed files include must be in the fingerprint's list.
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_executable(codegen_fingerprint_probe fingerprint/probe.cpp)
+target_link_libraries(codegen_fingerprint_probe PRIVATE isd_codegen isd_warnings)
+target_link_options(codegen_fingerprint_probe PRIVATE "LINKER:-Map=${CMAKE_CURRENT_BINARY_DIR}/fingerprint_probe.map")
+file(WRITE ${CMAKE_CURRENT_BINARY_DIR}/generator_sources.txt "${ISD_GENERATOR_SOURCES}")
+add_test(NAME codegen_fingerprint_covers_the_emitter
+  COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint/check_fingerprint.py
+          --map ${CMAKE_CURRENT_BINARY_DIR}/fingerprint_probe.map --root ${PROJECT_SOURCE_DIR}
+          --list ${CMAKE_CURRENT_BINARY_DIR}/generator_sources.txt)
+set_tests_properties(codegen_fingerprint_covers_the_emitter PROPERTIES LABELS "unit")
+# The probe runs too: the path the map describes is the emitter's.
+add_test(NAME codegen_fingerprint_probe_emits COMMAND codegen_fingerprint_probe ${ISD_NETWORKS_DIR}/passive.isd)
+set_tests_properties(codegen_fingerprint_probe_emits PROPERTIES LABELS "unit")

@@ -1,6 +1,27 @@
 # cmake -DCLANG_FORMAT=… -DROOT=… -P check_format.cmake: fails listing every hand-written C++ file
 # that clang-format (ROOT/.clang-format) would change. generated/ is the generator's own layout.
-set(dirs bench cli codegen core fuzz optim python reference report sim support synth tests)
+# Every other top-level folder with C++ sources must be in `dirs`: a new folder that is not fails
+# the check (build trees, which hold a CMakeCache.txt, are skipped).
+set(dirs bench cli codegen core distrib draw fuzz optim python realise reference report search sim support synth tests)
+set(not_formatted generated)
+file(GLOB children LIST_DIRECTORIES true "${ROOT}/*")
+set(missing "")
+foreach(child IN LISTS children)
+  get_filename_component(name "${child}" NAME)
+  if(NOT IS_DIRECTORY "${child}" OR name MATCHES "^\\." OR EXISTS "${child}/CMakeCache.txt")
+    continue()
+  endif()
+  if(name IN_LIST dirs OR name IN_LIST not_formatted)
+    continue()
+  endif()
+  file(GLOB_RECURSE sources "${child}/*.cpp" "${child}/*.h" "${child}/*.hpp")
+  if(sources)
+    string(APPEND missing "  ${name}/\n")
+  endif()
+endforeach()
+if(missing)
+  message(FATAL_ERROR "folders with C++ sources outside the format check (add them to `dirs` in ${CMAKE_CURRENT_LIST_FILE}):\n${missing}")
+endif()
 set(files "")
 foreach(d IN LISTS dirs)
   file(GLOB_RECURSE found "${ROOT}/${d}/*.cpp" "${ROOT}/${d}/*.h" "${ROOT}/${d}/*.hpp")

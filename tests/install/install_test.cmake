@@ -12,7 +12,7 @@ endfunction()
 step("cmake --install" ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
 foreach(f bin/isd lib/cmake/isd/isdConfig.cmake lib/cmake/isd/isdConfigVersion.cmake
           include/isd/model.h include/isd/sim/analysis.h include/isd/synth/network.h
-          include/isd/codegen/loader.h share/isd/networks/series_isd.isd)
+          include/isd/codegen/loader.h include/isd/realise/synthesis.h share/isd/networks/series_isd.isd)
   if(NOT EXISTS "${prefix}/${f}")
     message(FATAL_ERROR "not installed: ${f}")
   endif()

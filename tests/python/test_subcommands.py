@@ -58,6 +58,29 @@ def test_synthesize_equals_cli():
         isd.synthesize(admittance="s - 1")
 
 
+# Admittances where the methods differ (tests/cli/test_realisation_doors.cpp holds the library's
+# realise::synthesize() to the CLI on the same cases): (Y, method, method reported, elements or None).
+DOORS = [
+    ("(1225*s^2+1392*s+320)/(1960*s^2+3000*s+448)", "auto", "series-parallel", 4),
+    ("(1225*s^2+1392*s+320)/(1960*s^2+3000*s+448)", "cauer2", "cauer2", 5),
+    ("(4*s^3+66*s^2+100*s+15)/(14*s^3+48*s^2+35*s+45)", "auto", "series-parallel", 5),
+    ("(s^2+4*s+3)/(s^2+2*s)", "cauer1", "cauer1", None),
+    ("2/s + 3*5*s/(3*s + 5)", "auto", "series-parallel", 3),
+    ("1/(1/(1/(5*s) + 1234567/1000003) + 1/(5/7 + 7*s/8))", "auto", "series-parallel", 4),
+]
+
+
+@pytest.mark.parametrize("y,method,reported,count", DOORS)
+def test_synthesize_is_one_realisation_whatever_the_door(y, method, reported, count):
+    d = isd.synthesize(admittance=y, method=method)
+    j = cli_json("synthesize", "--admittance", y, "--method", method)
+    assert d["method"] == reported
+    if count is not None:
+        assert len(d["elements"]) == count
+    for key in ("method", "structure", "values", "check", "why", "counts", "elements"):
+        assert d[key] == j[key], key
+
+
 def test_modes_equals_cli(passive):
     m = passive.modes()
     assert m == cli_json("modes", "passive")

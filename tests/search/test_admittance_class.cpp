@@ -3,7 +3,7 @@
 // layouts it contains on the literature's quarter car (seeded).
 #include "isd/search/admittance_class.h"
 #include "isd/search/enumerate.h"
-#include "isd/synth/positive_real.h"
+#include "isd/realise/positive_real.h"
 
 #include <gtest/gtest.h>
 
@@ -72,7 +72,7 @@ TEST(AdmittanceClass, NumericTestAgreesWithTheExactTestOnBicubics) {
     }
     if (n[3] == 0 || d[3] == 0 || n[0] + d[0] == 0) continue;
     const GiNaC::ex y = (N / D).normal();
-    const bool exact = synth::check_positive_real(y, s).positive_real;
+    const bool exact = realise::check_positive_real(y, s).positive_real;
     // A common factor cancels in y and may leave a marginal A(x) = 0: only decided samples count.
     double min_re = 0;
     const bool numeric = search::positive_real_numeric(n, d, &min_re);
@@ -115,7 +115,7 @@ TEST(AdmittanceClass, BiquadraticOptimumIsNeverWorseThanTheLayoutsItContains) {
   int compared = 0;
   for (const search::Candidate& c : layouts.candidates) {
     const GiNaC::symbol s("s");
-    const GiNaC::ex y = search::structure_admittance(c.structure, s).normal();
+    const GiNaC::ex y = realise::structure_admittance(c.structure, s).normal();
     const GiNaC::ex nd = y.numer_denom();
     if (std::max(nd.op(0).degree(s), nd.op(1).degree(s)) > 2 || !c.feasible) continue;
     EXPECT_LE(r.result.J, c.J * (1 + 1e-6)) << c.text << ": class J1 " << r.result.J << ", layout J1 " << c.J;
@@ -126,7 +126,7 @@ TEST(AdmittanceClass, BiquadraticOptimumIsNeverWorseThanTheLayoutsItContains) {
     }
   }
   EXPECT_GE(compared, 8);
-  EXPECT_TRUE(synth::check_positive_real(r.admittance, r.laplace).positive_real);
+  EXPECT_TRUE(realise::check_positive_real(r.admittance, r.laplace).positive_real);
   std::vector<double> n = r.numerator, d = r.denominator;
   EXPECT_TRUE(search::positive_real_numeric(n, d));
   EXPECT_EQ(r.result.best.size(), r.face.numerator.size() + r.face.denominator.size());

@@ -1,10 +1,13 @@
 // A user's program: derive a network given as a string, compile it at run time, compute its exact
-// stationary RMS, and check it against the closed form of this one-degree-of-freedom case.
+// stationary RMS, and check it against the closed form of this one-degree-of-freedom case; then
+// realise an admittance (isd::realise) and derive the realisation's admittance back.
 #include "isd/codegen/emit.h"
 #include "isd/codegen/loader.h"
+#include "isd/realise/synthesis.h"
 #include "isd/sim/analysis.h"
 #include "isd/synth/derive.h"
 #include "isd/synth/network.h"
+#include "isd/synth/parse_admittance.h"
 
 #include <cmath>
 #include <cstdio>
@@ -39,5 +42,15 @@ int main() {
   const double exact = std::sqrt(b0 * b0 * a2 / (2 * a0 * (a1 * a2 - a0 * a3)));
   const double rel = std::fabs(r.rms[0] / exact - 1);
   std::printf("consumer: RMS X = %.12g m, closed form %.12g m, relative difference %.2e\n", r.rms[0], exact, rel);
-  return rel < 1e-9 ? 0 : 1;
+  if (!(rel < 1e-9)) return 1;
+
+  // The strut k ∥ (c — b) from its admittance, and its network's admittance by the derivation.
+  const GiNaC::symbol s("s");
+  const GiNaC::ex y = isd::synth::parse_admittance("2/s + 3*5*s/(3*s + 5)", {}, s);
+  const isd::realise::Realisation strut = isd::realise::synthesize(y, s, isd::realise::SynthesisMethod::Auto);
+  const isd::synth::Network one_port = isd::realise::realisation_network(strut);
+  const bool back = (isd::synth::admittance(one_port, strut.port_a, strut.port_b, s) - y).normal().is_zero();
+  std::printf("consumer: %s realisation in %zu elements, %s\n", strut.method.c_str(), strut.elements.size(),
+              back ? "its admittance is Y" : "its admittance is NOT Y");
+  return back && strut.elements.size() == 3 ? 0 : 1;
 }

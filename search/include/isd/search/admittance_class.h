@@ -13,7 +13,7 @@
 
 #include "isd/model.hpp"
 #include "isd/optim/optimize.h"
-#include "isd/search/structures.h"
+#include "isd/realise/structures.h"
 #include "isd/sim/road.h"
 #include "isd/synth/network.h"
 
@@ -50,11 +50,10 @@ std::vector<ClassFace> class_faces(AdmittanceClass c);
 /// A(x) = Re N(jω)·D(−jω) ≥ 0 for all x = ω² ≥ 0 (A has degree ≤ 3 in x: its minimum over x ≥ 0 is at
 /// x = 0 or at a root of the quadratic A′, so it is found exactly up to rounding, not by sampling).
 /// For a biquadratic this is (√(n2 d0) − √(n0 d2))² ≤ n1 d1. `min_real_part` gets min A(x).
-bool positive_real_numeric(const std::vector<double>& n, const std::vector<double>& d,
-                           double* min_real_part = nullptr);
+bool positive_real_numeric(const std::vector<double>& n, const std::vector<double>& d, double* min_real_part = nullptr);
 
 struct ClassOptions {
-  KindBounds bounds;  ///< element kinds' ranges: the coefficient ranges derive from them (docs/search.md)
+  realise::KindBounds bounds;  ///< element kinds' ranges: the coefficient ranges derive from them (docs/search.md)
   double time_lo_s = 1e-3, time_hi_s = 10;  ///< range of a denominator time constant
   sim::RoadSpec road;
   optim::GaOptions ga;
@@ -73,7 +72,7 @@ struct ClassResult {
   std::vector<double> denominator;  ///< (zeros outside the face; the normalised one is 1)
   GiNaC::symbol laplace{"s"};       ///< the s of `admittance`
   GiNaC::ex admittance;             ///< exact rational Y of the optimum, checked positive real exactly
-  std::string admittance_text;      ///< synth::rational_string of it
+  std::string admittance_text;      ///< realise::rational_string of it
   std::string note;                 ///< how the exact Y was obtained from the floating optimum
   optim::OptimizeResult result;     ///< of the best face; best = the coefficients SLOT.n0 … SLOT.d3
   size_t faces = 0, faces_feasible = 0;

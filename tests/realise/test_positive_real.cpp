@@ -1,9 +1,10 @@
-// The exact positive-real test (synth/positive_real.h): the known answers, each way a function
+// The exact positive-real test (isd/realise/positive_real.h): the known answers, each way a function
 // can fail, regularity of biquadratics, and the property that every random network of positive
 // springs, dampers and inerters has a positive-real admittance.
+#include "isd/synth/parse_admittance.h"
 #include "isd/synth/derive.h"
 #include "isd/synth/network.h"
-#include "isd/synth/positive_real.h"
+#include "isd/realise/positive_real.h"
 
 #include <gtest/gtest.h>
 
@@ -12,9 +13,9 @@
 
 namespace {
 
-using isd::synth::check_positive_real;
+using isd::realise::check_positive_real;
+using isd::realise::PositiveRealReport;
 using isd::synth::parse_admittance;
-using isd::synth::PositiveRealReport;
 
 PositiveRealReport pr(const std::string& text) {
   GiNaC::symbol s("s");
@@ -95,13 +96,13 @@ TEST(PositiveReal, ParseAdmittanceSetsAndErrors) {
 
 TEST(PositiveReal, RationalStringIsCanonical) {
   GiNaC::symbol s("s");
-  EXPECT_EQ(isd::synth::rational_string(parse_admittance("(4*s^2 + 3*s + 1/6)/(s^2 + 2*s/3)", {}, s), s),
+  EXPECT_EQ(isd::realise::rational_string(parse_admittance("(4*s^2 + 3*s + 1/6)/(s^2 + 2*s/3)", {}, s), s),
             "(24*s^2+18*s+1)/(6*s^2+4*s)");
-  EXPECT_EQ(isd::synth::rational_string(parse_admittance("2*s - 1", {}, s), s), "2*s-1");
-  EXPECT_EQ(isd::synth::rational_string(parse_admittance("1/4", {}, s), s), "1/4");
+  EXPECT_EQ(isd::realise::rational_string(parse_admittance("2*s - 1", {}, s), s), "2*s-1");
+  EXPECT_EQ(isd::realise::rational_string(parse_admittance("1/4", {}, s), s), "1/4");
   // With parameters: descending powers of s, coefficients in synth's canonical order.
   GiNaC::symbol k("k"), b("b"), c("c");
-  EXPECT_EQ(isd::synth::rational_string(k / s + b * c * s / (b * s + c), s), "(b*c*s^2+b*k*s+c*k)/(b*s^2+c*s)");
+  EXPECT_EQ(isd::realise::rational_string(k / s + b * c * s / (b * s + c), s), "(b*c*s^2+b*k*s+c*k)/(b*s^2+c*s)");
 }
 
 // Every network of positive springs, dampers and inerters is positive real: random networks of up to

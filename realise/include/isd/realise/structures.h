@@ -1,4 +1,4 @@
-// isd/search/structures.h — the candidates of a structure search: series–parallel one-ports of
+// isd/realise/structures.h — the candidates of a structure search: series–parallel one-ports of
 // springs, dampers and inerters within a budget of parts, their readable form, admittance and
 // network file, and the removal of structures whose admittance families coincide
 // (docs/search.md).
@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace isd::search {
+namespace isd::realise {
 
 /// A series–parallel one-port. Leaves are elements; a Series or Parallel node has two or more parts,
 /// none of its own kind (nested series are one series), in canonical order — so two structures are
@@ -75,4 +75,4 @@ struct Distinct {
 };
 Distinct distinct_by_admittance(const std::vector<Structure>& candidates, std::uint64_t seed = 1);
 
-}  // namespace isd::search
+}  // namespace isd::realise

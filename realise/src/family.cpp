@@ -9,7 +9,7 @@
 #include <stdexcept>
 #include <tuple>
 
-namespace isd::search::detail {
+namespace isd::realise::family_fit {
 namespace {
 
 Poly to_poly(const GiNaC::ex& e, const std::vector<GiNaC::symbol>& syms) {
@@ -121,4 +121,4 @@ double fit_family(const Family& f, const std::vector<double>& target, std::mt199
   return best_cost;
 }
 
-}  // namespace isd::search::detail
+}  // namespace isd::realise::family_fit

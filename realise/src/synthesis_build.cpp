@@ -1,4 +1,4 @@
-// synth/src/synthesis_build.cpp — elements, their placement, partial fractions, the independent check
+// realise/src/synthesis_build.cpp — elements, their placement, partial fractions, the independent check
 // of a realisation and its network file (synthesis.h, synthesis_internal.h).
 #include "isd/synth/derive.h"
 #include "synthesis_internal.h"
@@ -7,7 +7,7 @@
 #include <map>
 #include <sstream>
 
-namespace isd::synth {
+namespace isd::realise {
 
 using GiNaC::ex;
 using GiNaC::numeric;
@@ -182,7 +182,7 @@ int Realisation::count(const std::string& kind) const {
   return n;
 }
 
-std::string value_text(const ex& v) { return canonical_string(v); }
+std::string value_text(const ex& v) { return synth::canonical_string(v); }
 
 ex realisation_admittance(const Realisation& r, const GiNaC::symbol& s) {
   // Modified nodal analysis: unknown velocities of every node but port_b (the reference), and for
@@ -238,8 +238,8 @@ ex realisation_admittance(const Realisation& r, const GiNaC::symbol& s) {
   return (1 / z).normal();
 }
 
-Network realisation_network(const Realisation& r) {
-  Network net;
+synth::Network realisation_network(const Realisation& r) {
+  synth::Network net;
   net.name = "synthesised";
   net.file = "<synthesised>";
   net.port_a = r.port_a;
@@ -251,14 +251,14 @@ Network realisation_network(const Realisation& r) {
   add_node(r.port_b);
   for (const auto& e : r.elements) {
     if (e.kind == "lever") throw std::invalid_argument("realisation_network: a realisation with a lever");
-    Element el;
+    synth::Element el;
     el.name = e.name;
     el.a = e.a;
     el.b = e.b;
     el.coefficient = e.value;
-    if (e.kind == "spring") el.kind = ElementKind::Spring, el.law = e.value * net.x;
-    if (e.kind == "damper") el.kind = ElementKind::Damper, el.law = e.value * net.v;
-    if (e.kind == "inerter") el.kind = ElementKind::Inerter, el.law = e.value;
+    if (e.kind == "spring") el.kind = synth::ElementKind::Spring, el.law = e.value * net.x;
+    if (e.kind == "damper") el.kind = synth::ElementKind::Damper, el.law = e.value * net.v;
+    if (e.kind == "inerter") el.kind = synth::ElementKind::Inerter, el.law = e.value;
     net.elements.push_back(el);
     add_node(e.a);
     add_node(e.b);
@@ -286,4 +286,4 @@ std::string realisation_text(const Realisation& r, const std::string& network_na
   return o.str();
 }
 
-}  // namespace isd::synth
+}  // namespace isd::realise

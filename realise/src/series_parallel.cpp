@@ -1,18 +1,18 @@
 // realise_by_structure(): the simplest series–parallel realisation of Y found by enumerating
-// structures and fitting their element values (isd/search/realise.h, docs/synthesis.md).
-#include "isd/search/realise.h"
+// structures and fitting their element values (isd/realise/series_parallel.h, docs/synthesis.md).
+#include "isd/realise/series_parallel.h"
 
 #include "family.h"
 
 #include <algorithm>
 #include <cmath>
-#include <complex>
+#include <cstdio>
 #include <functional>
 #include <limits>
 #include <random>
 #include <stdexcept>
 
-namespace isd::search {
+namespace isd::realise {
 namespace {
 
 using GiNaC::ex;
@@ -48,7 +48,7 @@ ex admittance_at(const Structure& st, const std::vector<ex>& values, const GiNaC
 
 std::string signature_of(const ex& y, const GiNaC::symbol& s) {
   const ex nd = y.numer_denom();
-  return detail::support_signature(nd.op(0).expand(), nd.op(1).expand(), s);
+  return family_fit::support_signature(nd.op(0).expand(), nd.op(1).expand(), s);
 }
 
 /// The first continued-fraction convergent of v with a denominator up to 10⁶ that is within 1e-9
@@ -74,8 +74,8 @@ std::optional<numeric> small_rational(double v) {
 
 /// The realisation's elements: a parallel composition places its parts between the same nodes, a
 /// series one chains them through new internal nodes n1, n2, …
-synth::Realisation build(const Structure& st, const std::vector<ex>& values) {
-  synth::Realisation r;
+Realisation build(const Structure& st, const std::vector<ex>& values) {
+  Realisation r;
   r.method = "series-parallel";
   const std::vector<StructureElement> names = structure_elements(st);
   size_t next = 0;
@@ -101,28 +101,6 @@ synth::Realisation build(const Structure& st, const std::vector<ex>& values) {
   return r;
 }
 
-/// The largest relative difference of the realisation's admittance (an independent nodal analysis)
-/// from Y at 8 fixed complex points.
-double pointwise_error(const synth::Realisation& r, const ex& y, const GiNaC::symbol& s) {
-  const ex got = synth::realisation_admittance(r, s);
-  double worst = 0;
-  for (const auto& pt : {std::complex<double>(0.3, 0.7),
-                         {1.1, -0.4},
-                         {0.05, 2.5},
-                         {3.0, 1.0},
-                         {0.0, 1.7},
-                         {0.7, 0.0},
-                         {10.0, 5.0},
-                         {0.2, 0.2}}) {
-    const ex at = pt.real() + pt.imag() * GiNaC::I;
-    const ex g = GiNaC::evalf(got.subs(s == at)), w = GiNaC::evalf(y.subs(s == at));
-    const double d = GiNaC::ex_to<numeric>(GiNaC::abs(g - w).evalf()).to_double();
-    const double scale = GiNaC::ex_to<numeric>(GiNaC::abs(w).evalf()).to_double();
-    worst = std::max(worst, d / std::max(scale, 1e-300));
-  }
-  return worst;
-}
-
 struct Target {
   std::string signature;
   std::vector<double> coeff;  ///< normalised, in family_of's order (the support, numerator first)
@@ -137,7 +115,7 @@ Target target_of(const ex& y, const GiNaC::symbol& s) {
         throw std::invalid_argument(
             "realise_by_structure: Y is not a rational function of s with numeric coefficients");
   Target t;
-  t.signature = detail::support_signature(num, den, s);
+  t.signature = family_fit::support_signature(num, den, s);
   const ex lead = den.coeff(s, den.degree(s));
   for (const ex& p : {num, den})
     for (int k = 0; k <= p.degree(s); ++k) {
@@ -151,11 +129,11 @@ Target target_of(const ex& y, const GiNaC::symbol& s) {
 std::optional<StructureRealisation> try_structure(const Structure& st, const Target& target, const ex& y,
                                                   const GiNaC::symbol& s, const RealiseOptions& o,
                                                   std::mt19937_64& rng) {
-  const detail::Family f = detail::family_of(st);
+  const family_fit::Family f = family_fit::family_of(st);
   if (f.signature != target.signature) return std::nullopt;  // the generic test said so; be safe
   std::vector<double> logp;
   const double tol = o.tolerance;
-  const double cost = detail::fit_family(f, target.coeff, rng, o.starts, logp, 1e-26);
+  const double cost = family_fit::fit_family(f, target.coeff, rng, o.starts, logp, 1e-26);
   if (!(cost <= 0.5 * tol * tol)) return std::nullopt;
   std::vector<double> p(logp.size());
   for (size_t i = 0; i < p.size(); ++i) p[i] = std::exp(logp[i]);
@@ -164,19 +142,19 @@ std::optional<StructureRealisation> try_structure(const Structure& st, const Tar
   for (double v : p)
     if (auto q = small_rational(v)) exact.push_back(*q);
   if (exact.size() == p.size()) {
-    synth::Realisation r = build(st, exact);
-    if ((synth::realisation_admittance(r, s) - y).normal().is_zero()) {
+    Realisation r = build(st, exact);
+    if (check_realisation(r, y, s).symbolic) {
       r.check = "symbolic";
       return StructureRealisation{st, std::move(r), true, 0};
     }
   }
   std::vector<ex> floating;
   for (double v : p) floating.push_back(numeric(v));
-  synth::Realisation r = build(st, floating);
+  Realisation r = build(st, floating);
   const std::vector<double> got = f.normalised(logp);
   double worst = 0;
   for (size_t j = 0; j < got.size(); ++j) worst = std::max(worst, std::abs(got[j] / target.coeff[j] - 1));
-  const double points = pointwise_error(r, y, s);
+  const double points = check_realisation(r, y, s).relative_error;
   if (!(worst <= tol) || !(points <= 100 * tol)) return std::nullopt;
   char buf[200];
   std::snprintf(buf, sizeof buf,
@@ -185,6 +163,8 @@ std::optional<StructureRealisation> try_structure(const Structure& st, const Tar
                 worst, tol, points);
   r.check = buf;
   r.notes.push_back("the element values are floating-point numbers (a numerical fit), not exact");
+  r.exact_values = false;
+  r.max_relative_error = worst;
   return StructureRealisation{st, std::move(r), false, worst};
 }
 
@@ -225,8 +205,9 @@ RealiseResult realise_by_structure(const ex& y_in, const GiNaC::symbol& s, const
                   "), the fewest elements found among the series-parallel structures within " + budget + " (" + counts +
                   ")";
     out.found->realisation.why = out.summary;
+    out.found->realisation.structure = structure_text(out.found->structure);
   }
   return out;
 }
 
-}  // namespace isd::search
+}  // namespace isd::realise

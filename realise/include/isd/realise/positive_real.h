@@ -1,4 +1,4 @@
-// isd/synth/positive_real.h — is an admittance Y(s) = F/v realisable by springs, dampers and inerters?
+// isd/realise/positive_real.h — is an admittance Y(s) = F/v realisable by springs, dampers and inerters?
 //
 // A one-port of positive springs (Y = k/s), dampers (c) and inerters (b·s) — with levers too — has a
 // positive-real admittance, and by Bott–Duffin every positive-real rational function is such an
@@ -18,7 +18,7 @@
 #include <utility>
 #include <vector>
 
-namespace isd::synth {
+namespace isd::realise {
 
 struct PositiveRealReport {
   bool positive_real = false;
@@ -40,16 +40,10 @@ struct PositiveRealReport {
 /// Throws std::invalid_argument when Y is not such a function (a symbol left, sqrt(2), …).
 PositiveRealReport check_positive_real(const GiNaC::ex& y, const GiNaC::symbol& s);
 
-/// Parses `--admittance EXPR`: arithmetic over numbers, `s` and the names given values in `sets`
-/// (NAME → VALUE text, each VALUE a number or arithmetic of numbers). Decimals become exact rationals
-/// (0.1 = 1/10). Throws synth::Error ("--admittance:1:COL: error: …") for bad text or an unknown name.
-GiNaC::ex parse_admittance(const std::string& text, const std::vector<std::pair<std::string, std::string>>& sets,
-                           const GiNaC::symbol& s);
-
 /// Y as "(numerator)/(denominator)" in descending powers of s with integer coefficients whose
 /// denominator has a positive leading coefficient and content 1, e.g. "(s^2+4*s+3)/(s^2+2*s)".
 /// With symbolic coefficients (parameters): descending powers of s, each coefficient in synth's
 /// canonical print order, e.g. "(b*c*s^2+c*k*s+...)"; a constant denominator prints as a polynomial.
 std::string rational_string(const GiNaC::ex& y, const GiNaC::symbol& s);
 
-}  // namespace isd::synth
+}  // namespace isd::realise

@@ -1,4 +1,4 @@
-// synth/src/synthesis_bd2.cpp — Bott–Duffin on a biquadratic whose real-part minimum is irrational.
+// realise/src/synthesis_bd2.cpp — Bott–Duffin on a biquadratic whose real-part minimum is irrational.
 //
 // The minimum m of Re F(jω) of a biquadratic lies at a root x* = ω² of the quadratic a'b − ab'; when
 // that root is irrational, x* and m lie in ℚ(√Δ), Δ its discriminant. F − m is then a biquadratic
@@ -6,14 +6,14 @@
 // N(k) − L·k·D(k) has the factor k² + x*, so Richards' k is rational in its coefficients, and R has
 // the common factor s − k cancelled exactly. Numbers p + q√Δ are kept as pairs of rationals, so
 // every value is exact and printed as `p+q*sqrt(Δ)`.
-#include "isd/synth/positive_real.h"
+#include "isd/realise/positive_real.h"
 #include "synthesis_internal.h"
 
 #include <cmath>
 #include <optional>
 #include <sstream>
 
-namespace isd::synth::detail {
+namespace isd::realise::detail {
 
 using GiNaC::ex;
 using GiNaC::numeric;
@@ -197,4 +197,4 @@ bool bott_duffin_irrational_biquadratic(Builder& b, const Rational& f, Form form
   return true;
 }
 
-}  // namespace isd::synth::detail
+}  // namespace isd::realise::detail

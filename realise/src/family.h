@@ -1,9 +1,9 @@
-// family.h — internal to isd_search: a structure's admittance as a map from its element values to
+// family.h — internal to isd_realise: a structure's admittance as a map from its element values to
 // the normalised coefficients of Y, and the numerical fit of element values to given coefficients.
 // Shared by the de-duplication (families.cpp) and the realisation by structure (realise.cpp).
 #pragma once
 
-#include "isd/search/structures.h"
+#include "isd/realise/structures.h"
 
 #include <ginac/ginac.h>
 
@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-namespace isd::search::detail {
+namespace isd::realise::family_fit {
 
 /// A polynomial in the element values: Σ c·Π p_i^e_i, evaluated at log p (so p stays positive).
 struct Poly {
@@ -63,4 +63,4 @@ Family family_of(const Structure& s);
 double fit_family(const Family& f, const std::vector<double>& target, std::mt19937_64& rng, int starts,
                   std::vector<double>& best, double good_enough = 1e-18);
 
-}  // namespace isd::search::detail
+}  // namespace isd::realise::family_fit

@@ -1,4 +1,4 @@
-// synth/src/poly.h — exact univariate polynomials over the rationals (internal to synth).
+// realise/src/poly.h — exact univariate polynomials over the rationals (internal to isd_realise).
 //
 // Positive-realness and the synthesis methods need exact polynomial arithmetic in one variable
 // (Euclid, Sturm sequences, square-free parts, remainders modulo a factor). GiNaC's `ex` can do it,
@@ -12,7 +12,7 @@
 #include <utility>
 #include <vector>
 
-namespace isd::synth::detail {
+namespace isd::realise::detail {
 
 /// c[i] is the coefficient of x^i; no trailing zeros (the zero polynomial is empty).
 struct Poly {
@@ -83,4 +83,4 @@ Rational rational_from_ex(const GiNaC::ex& e, const GiNaC::symbol& s, const std:
 /// denominator). Defined in positive_real.cpp.
 std::pair<Poly, Poly> real_part_on_axis(const Rational& y);
 
-}  // namespace isd::synth::detail
+}  // namespace isd::realise::detail

@@ -1,4 +1,4 @@
-// synth/src/synthesis_internal.h — the pieces the synthesis methods are built from (internal).
+// realise/src/synthesis_internal.h — the pieces the synthesis methods are built from (internal).
 //
 // A function F is realised either as an admittance (Form::Y: its terms are connected in parallel
 // between the two terminals) or as an impedance (Form::Z = 1/Y: its terms in series). A method splits
@@ -6,14 +6,14 @@
 // them in the form's way.
 #pragma once
 
-#include "isd/synth/synthesis.h"
+#include "isd/realise/synthesis.h"
 #include "poly.h"
 
 #include <functional>
 #include <string>
 #include <vector>
 
-namespace isd::synth::detail {
+namespace isd::realise::detail {
 
 enum class Form { Y, Z };
 inline Form flip(Form f) { return f == Form::Y ? Form::Z : Form::Y; }
@@ -65,8 +65,12 @@ std::vector<std::pair<Poly, int>> factor_rational(const Poly& p);
 bool bott_duffin_irrational_biquadratic(Builder& b, const Rational& f, Form form, const std::string& p,
                                         const std::string& q, std::vector<std::string>& notes);
 
+/// synthesize() without the structure search: the positive-real and degree tests, then method m (auto:
+/// the lever-free closed-form method with the fewest elements), checked against Y (synthesis.cpp).
+Realisation synthesize_closed_form(const GiNaC::ex& y, const GiNaC::symbol& s, SynthesisMethod m);
+
 Rational times_s(const Rational& f);   ///< s·F
 Rational divide_s(const Rational& f);  ///< F/s
 Rational scaled(const GiNaC::numeric& k, const Rational& f);
 
-}  // namespace isd::synth::detail
+}  // namespace isd::realise::detail

@@ -1,7 +1,6 @@
-// synth/src/positive_real.cpp — the exact positive-real test of an admittance (positive_real.h).
-#include "isd/synth/positive_real.h"
+// realise/src/positive_real.cpp — the exact positive-real test of an admittance (positive_real.h).
+#include "isd/realise/positive_real.h"
 
-#include "expression.h"
 #include "isd/synth/derive.h"
 #include "isd/synth/network.h"
 #include "poly.h"
@@ -13,7 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace isd::synth {
+namespace isd::realise {
 
 using detail::Poly;
 using GiNaC::numeric;
@@ -217,37 +216,6 @@ PositiveRealReport check_positive_real(const GiNaC::ex& y_ex, const GiNaC::symbo
   return rep;
 }
 
-GiNaC::ex parse_admittance(const std::string& text, const std::vector<std::pair<std::string, std::string>>& sets,
-                           const GiNaC::symbol& s) {
-  std::map<std::string, GiNaC::symbol> names{{"s", s}};
-  GiNaC::exmap values;
-  for (const auto& [name, value] : sets) {
-    if (name == "s") throw Error({"--set", 0, 0}, "'s' is the Laplace variable of --admittance, not a parameter");
-    detail::ExprEnv env;
-    env.context = detail::ExprContext::Number;
-    env.file = "--set " + name;
-    env.line = 1;
-    env.column = 1;
-    const GiNaC::ex v = detail::parse_expression(value, env);
-    GiNaC::symbol p(name);
-    names.emplace(name, p);
-    values[p] = v;
-  }
-  detail::ExprEnv env;
-  env.context = detail::ExprContext::Coefficient;
-  env.file = "--admittance";
-  env.line = 1;
-  env.column = 1;
-  env.params = &names;
-  try {
-    return detail::parse_expression(text, env).subs(values);
-  } catch (const Error& e) {
-    if (e.message().rfind("unknown parameter", 0) == 0)
-      throw Error(e.loc(), e.message() + " (--admittance may use s and the names given values with --set)");
-    throw;
-  }
-}
-
 namespace {
 /// Coefficients in descending powers of s with symbolic coefficients: "(b*c)*s^2+(c*k)*s+k*c".
 std::string symbolic_rational_string(const GiNaC::ex& y, const GiNaC::symbol& s) {
@@ -259,7 +227,7 @@ std::string symbolic_rational_string(const GiNaC::ex& y, const GiNaC::symbol& s)
     if (GiNaC::is_a<GiNaC::symbol>(*it) && !it->is_equal(s))
       others.emplace(GiNaC::ex_to<GiNaC::symbol>(*it).get_name(), GiNaC::ex_to<GiNaC::symbol>(*it));
   for (const auto& [name, sym] : others) vars.push_back(sym);
-  const auto canonical = canonical_fraction(y, vars);
+  const auto canonical = synth::canonical_fraction(y, vars);
   const GiNaC::ex nd =
       canonical ? GiNaC::ex(GiNaC::lst{canonical->first, canonical->second}) : y.normal().numer_denom();
   auto text = [&](const GiNaC::ex& p_in) {
@@ -268,7 +236,7 @@ std::string symbolic_rational_string(const GiNaC::ex& y, const GiNaC::symbol& s)
     for (int i = p.degree(s); i >= std::max(0, p.ldegree(s)); --i) {
       const GiNaC::ex c = p.coeff(s, i);
       if (c.is_zero()) continue;
-      std::string ct = canonical_string(c);
+      std::string ct = synth::canonical_string(c);
       const bool neg = !ct.empty() && ct[0] == '-' && !GiNaC::is_a<GiNaC::add>(c);
       if (neg) ct = ct.substr(1);
       if (GiNaC::is_a<GiNaC::add>(c)) ct = "(" + ct + ")";
@@ -321,4 +289,4 @@ std::string rational_string(const GiNaC::ex& y_ex, const GiNaC::symbol& s) {
   return "(" + text(y.num) + ")/(" + text(y.den) + ")";
 }
 
-}  // namespace isd::synth
+}  // namespace isd::realise

@@ -1,11 +1,12 @@
 // realise_by_structure() (#17, series-parallel by structure search): known answers, seeded random
 // positive-real biquadratics realised with positive values and checked, and the message when no
 // structure within the budget realises Y.
-#include "isd/search/realise.h"
+#include "isd/synth/parse_admittance.h"
+#include "isd/realise/series_parallel.h"
 #include "isd/synth/derive.h"
 #include "isd/synth/network.h"
-#include "isd/synth/positive_real.h"
-#include "isd/synth/synthesis.h"
+#include "isd/realise/positive_real.h"
+#include "isd/realise/synthesis.h"
 
 #include <gtest/gtest.h>
 
@@ -16,8 +17,8 @@ namespace {
 
 using GiNaC::ex;
 using GiNaC::numeric;
-using isd::search::realise_by_structure;
-using isd::search::RealiseOptions;
+using isd::realise::realise_by_structure;
+using isd::realise::RealiseOptions;
 
 ex parse(const std::string& text, const GiNaC::symbol& s) { return isd::synth::parse_admittance(text, {}, s); }
 
@@ -28,27 +29,27 @@ TEST(RealiseByStructure, SeriesIsdStrutIsThreeElementsExact) {
   ASSERT_TRUE(r.found) << r.summary;
   EXPECT_TRUE(r.found->exact);
   EXPECT_EQ(r.found->structure.elements(), 3);
-  EXPECT_EQ(isd::search::structure_text(r.found->structure), "k ∥ (c — b)");
-  EXPECT_TRUE((isd::synth::realisation_admittance(r.found->realisation, s) - y).normal().is_zero());
+  EXPECT_EQ(isd::realise::structure_text(r.found->structure), "k ∥ (c — b)");
+  EXPECT_TRUE((isd::realise::realisation_admittance(r.found->realisation, s) - y).normal().is_zero());
 }
 
-// A non-regular biquadratic that no method of synth realises in fewer than five elements (cauer2
+// A non-regular biquadratic that no closed-form method realises in fewer than five elements (cauer2
 // 5, bott-duffin 9; the reductions stop at a minimum function): the search finds the four-element
-// (k ∥ c) — (c ∥ b), exactly.
+// (k ∥ c) — (c ∥ b), exactly, and synthesize(auto) returns it.
 TEST(RealiseByStructure, NonRegularBiquadraticInFourElements) {
   const GiNaC::symbol s("s");
   const ex y = parse("(1225*s^2+1392*s+320)/(1960*s^2+3000*s+448)", s);
-  const auto pr = isd::synth::check_positive_real(y, s);
+  const auto pr = isd::realise::check_positive_real(y, s);
   ASSERT_TRUE(pr.positive_real);
   ASSERT_TRUE(pr.regular.has_value());
   EXPECT_FALSE(*pr.regular);
-  EXPECT_EQ(isd::synth::synthesize(y, s, isd::synth::SynthesisMethod::Auto).elements.size(), 5u);
+  EXPECT_EQ(isd::realise::synthesize(y, s, isd::realise::SynthesisMethod::Auto, {0}).elements.size(), 5u);
   const auto r = realise_by_structure(y, s);
   ASSERT_TRUE(r.found) << r.summary;
   EXPECT_TRUE(r.found->exact);
-  EXPECT_EQ(isd::search::structure_text(r.found->structure), "(k ∥ c) — (c ∥ b)");
+  EXPECT_EQ(isd::realise::structure_text(r.found->structure), "(k ∥ c) — (c ∥ b)");
   EXPECT_EQ(r.found->realisation.count("damper"), 2);
-  EXPECT_TRUE((isd::synth::realisation_admittance(r.found->realisation, s) - y).normal().is_zero());
+  EXPECT_TRUE((isd::realise::realisation_admittance(r.found->realisation, s) - y).normal().is_zero());
 }
 
 // A bicubic from (k ∥ c) — (c ∥ (k — b)) with k = 3, c = 2, c = 3, k = 5, b = 2: the reductions stop
@@ -56,12 +57,12 @@ TEST(RealiseByStructure, NonRegularBiquadraticInFourElements) {
 TEST(RealiseByStructure, BicubicInFiveElementsWhereBottDuffinNeedsEleven) {
   const GiNaC::symbol s("s");
   const ex y = parse("(4*s^3+66*s^2+100*s+15)/(14*s^3+48*s^2+35*s+45)", s);
-  EXPECT_EQ(isd::synth::synthesize(y, s, isd::synth::SynthesisMethod::Auto).elements.size(), 11u);
+  EXPECT_EQ(isd::realise::synthesize(y, s, isd::realise::SynthesisMethod::Auto, {0}).elements.size(), 11u);
   const auto r = realise_by_structure(y, s);
   ASSERT_TRUE(r.found) << r.summary;
   EXPECT_TRUE(r.found->exact);
   EXPECT_EQ(r.found->structure.elements(), 5);
-  EXPECT_TRUE((isd::synth::realisation_admittance(r.found->realisation, s) - y).normal().is_zero());
+  EXPECT_TRUE((isd::realise::realisation_admittance(r.found->realisation, s) - y).normal().is_zero());
 }
 
 // The minimum biquadratic (s² + s + 1)/(s² + s + 4): Bott–Duffin needs 8 elements, and no
@@ -95,8 +96,8 @@ TEST(RealiseByStructure, PerKindBudgetIsRespected) {
 
 /// The admittance of an in-memory network with the realisation's values, through synth::admittance
 /// (the derivation `isd derive` uses), numerically at a few points against Y.
-double derive_error(const isd::synth::Realisation& r, const ex& y, const GiNaC::symbol& s) {
-  const isd::synth::Network net = isd::synth::realisation_network(r);
+double derive_error(const isd::realise::Realisation& r, const ex& y, const GiNaC::symbol& s) {
+  const isd::synth::Network net = isd::realise::realisation_network(r);
   const ex got = isd::synth::admittance(net, r.port_a, r.port_b, s);
   double worst = 0;
   for (double w : {0.1, 0.7, 1.3, 4.0, 20.0}) {
@@ -114,8 +115,8 @@ double derive_error(const isd::synth::Realisation& r, const ex& y, const GiNaC::
 // values are floating).
 TEST(RealiseByStructure, RandomBiquadraticsRoundTrip) {
   const GiNaC::symbol s("s");
-  std::vector<isd::search::Structure> pool;
-  for (const auto& st : isd::search::series_parallel_structures({5, -1, -1, -1}))
+  std::vector<isd::realise::Structure> pool;
+  for (const auto& st : isd::realise::series_parallel_structures({5, -1, -1, -1}))
     if (st.elements() >= 4) pool.push_back(st);
   std::mt19937_64 rng(17);
   std::uniform_int_distribution<int> v(1, 9);
@@ -124,7 +125,7 @@ TEST(RealiseByStructure, RandomBiquadraticsRoundTrip) {
   while (done < 100 && ++tries < 20000) {
     const auto& st = pool[pick(rng)];
     std::vector<GiNaC::symbol> syms;
-    const ex ys = isd::search::structure_admittance(st, s, &syms);
+    const ex ys = isd::realise::structure_admittance(st, s, &syms);
     GiNaC::exmap m;
     for (const auto& x : syms) m[x] = numeric(v(rng)) / numeric(v(rng));
     const ex y = ys.subs(m).normal();
@@ -133,7 +134,7 @@ TEST(RealiseByStructure, RandomBiquadraticsRoundTrip) {
     RealiseOptions o;
     o.budget.max_elements = st.elements();
     const auto r = realise_by_structure(y, s, o);
-    ASSERT_TRUE(r.found) << isd::search::structure_text(st) << ": " << isd::synth::rational_string(y, s) << ": "
+    ASSERT_TRUE(r.found) << isd::realise::structure_text(st) << ": " << isd::realise::rational_string(y, s) << ": "
                          << r.summary;
     const auto& got = r.found->realisation;
     EXPECT_LE(r.found->structure.elements(), st.elements());
@@ -141,14 +142,14 @@ TEST(RealiseByStructure, RandomBiquadraticsRoundTrip) {
     for (const auto& e : got.elements) EXPECT_GT(GiNaC::ex_to<numeric>(GiNaC::evalf(e.value)).to_double(), 0);
     if (r.found->exact) {
       ++exact;
-      EXPECT_TRUE((isd::synth::realisation_admittance(got, s) - y).normal().is_zero());
+      EXPECT_TRUE((isd::realise::realisation_admittance(got, s) - y).normal().is_zero());
       EXPECT_EQ(got.check, "symbolic");
     } else {
       ++floating;
       EXPECT_LE(r.found->max_relative_error, o.tolerance);
       EXPECT_NE(got.check.find("floating"), std::string::npos);
     }
-    EXPECT_LT(derive_error(got, y, s), 1e-7) << isd::synth::rational_string(y, s);
+    EXPECT_LT(derive_error(got, y, s), 1e-7) << isd::realise::rational_string(y, s);
     ++done;
   }
   EXPECT_EQ(done, 100);

@@ -1,11 +1,11 @@
-// synth/src/poly.cpp — exact univariate polynomials over the rationals (see poly.h).
+// realise/src/poly.cpp — exact univariate polynomials over the rationals (see poly.h).
 #include "poly.h"
 
 #include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
-namespace isd::synth::detail {
+namespace isd::realise::detail {
 
 using GiNaC::numeric;
 
@@ -311,4 +311,4 @@ Rational rational_from_ex(const GiNaC::ex& e, const GiNaC::symbol& s, const std:
   return Rational::make(poly_from_ex(nd.op(0), s, what), poly_from_ex(nd.op(1), s, what));
 }
 
-}  // namespace isd::synth::detail
+}  // namespace isd::realise::detail

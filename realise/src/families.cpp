@@ -1,5 +1,5 @@
 // distinct_by_admittance(): structures with the same admittance family are one candidate
-// (isd/search/structures.h, docs/search.md "De-duplication").
+// (isd/realise/structures.h, docs/search.md "De-duplication").
 //
 // Y(s; p) = N(s; p)/D(s; p) in lowest terms (GiNaC's normal form: the gcd is cancelled exactly, for
 // symbolic p). Two structures have the same family when the sets { Y(·; p) : p > 0 } coincide. The
@@ -14,7 +14,7 @@
 //     normalised coefficients c_j/c_ref; the fit must reproduce them to 1e-9 relative. A family
 //     reached only in a limit (an element value → 0 or ∞) is not contained: p > 0 is finite.
 #include "family.h"
-#include "isd/search/structures.h"
+#include "isd/realise/structures.h"
 
 #include <Eigen/SVD>
 
@@ -23,12 +23,12 @@
 #include <random>
 #include <stdexcept>
 
-namespace isd::search {
+namespace isd::realise {
 namespace {
 
-using detail::Family;
-using detail::family_of;
-using detail::fit_family;
+using family_fit::Family;
+using family_fit::family_of;
+using family_fit::fit_family;
 
 /// The family's dimension: the rank of d(normalised coefficients)/d(log p) at a seeded point, by
 /// central differences (the rank gap of these polynomial maps is many orders above the 1e-6 cut).
@@ -99,4 +99,4 @@ Distinct distinct_by_admittance(const std::vector<Structure>& candidates, std::u
   return out;
 }
 
-}  // namespace isd::search
+}  // namespace isd::realise

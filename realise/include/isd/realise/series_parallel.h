@@ -1,4 +1,4 @@
-// isd/search/realise.h — realisation by structure: the simplest series–parallel network of
+// isd/realise/series_parallel.h — realisation by structure: the simplest series–parallel network of
 // springs, dampers and inerters (no lever) whose admittance is a given Y(s), found by enumerating
 // the structures within a budget and solving for their element values (docs/synthesis.md,
 // "Realisation by structure search").
@@ -8,12 +8,13 @@
 // generic element values). Its element values p > 0 are then fitted (Ceres, in log p, seeded starts) to Y's
 // coefficients normalised by the denominator's leading one. A fit whose values are rationals that reproduce Y
 // symbolically is exact; otherwise the values are floating and the realisation is accepted only
-// when every normalised coefficient is reproduced to the relative tolerance and an independent
-// nodal analysis agrees at 8 complex points.
+// when every normalised coefficient is reproduced to the relative tolerance and the one check of a
+// realisation (check_realisation(), isd/realise/synthesis.h) agrees to 100 times that tolerance.
+// synthesize() (auto, series-parallel) calls this search; call it directly for its counts.
 #pragma once
 
-#include "isd/search/structures.h"
-#include "isd/synth/synthesis.h"
+#include "isd/realise/structures.h"
+#include "isd/realise/synthesis.h"
 
 #include <ginac/ginac.h>
 
@@ -21,7 +22,7 @@
 #include <optional>
 #include <string>
 
-namespace isd::search {
+namespace isd::realise {
 
 struct RealiseOptions {
   Budget budget{6, -1, -1, -1};  ///< at most 6 elements of any kind
@@ -32,9 +33,9 @@ struct RealiseOptions {
 
 struct StructureRealisation {
   Structure structure;
-  synth::Realisation realisation;  ///< method "series-parallel"; elements named as structure_elements()
-  bool exact = false;              ///< rational values, checked symbolically; else floating
-  double max_relative_error = 0;   ///< of the normalised coefficients (0 when exact)
+  realise::Realisation realisation;  ///< method "series-parallel"; elements named as structure_elements()
+  bool exact = false;                ///< rational values, checked symbolically; else floating
+  double max_relative_error = 0;     ///< of the normalised coefficients (0 when exact)
 };
 
 struct RealiseResult {
@@ -52,4 +53,4 @@ struct RealiseResult {
 /// function of s with numeric coefficients.
 RealiseResult realise_by_structure(const GiNaC::ex& y, const GiNaC::symbol& s, const RealiseOptions& options = {});
 
-}  // namespace isd::search
+}  // namespace isd::realise

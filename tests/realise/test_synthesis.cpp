@@ -1,9 +1,10 @@
-// Network synthesis (synth/synthesis.h): the issue's known answers (Brune's cycle, lcapy's Foster and
+// Network synthesis (isd/realise/synthesis.h): the issue's known answers (Brune's cycle, lcapy's Foster and
 // Cauer example, the series ISD strut), refusals, and round trips on seeded random positive-real
 // admittances of degree ≤ 3 for every method that applies.
+#include "isd/synth/parse_admittance.h"
 #include "isd/synth/derive.h"
-#include "isd/synth/positive_real.h"
-#include "isd/synth/synthesis.h"
+#include "isd/realise/positive_real.h"
+#include "isd/realise/synthesis.h"
 
 #include <gtest/gtest.h>
 
@@ -14,7 +15,7 @@
 
 namespace {
 
-using namespace isd::synth;
+using namespace isd::realise;
 using GiNaC::ex;
 using GiNaC::numeric;
 
@@ -24,9 +25,12 @@ const GiNaC::symbol& S() {
 }
 ex Y(const std::string& text) { return parse_admittance(text, {}, S()); }
 bool same(const ex& a, const ex& b) { return (a - b).normal().is_zero(); }
+/// These are tests of the closed-form methods: no structure search (test_synthesize.cpp tests the
+/// entry point's choice between them and the search).
+const SynthesisOptions kClosedForm{0};
 
 /// Everything a realisation must satisfy, whatever the method.
-void check_realisation(const Realisation& r, const ex& y, const std::string& ctx) {
+void expect_valid(const Realisation& r, const ex& y, const std::string& ctx) {
   EXPECT_TRUE(same(realisation_admittance(r, S()), y)) << ctx;
   EXPECT_EQ(r.check, "symbolic") << ctx;
   for (const auto& e : r.elements) {
@@ -56,8 +60,8 @@ TEST(Synthesis, KnownAnswerBruneCycleOnTheImpedance) {
   // Brune on the impedance Z = (s²+s+1)/(s²+s+4): L1 = 1/2, L2 = 1/2, C2 = 1, L3 = −1/4, R = 1/4. In the
   // force–current analogy Z is 1/Y of the mechanical network, so Y = (s²+s+4)/(s²+s+1).
   const ex y = Y("(s^2+s+4)/(s^2+s+1)");
-  const Realisation r = synthesize(y, S(), SynthesisMethod::Brune);
-  check_realisation(r, y, "brune");
+  const Realisation r = synthesize(y, S(), SynthesisMethod::Brune, kClosedForm);
+  expect_valid(r, y, "brune");
   EXPECT_EQ(r.count("lever"), 1);
   EXPECT_EQ(r.count("spring"), 1);
   EXPECT_EQ(r.count("inerter"), 1);
@@ -80,22 +84,22 @@ TEST(Synthesis, KnownAnswerBruneCycleOnTheImpedance) {
 
 TEST(Synthesis, KnownAnswerBruneOnTheIssueFunctionAsAdmittance) {
   const ex y = Y("(s^2+s+1)/(s^2+s+4)");
-  const Realisation r = synthesize(y, S(), SynthesisMethod::Brune);
-  check_realisation(r, y, "brune on Y");
+  const Realisation r = synthesize(y, S(), SynthesisMethod::Brune, kClosedForm);
+  expect_valid(r, y, "brune on Y");
   EXPECT_EQ(r.count("lever"), 1);
-  EXPECT_THROW(synthesize(y, S(), SynthesisMethod::SeriesParallel), MethodDoesNotApply);
+  EXPECT_THROW(synthesize(y, S(), SynthesisMethod::SeriesParallel, kClosedForm), MethodDoesNotApply);
 }
 
 TEST(Synthesis, KnownAnswerBottDuffinBiquadraticNoLever) {
   for (const char* t : {"(s^2+s+1)/(s^2+s+4)", "(s^2+s+4)/(s^2+s+1)"}) {
     const ex y = Y(t);
-    const Realisation r = synthesize(y, S(), SynthesisMethod::BottDuffin);
-    check_realisation(r, y, t);
+    const Realisation r = synthesize(y, S(), SynthesisMethod::BottDuffin, kClosedForm);
+    expect_valid(r, y, t);
     // The classical count for a biquadratic minimum function: six reactive elements, two dampers.
     EXPECT_EQ(r.count("spring") + r.count("inerter"), 6) << t;
     EXPECT_EQ(r.count("damper"), 2) << t;
     // auto: no lever, and Bott–Duffin is the only lever-free method that applies here.
-    const Realisation a = synthesize(y, S(), SynthesisMethod::Auto);
+    const Realisation a = synthesize(y, S(), SynthesisMethod::Auto, kClosedForm);
     EXPECT_EQ(a.method, "bott-duffin");
     EXPECT_NE(a.why.find("auto chose bott-duffin"), std::string::npos) << a.why;
   }
@@ -106,32 +110,32 @@ TEST(Synthesis, KnownAnswerLcapyFosterAndCauer) {
   // R 4 + C 4 + (R 1/8 ∥ C 12) (values derived by hand). As a mechanical admittance the same partial fractions are
   // Foster II: damper 4 ∥ spring 1/4 ∥ (spring 1/12 in series with damper 1/8).
   const ex y = Y("(4*s^2 + 3*s + 1/6)/(s^2 + 2*s/3)");
-  const Realisation f2 = synthesize(y, S(), SynthesisMethod::Foster2);
-  check_realisation(f2, y, "foster2");
+  const Realisation f2 = synthesize(y, S(), SynthesisMethod::Foster2, kClosedForm);
+  expect_valid(f2, y, "foster2");
   EXPECT_EQ(f2.elements.size(), 4u);
   EXPECT_TRUE(find(f2, "damper", "4") && find(f2, "spring", "1/4") && find(f2, "spring", "1/12") &&
               find(f2, "damper", "1/8"));
   // Cauer I (about ∞): 4 + 1/(3s + 1/(2 + 1/s)): damper 4, spring 1/3, damper 2, spring 1.
-  const Realisation c1 = synthesize(y, S(), SynthesisMethod::Cauer1);
-  check_realisation(c1, y, "cauer1");
+  const Realisation c1 = synthesize(y, S(), SynthesisMethod::Cauer1, kClosedForm);
+  expect_valid(c1, y, "cauer1");
   EXPECT_EQ(c1.elements.size(), 4u);
   EXPECT_TRUE(find(c1, "damper", "4") && find(c1, "spring", "1/3") && find(c1, "damper", "2") &&
               find(c1, "spring", "1"));
   // Cauer II (about 0): spring 1/4, damper 33/8, spring 363/4, damper 132.
-  const Realisation c2 = synthesize(y, S(), SynthesisMethod::Cauer2);
-  check_realisation(c2, y, "cauer2");
+  const Realisation c2 = synthesize(y, S(), SynthesisMethod::Cauer2, kClosedForm);
+  expect_valid(c2, y, "cauer2");
   EXPECT_TRUE(find(c2, "spring", "1/4") && find(c2, "damper", "33/8") && find(c2, "spring", "363/4") &&
               find(c2, "damper", "132"));
-  const Realisation f1 = synthesize(y, S(), SynthesisMethod::Foster1);
-  check_realisation(f1, y, "foster1");
+  const Realisation f1 = synthesize(y, S(), SynthesisMethod::Foster1, kClosedForm);
+  expect_valid(f1, y, "foster1");
 }
 
 TEST(Synthesis, KnownAnswerSeriesIsdStrut) {
   // k/s + bcs/(bs + c): a spring in parallel with a damper–inerter series pair.
   const ex y = Y("2/s + 3*5*s/(3*s + 5)");
   for (auto m : {SynthesisMethod::Auto, SynthesisMethod::SeriesParallel}) {
-    const Realisation r = synthesize(y, S(), m);
-    check_realisation(r, y, synthesis_method_name(m));
+    const Realisation r = synthesize(y, S(), m, kClosedForm);
+    expect_valid(r, y, synthesis_method_name(m));
     ASSERT_EQ(r.elements.size(), 3u);
     const SynthElement *k = find(r, "spring", "2"), *b = find(r, "inerter", "3"), *c = find(r, "damper", "5");
     ASSERT_TRUE(k && b && c);
@@ -146,24 +150,24 @@ TEST(Synthesis, KnownAnswerSeriesIsdStrut) {
 
 TEST(Synthesis, RefusesNonPositiveRealAndZero) {
   try {
-    synthesize(Y("(s^2 - 4*s + 3)/(s^2 - 2*s)"), S(), SynthesisMethod::Auto);
+    synthesize(Y("(s^2 - 4*s + 3)/(s^2 - 2*s)"), S(), SynthesisMethod::Auto, kClosedForm);
     FAIL();
   } catch (const NotRealisable& e) {
     EXPECT_NE(std::string(e.what()).find("right half plane"), std::string::npos) << e.what();
   }
-  EXPECT_THROW(synthesize(Y("0"), S(), SynthesisMethod::Auto), NotRealisable);
-  EXPECT_THROW(synthesize(Y("(s^2+s+1)/(s^2+s+4)"), S(), SynthesisMethod::Cauer2), MethodDoesNotApply);
+  EXPECT_THROW(synthesize(Y("0"), S(), SynthesisMethod::Auto, kClosedForm), NotRealisable);
+  EXPECT_THROW(synthesize(Y("(s^2+s+1)/(s^2+s+4)"), S(), SynthesisMethod::Cauer2, kClosedForm), MethodDoesNotApply);
   // Above the degree limit: refused before any method runs.
   ex big = 1;
   for (int i = 1; i <= kMaxSynthesisDegree + 1; ++i) big += 1 / (S() + i);
   try {
-    synthesize(big.normal(), S(), SynthesisMethod::Auto);
+    synthesize(big.normal(), S(), SynthesisMethod::Auto, kClosedForm);
     FAIL();
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("synthesize takes degrees up to 12"), std::string::npos) << e.what();
   }
   // Foster needs one kind of energy storage: the biquadratic minimum function is not.
-  EXPECT_THROW(synthesize(Y("(s^2+s+1)/(s^2+s+4)"), S(), SynthesisMethod::Foster2), MethodDoesNotApply);
+  EXPECT_THROW(synthesize(Y("(s^2+s+1)/(s^2+s+4)"), S(), SynthesisMethod::Foster2, kClosedForm), MethodDoesNotApply);
 }
 
 // ---- seeded random positive-real admittances -----------------------------------------------------
@@ -196,8 +200,8 @@ void round_trip_all_methods(const ex& y, const std::string& ctx, Tally& t) {
         SynthesisMethod::SeriesParallel, SynthesisMethod::BottDuffin, SynthesisMethod::Brune, SynthesisMethod::Auto}) {
     const std::string name = synthesis_method_name(m);
     try {
-      const Realisation r = synthesize(y, S(), m);
-      check_realisation(r, y, ctx + " " + name);
+      const Realisation r = synthesize(y, S(), m, kClosedForm);
+      expect_valid(r, y, ctx + " " + name);
       ++t.ok[name];
     } catch (const MethodDoesNotApply& e) {
       if (name == "auto") std::cerr << ctx << ": " << e.what() << "\n";
@@ -296,8 +300,8 @@ TEST(Synthesis, RegularBiquadraticsNeedAtMostTwoReactiveElements) {
     const auto pr = check_positive_real(y, S());
     if (!pr.positive_real || !pr.regular.value_or(false)) continue;
     ++regular;
-    const Realisation r = synthesize(y, S(), SynthesisMethod::SeriesParallel);
-    check_realisation(r, y, rational_string(y, S()));
+    const Realisation r = synthesize(y, S(), SynthesisMethod::SeriesParallel, kClosedForm);
+    expect_valid(r, y, rational_string(y, S()));
     EXPECT_LE(r.count("spring") + r.count("inerter"), 2) << rational_string(y, S());
   }
   EXPECT_EQ(regular, 40);
@@ -314,8 +318,8 @@ TEST(Synthesis, BottDuffinRealisesEveryRandomBiquadratic) {
     const ex y = ((rnd(g) * s * s + rnd(g) * s + rnd(g)) / (rnd(g) * s * s + rnd(g) * s + rnd(g))).normal();
     if (!check_positive_real(y, S()).positive_real) continue;
     ++n;
-    const Realisation r = synthesize(y, S(), SynthesisMethod::BottDuffin);
-    check_realisation(r, y, rational_string(y, S()));
+    const Realisation r = synthesize(y, S(), SynthesisMethod::BottDuffin, kClosedForm);
+    expect_valid(r, y, rational_string(y, S()));
     for (const auto& note : r.notes) irrational += note.find("is irrational") != std::string::npos;
     round_trip_all_methods(y, rational_string(y, S()), t);
   }

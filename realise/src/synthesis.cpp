@@ -1,5 +1,5 @@
-// synth/src/synthesis.cpp — the synthesis methods (synthesis.h; the mathematics is in docs/synthesis.md).
-#include "isd/synth/positive_real.h"
+// realise/src/synthesis.cpp — the synthesis methods (synthesis.h; the mathematics is in docs/synthesis.md).
+#include "isd/realise/positive_real.h"
 #include "synthesis_internal.h"
 
 #include <complex>
@@ -7,7 +7,7 @@
 #include <optional>
 #include <sstream>
 
-namespace isd::synth {
+namespace isd::realise {
 
 using GiNaC::ex;
 using GiNaC::numeric;
@@ -419,38 +419,23 @@ Realisation run(const Rational& y, const GiNaC::symbol& s, SynthesisMethod m) {
   return r;
 }
 
-/// Checks a realisation against Y: symbolically, else numerically at fixed points.
+/// Checks a realisation against Y (check_realisation): exact values with square roots must agree to
+/// rounding, else the method is wrong.
 void verify(Realisation& r, const ex& y, const GiNaC::symbol& s) {
-  const ex got = realisation_admittance(r, s);
-  if ((got - y).normal().is_zero()) {
+  const RealisationCheck c = check_realisation(r, y, s);
+  if (c.symbolic) {
     r.check = "symbolic";
     return;
   }
-  double worst = 0;
-  for (const auto& pt : {std::complex<double>(0.3, 0.7),
-                         {1.1, -0.4},
-                         {0.05, 2.5},
-                         {3.0, 1.0},
-                         {0.0, 1.7},
-                         {0.7, 0.0},
-                         {10.0, 5.0},
-                         {0.2, 0.2}}) {
-    const ex at = pt.real() + pt.imag() * GiNaC::I;
-    const ex g = GiNaC::evalf(got.subs(s == at)), w = GiNaC::evalf(y.subs(s == at));
-    const double d = GiNaC::ex_to<numeric>(GiNaC::abs(g - w).evalf()).to_double();
-    const double scale = std::max(1.0, GiNaC::ex_to<numeric>(GiNaC::abs(w).evalf()).to_double());
-    worst = std::max(worst, d / scale);
-  }
-  if (!(worst < 1e-12))
+  if (!(c.relative_error < 1e-12))
     throw std::logic_error("synthesis: the " + r.method + " realisation does not reproduce Y (internal error)");
   r.check = "numeric (relative error below 1e-12 at 8 points; square roots GiNaC cannot simplify)";
 }
 
 }  // namespace
-}  // namespace detail
 
-Realisation synthesize(const ex& y_in, const GiNaC::symbol& s, SynthesisMethod m) {
-  const detail::Rational y = detail::rational_from_ex(y_in, s, "the admittance");
+Realisation synthesize_closed_form(const ex& y_in, const GiNaC::symbol& s, SynthesisMethod m) {
+  const Rational y = rational_from_ex(y_in, s, "the admittance");
   const PositiveRealReport pr = check_positive_real(y_in, s);
   if (!pr.positive_real) {
     std::string why;
@@ -465,8 +450,8 @@ Realisation synthesize(const ex& y_in, const GiNaC::symbol& s, SynthesisMethod m
                                 std::to_string(kMaxSynthesisDegree));
   const ex yex = y.to_ex(s);
   if (m != SynthesisMethod::Auto) {
-    Realisation r = detail::run(y, s, m);
-    detail::verify(r, yex, s);
+    Realisation r = run(y, s, m);
+    verify(r, yex, s);
     return r;
   }
   // auto: every lever-free method; the fewest elements wins (ties: the order below).
@@ -475,8 +460,8 @@ Realisation synthesize(const ex& y_in, const GiNaC::symbol& s, SynthesisMethod m
   for (auto cand : {SynthesisMethod::SeriesParallel, SynthesisMethod::Foster2, SynthesisMethod::Foster1,
                     SynthesisMethod::Cauer1, SynthesisMethod::Cauer2, SynthesisMethod::BottDuffin}) {
     try {
-      Realisation r = detail::run(y, s, cand);
-      detail::verify(r, yex, s);
+      Realisation r = run(y, s, cand);
+      verify(r, yex, s);
       tried += (tried.empty() ? "" : ", ") + r.method + " " + std::to_string(r.elements.size());
       if (!best || r.elements.size() < best->elements.size()) best = std::move(r);
     } catch (const MethodDoesNotApply& e) {
@@ -491,4 +476,5 @@ Realisation synthesize(const ex& y_in, const GiNaC::symbol& s, SynthesisMethod m
   return *best;
 }
 
-}  // namespace isd::synth
+}  // namespace detail
+}  // namespace isd::realise

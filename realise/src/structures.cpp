@@ -1,5 +1,5 @@
-// Series–parallel structures: generation, text, admittance, network file (isd/search/structures.h).
-#include "isd/search/structures.h"
+// Series–parallel structures: generation, text, admittance, network file (isd/realise/structures.h).
+#include "isd/realise/structures.h"
 
 #include <algorithm>
 #include <cstdio>
@@ -9,7 +9,7 @@
 #include <sstream>
 #include <stdexcept>
 
-namespace isd::search {
+namespace isd::realise {
 namespace {
 
 using Kind = Structure::Kind;
@@ -199,4 +199,4 @@ std::string structure_network_text(const Structure& s, const std::string& name, 
   return out.str();
 }
 
-}  // namespace isd::search
+}  // namespace isd::realise
