@@ -16,6 +16,9 @@
 namespace {
 
 using namespace isd::realise;
+using isd::synth::admittance;
+using isd::synth::Network;
+using isd::synth::parse_admittance;
 using GiNaC::ex;
 using GiNaC::numeric;
 
