@@ -5,7 +5,7 @@
 # a forbidden link and expect it to name them.
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 
-set(ISD_ARCH_DIRS support core synth codegen generated reference sim optim report cli python)
+set(ISD_ARCH_DIRS support core synth realise draw codegen generated reference sim optim search distrib report cli python)
 set(json "[")
 set(sep "")
 foreach(dir IN LISTS ISD_ARCH_DIRS)
