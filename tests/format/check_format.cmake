@@ -2,6 +2,7 @@
 # that clang-format (ROOT/.clang-format) would change. generated/ is the generator's own layout.
 # Every other top-level folder with C++ sources must be in `dirs`: a new folder that is not fails
 # the check (build trees, which hold a CMakeCache.txt, are skipped).
+cmake_minimum_required(VERSION 3.25)  # IN_LIST
 set(dirs bench cli codegen core distrib draw fuzz optim python realise reference report search sim support synth tests)
 set(not_formatted generated)
 file(GLOB children LIST_DIRECTORIES true "${ROOT}/*")

@@ -16,11 +16,11 @@
 namespace {
 
 using namespace isd::realise;
+using GiNaC::ex;
+using GiNaC::numeric;
 using isd::synth::admittance;
 using isd::synth::Network;
 using isd::synth::parse_admittance;
-using GiNaC::ex;
-using GiNaC::numeric;
 
 const GiNaC::symbol& S() {
   static GiNaC::symbol s("s");
