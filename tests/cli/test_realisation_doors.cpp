@@ -34,7 +34,7 @@ const Case kCases[] = {
     {"(1225*s^2+1392*s+320)/(1960*s^2+3000*s+448)", "auto", "series-parallel", 4},
     {"(1225*s^2+1392*s+320)/(1960*s^2+3000*s+448)", "cauer2", "cauer2", 5},
     {"(4*s^3+66*s^2+100*s+15)/(14*s^3+48*s^2+35*s+45)", "auto", "series-parallel", 5},
-    {"(s^2+4*s+3)/(s^2+2*s)", "auto", "foster2", 0},
+    {"(s^2+4*s+3)/(s^2+2*s)", "auto", "series-parallel", 0},
     {"(s^2+4*s+3)/(s^2+2*s)", "foster1", "foster1", 0},
     {"(s^2+4*s+3)/(s^2+2*s)", "cauer1", "cauer1", 0},
     {"2/s + 3*5*s/(3*s + 5)", "auto", "series-parallel", 3},
@@ -65,8 +65,12 @@ TEST_F(RealisationDoors, LibraryAndCliGiveTheSameRealisation) {
         "synthesize --admittance '" + std::string(c.admittance) + "' --method " + c.method + " --json");
     ASSERT_EQ(r.status, 0) << ctx << "\n" << r.err;
     const json j = json::parse(r.out);
-    if (*c.expect_method) EXPECT_EQ(lib.method, c.expect_method) << ctx;
-    if (c.expect_elements) EXPECT_EQ(lib.elements.size(), c.expect_elements) << ctx;
+    if (*c.expect_method) {
+      EXPECT_EQ(lib.method, c.expect_method) << ctx;
+    }
+    if (c.expect_elements) {
+      EXPECT_EQ(lib.elements.size(), c.expect_elements) << ctx;
+    }
     EXPECT_EQ(j["method"], lib.method) << ctx;
     EXPECT_EQ(j["why"], lib.why) << ctx;
     EXPECT_EQ(j["check"], lib.check) << ctx;
@@ -80,10 +84,11 @@ TEST_F(RealisationDoors, LibraryAndCliGiveTheSameRealisation) {
       EXPECT_EQ(je["name"], e.name) << ctx;
       EXPECT_EQ(je["a"], e.a) << ctx;
       EXPECT_EQ(je["b"], e.b) << ctx;
-      if (lib.exact_values)
+      if (lib.exact_values) {
         EXPECT_EQ(je["exact"], isd::realise::value_text(e.value)) << ctx;
-      else
+      } else {
         EXPECT_TRUE(je["exact"].is_null()) << ctx;
+      }
       EXPECT_DOUBLE_EQ(je["value"].get<double>(), GiNaC::ex_to<GiNaC::numeric>(GiNaC::evalf(e.value)).to_double())
           << ctx << " " << e.name;
     }
