@@ -1,5 +1,5 @@
-# Tests of the structure search: candidates (generation, forms, de-duplication), their numeric linear
-# models and the search (all seeded).
+# Tests of the structure search for a slot: the candidates' numeric linear models, the search and the
+# admittance classes (all seeded). The candidates themselves are realise/'s (tests/realise).
 file(GLOB ISD_SEARCH_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 foreach(src IN LISTS ISD_SEARCH_TESTS)
   get_filename_component(name ${src} NAME_WE)
