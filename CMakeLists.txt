@@ -40,8 +40,21 @@ find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Threads REQUIRED)
 # CVODE (BDF) for stiff networks (docs/analysis.md, "Integrators"); Debian's libsundials-dev ships
-# SUNDIALSConfig.cmake. 6.x: SUNContext_Create takes a void* communicator.
-find_package(SUNDIALS 6 REQUIRED CONFIG)
+# SUNDIALSConfig.cmake. 6.x: SUNContext_Create takes a void* communicator. It is optional for a build
+# of the programs alone (Debian's package pulls PETSc, hypre and MPI: most of a first install), and
+# required when the tests or benchmarks are built, since they exercise every integrator. Without it,
+# `--integrator cvode` is refused with that reason and `auto` runs RK4 where RK4 is stable.
+option(ISD_WITH_CVODE "Build the CVODE integrator when SUNDIALS is found" ON)
+if(ISD_WITH_CVODE AND (ISD_BUILD_TESTS OR ISD_BUILD_BENCH))
+  find_package(SUNDIALS 6 REQUIRED CONFIG)
+elseif(ISD_WITH_CVODE)
+  find_package(SUNDIALS 6 CONFIG QUIET)
+endif()
+set(ISD_HAVE_CVODE ${SUNDIALS_FOUND})
+if(NOT ISD_HAVE_CVODE)
+  set(ISD_HAVE_CVODE OFF)
+  message(STATUS "isd: SUNDIALS CVODE not found or off: --integrator cvode is not available in this build")
+endif()
 
 # Warnings for the hand-written code, as an interface target (no global flags).
 add_library(isd_warnings INTERFACE)

@@ -13,8 +13,15 @@ target_include_directories(isd_sim PUBLIC
 set_source_files_properties(src/normal.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # Eigen and SUNDIALS are private: no public header of sim needs them (isdConfig.cmake finds both for
 # a consumer, since the library is static).
-target_link_libraries(isd_sim PUBLIC isd_core PRIVATE Eigen3::Eigen SUNDIALS::cvode SUNDIALS::nvecserial
-                                                      SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense isd_warnings isd_fast)
+target_link_libraries(isd_sim PUBLIC isd_core PRIVATE Eigen3::Eigen isd_warnings isd_fast)
+if(ISD_HAVE_CVODE)
+  target_link_libraries(isd_sim PRIVATE SUNDIALS::cvode SUNDIALS::nvecserial SUNDIALS::sunmatrixdense
+                                        SUNDIALS::sunlinsoldense)
+  target_compile_definitions(isd_sim PRIVATE ISD_HAVE_CVODE=1)
+else()
+  list(REMOVE_ITEM ISD_SIM_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/src/cvode.cpp)
+  set_property(TARGET isd_sim PROPERTY SOURCES ${ISD_SIM_SOURCES})
+endif()
 
 install(TARGETS isd_sim EXPORT isdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -129,6 +129,15 @@ int run_capture(const std::string& command, std::string& output) {
 }
 
 // gnuplot string literal in single quotes (only ' needs doubling).
+std::string gp_literal(const std::string& name) {
+  std::string out;
+  for (char ch : name) {
+    if (ch == '_' || ch == '^' || ch == '@' || ch == '&' || ch == '~' || ch == '{' || ch == '}') out += '\\';
+    out += ch;
+  }
+  return out;
+}
+
 static std::string gp_str(const std::string& s) {
   std::string out = "'";
   for (char ch : s) {

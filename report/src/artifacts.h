@@ -28,6 +28,9 @@ struct Table {
 void write_csv(const Table& t, const fs::path& file);
 std::string table_html(const Table& t);
 std::string html_escape(const std::string& s);
+/// A name written into a figure's text as it is: gnuplot's enhanced text would read `_` and `^` in a
+/// user's output name (`seat_acc`) as a subscript and a superscript; this escapes its markup characters.
+std::string gp_literal(const std::string& name);
 
 /// One curve of a panel: a gnuplot `plot` element over one data block of the figure.
 struct Series {

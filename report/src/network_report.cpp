@@ -162,12 +162,13 @@ void net_frequency(NetReport& r) {
     r.data["psd_band_integral"][name] = integral;
     fig.blocks = {rows, pk.empty() ? std::vector<std::vector<double>>{{f[0], mag[0]}} : pk};
     const std::string per = u.empty() ? "" : " (" + u + " per m)";
-    Panel pm{"|H| of " + name, "frequency f (Hz)", "|" + name + "/q|" + per, true, true, {}, {}};
+    const std::string label = gp_literal(name);  // the figure's text; `name` stays the data's key
+    Panel pm{"|H| of " + label, "frequency f (Hz)", "|" + label + "/q|" + per, true, true, {}, {}};
     pm.series = {{0, "1:2", "", kNetLine}};
     if (!pk.empty()) pm.series.push_back({1, "1:2", "", "points pt 13 ps 1.3 lc rgb 'black'"});
-    Panel pp{"phase of " + name, "frequency f (Hz)", "phase (deg)", true, false, {{0, "1:3", "", kNetLine}}, {}};
+    Panel pp{"phase of " + label, "frequency f (Hz)", "phase (deg)", true, false, {{0, "1:3", "", kNetLine}}, {}};
     pp.extra = {"set yrange [-180:180]", "set ytics 90"};
-    Panel ps{"PSD of " + name,
+    Panel ps{"PSD of " + label,
              "frequency f (Hz)",
              "one-sided PSD" + (u.empty() ? "" : " ((" + u + ")²/Hz)"),
              true,
@@ -214,9 +215,9 @@ void net_time(NetReport& r) {
   fig.panels.push_back({"road", "t (s)", "q (m)", false, false, {{0, "1:2", "", kNetRoad}}, {}});
   for (size_t o = 0; o < th.y.size(); ++o) {
     const std::string u = unit_or(r, o, "");
-    fig.panels.push_back({out_name(r, o),
+    fig.panels.push_back({gp_literal(out_name(r, o)),
                           "t (s)",
-                          out_name(r, o) + (u.empty() ? "" : " (" + u + ")"),
+                          gp_literal(out_name(r, o)) + (u.empty() ? "" : " (" + u + ")"),
                           false,
                           false,
                           {{0, "1:" + std::to_string(o + 3), "", kNetLine}},

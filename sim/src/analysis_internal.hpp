@@ -68,12 +68,19 @@ bool check_rk4_step(const Model& model, const double* p, const double* cache, co
 
 /// The integrator a run of (p, cache) at o.dt_s uses (o.integrator with Auto resolved: RK4 when dt is
 /// within its stability limit for the fastest mode of the linearisation, else CVODE), and `note`,
-/// why. False, with `out` the refusal, when RK4 is asked for (or auto has no CVODE: `cvode_available`
-/// false, a network of several inputs) and dt is above the limit, or CVODE is asked for where it is
-/// not available.
+/// why. False, with `out` the refusal, when RK4 is asked for (or auto has no CVODE: `cvode_missing`
+/// says why, e.g. a network of several inputs; nullptr when CVODE can run) and dt is above the limit,
+/// or CVODE is asked for where it is not available.
 bool choose_integrator(const Model& model, const double* p, const double* cache, const RoadSpec& road,
-                       const SimOptions& o, bool cvode_available, Integrator& chosen, std::string& note,
+                       const SimOptions& o, const char* cvode_missing, Integrator& chosen, std::string& note,
                        RmsResult& out);
+
+/// Why this build cannot run CVODE at all (configured without SUNDIALS), or nullptr.
+#ifdef ISD_HAVE_CVODE
+inline constexpr const char* kCvodeNotBuilt = nullptr;
+#else
+inline constexpr const char* kCvodeNotBuilt = "this isd was built without SUNDIALS CVODE (libsundials-dev)";
+#endif
 
 /// RMS and batch-means 95 % half-width from per-batch sums of y² (batch_means.cpp).
 void finish_rms(const double* bsum, std::uint64_t N, int B, double tq, double& rms, double& ci);

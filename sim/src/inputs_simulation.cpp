@@ -40,9 +40,11 @@ RmsResult run(const Model& model, const std::vector<double>& p, const RoadSpec& 
   std::vector<double> cache(static_cast<size_t>(std::max(model->n_cache, 1)));
   if (!prepare_into(model, p.data(), cache.data(), RmsMethod::Simulation, out)) return out;
   // CVODE does not take several inputs yet (the delayed roads read RK4's stage history).
+  static constexpr const char* kSeveralInputsNoCvode = "a network of several inputs is RK4 only";
   Integrator integrator = Integrator::Rk4;
   std::string note;
-  if (!choose_integrator(model, p.data(), cache.data(), road, options, false, integrator, note, out)) return out;
+  if (!choose_integrator(model, p.data(), cache.data(), road, options, kSeveralInputsNoCvode, integrator, note, out))
+    return out;
   const int n = model.n_states(), ny = model.n_outputs(), nr = model->n_roads, nf = model->n_forces,
             nt = model->n_tracks, nu = isd_model_n_inputs(&model.raw());
   const std::vector<double> tau = road_delays(model, p, road.speed_m_per_s);

@@ -98,13 +98,13 @@ bool check_rk4_step(const Model& model, const double* p, const double* cache, co
 }
 
 bool choose_integrator(const Model& model, const double* p, const double* cache, const RoadSpec& road,
-                       const SimOptions& o, bool cvode_available, Integrator& chosen, std::string& note,
+                       const SimOptions& o, const char* cvode_missing, Integrator& chosen, std::string& note,
                        RmsResult& out) {
   if (o.integrator == Integrator::Cvode) {
-    if (!cvode_available || model.n_states() == 0) {
+    if (cvode_missing != nullptr || model.n_states() == 0) {
       out = failure(RmsMethod::Simulation, Status::Unsupported,
-                    "CVODE does not simulate '" + model.name() + "': " +
-                        (model.n_states() == 0 ? "it has no states" : "a network of several inputs is RK4 only"));
+                    "CVODE does not simulate '" + model.name() +
+                        "': " + (model.n_states() == 0 ? std::string("it has no states") : cvode_missing));
       out.reason = "cvode-unsupported";
       return false;
     }
@@ -117,12 +117,14 @@ bool choose_integrator(const Model& model, const double* p, const double* cache,
   const char* where = model->is_nonlinear != 0 ? " of its linearisation at the static equilibrium" : "";
   std::ostringstream os;
   os.precision(4);
-  if (o.integrator == Integrator::Rk4 || stable || !cvode_available || model.n_states() == 0) {
+  if (o.integrator == Integrator::Rk4 || stable || cvode_missing != nullptr || model.n_states() == 0) {
     if (!stable) {
       std::string msg = unstable_message(model, s, o.dt_s);
-      msg += o.integrator == Integrator::Auto
-                 ? " (CVODE, auto's choice there, does not take a network of several inputs)"
-                 : "; CVODE takes this step (integrator cvode or auto)";
+      if (o.integrator == Integrator::Auto)
+        msg += std::string(" (CVODE, auto's choice there, is not available: ") +
+               (cvode_missing != nullptr ? cvode_missing : "the network has no states") + ")";
+      else if (cvode_missing == nullptr)
+        msg += "; CVODE takes this step (integrator cvode or auto)";
       out = step_too_large(std::move(msg));
       return false;
     }

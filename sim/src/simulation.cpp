@@ -323,7 +323,8 @@ RmsResult rms_simulation(const Model& model, const std::vector<double>& p, const
     return out;
   Integrator integrator = Integrator::Rk4;
   std::string note;
-  if (!choose_integrator(model, p.data(), cache.data(), road, options, true, integrator, note, out)) return out;
+  if (!choose_integrator(model, p.data(), cache.data(), road, options, kCvodeNotBuilt, integrator, note, out))
+    return out;
   if (integrator == Integrator::Cvode)
     out = run_scalar_cvode(model, p.data(), cache.data(), plan, options, nullptr);
   else if (model->simulate_road != nullptr)
@@ -365,7 +366,8 @@ std::vector<RmsResult> rms_simulation_batch(const Model& model, const std::vecto
     if (!prepare_into(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i]) ||
         (road.white_velocity() &&
          !white_velocity_outputs_stationary(model, ps[i].data(), one.data(), RmsMethod::Simulation, results[i])) ||
-        !choose_integrator(model, ps[i].data(), one.data(), road, options, true, integrator, note, results[i]))
+        !choose_integrator(model, ps[i].data(), one.data(), road, options, kCvodeNotBuilt, integrator, note,
+                           results[i]))
       continue;
     if (integrator == Integrator::Cvode) {
       results[i] = run_scalar_cvode(model, ps[i].data(), one.data(), plan, options, nullptr);
@@ -445,7 +447,8 @@ TimeHistory simulate(const Model& model, const std::vector<double>& p, const Roa
     return th;
   Integrator integrator = Integrator::Rk4;
   std::string note;
-  if (!choose_integrator(model, p.data(), cache.data(), road, options, true, integrator, note, th.rms)) return th;
+  if (!choose_integrator(model, p.data(), cache.data(), road, options, kCvodeNotBuilt, integrator, note, th.rms))
+    return th;
   const size_t keep = static_cast<size_t>((plan.samples + static_cast<std::uint64_t>(decimate) - 1) /
                                           static_cast<std::uint64_t>(decimate));
   th.t.reserve(keep);

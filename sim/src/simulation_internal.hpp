@@ -31,8 +31,19 @@ struct Recorder {
 
 /// One trajectory by CVODE (cvode.cpp): the same road, samples and batch sums as the RK4 loop, with
 /// the state advanced from one noise breakpoint to the next by BDF at relative tolerance o.rtol.
+#ifdef ISD_HAVE_CVODE
 RmsResult run_scalar_cvode(const Model& model, const double* p, const double* cache, const SimPlan& P,
                            const SimOptions& o, Recorder* rec);
+#else
+/// A build without SUNDIALS: choose_integrator never picks CVODE there (kCvodeNotBuilt), so this
+/// only keeps the callers' one code path; it refuses with the same reason.
+inline RmsResult run_scalar_cvode(const Model&, const double*, const double*, const SimPlan&, const SimOptions&,
+                                  Recorder*) {
+  RmsResult out = failure(RmsMethod::Simulation, Status::Unsupported, kCvodeNotBuilt);
+  out.reason = "cvode-unsupported";
+  return out;
+}
+#endif
 
 /// "simulation of 'NAME' diverged: state S = v at t = … s" (state index n is the road's q).
 std::string divergence_message(const Model& model, int j, double value, double t, double transient);

@@ -14,3 +14,10 @@ add_test(NAME install_find_package_consumer COMMAND ${CMAKE_COMMAND}
   -P ${CMAKE_CURRENT_SOURCE_DIR}/install_test.cmake)
 set_tests_properties(install_find_package_consumer PROPERTIES LABELS "install" TIMEOUT 900
   RUN_SERIAL TRUE)
+
+# The quick start's reproduce builds only the program (no tests, benchmarks or Python module), and
+# its test builds all of them: two scratch configurations, dry-run builds (nothing is compiled).
+add_test(NAME install_quickstart_targets
+  COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/quickstart_targets.sh ${PROJECT_SOURCE_DIR}
+          ${CMAKE_CURRENT_BINARY_DIR}/quickstart_targets)
+set_tests_properties(install_quickstart_targets PROPERTIES LABELS "install" TIMEOUT 300)
