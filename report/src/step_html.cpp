@@ -127,6 +127,21 @@ std::string peaks_pivot_html(const Table& t) {
 
 /// Five lines above the findings: the road the paper's tables need, each layout's optimum against the
 /// paper's designs, what ε does, and whether the optimum is a usable suspension.
+/// Text written with `backticks` around commands (html-escaped already) as <code> spans, so the page
+/// shows no literal backticks; an unpaired backtick stays as it is.
+std::string code_spans(const std::string& escaped) {
+  std::string out;
+  size_t i = 0;
+  while (i < escaped.size()) {
+    const size_t a = escaped.find('`', i);
+    const size_t b = a == std::string::npos ? a : escaped.find('`', a + 1);
+    if (b == std::string::npos) return out + escaped.substr(i);
+    out += escaped.substr(i, a - i) + "<code>" + escaped.substr(a + 1, b - a - 1) + "</code>";
+    i = b + 1;
+  }
+  return out;
+}
+
 std::string summary_html(const Run& r) {
   std::vector<std::string> lines;
   auto ci = [](double h) { return std::isfinite(h) ? " ± " + fmt(h, 2) : std::string(); };
@@ -154,7 +169,7 @@ std::string summary_html(const Run& r) {
                              "adds the missing constraints."
                            : "Our optima keep k1 inside its bounds.");
   std::string h = "<h2 id=\"summary\">Summary</h2>\n<ol class=\"summary\">\n";
-  for (const auto& l : lines) h += "<li>" + html_escape(l) + "</li>\n";
+  for (const auto& l : lines) h += "<li>" + code_spans(html_escape(l)) + "</li>\n";
   return h + "</ol>\n";
 }
 

@@ -349,3 +349,11 @@ TEST(Reproduce, CalibrationStepSkippedUsesTheContractRoadAndTheShippedPassiveDes
 }
 
 }  // namespace
+
+// A user's output name is written into a figure as it is: gnuplot's enhanced text would print
+// `body_acc` as "body" with a subscript "acc" (and `^`, `{}`, `@`, `&`, `~` are markup too).
+TEST(FigureText, UserNamesAreEscapedForGnuplotsEnhancedText) {
+  EXPECT_EQ(isd::report::detail::gp_literal("body_acc"), "body\\_acc");
+  EXPECT_EQ(isd::report::detail::gp_literal("a^b{c}@d&e~f"), "a\\^b\\{c\\}\\@d\\&e\\~f");
+  EXPECT_EQ(isd::report::detail::gp_literal("BA"), "BA");
+}
