@@ -18,3 +18,9 @@ add_executable(fuzz_codegen fuzz_codegen.cpp)
 target_compile_options(fuzz_codegen PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
 target_link_options(fuzz_codegen PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS})
 target_link_libraries(fuzz_codegen PRIVATE isd_codegen isd_warnings)
+
+# Checkpoint files (docs/scale-out.md): every line validated, never an uncaught exception.
+add_executable(fuzz_checkpoint fuzz_checkpoint.cpp)
+target_compile_options(fuzz_checkpoint PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
+target_link_options(fuzz_checkpoint PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS})
+target_link_libraries(fuzz_checkpoint PRIVATE isd_distrib isd_warnings)

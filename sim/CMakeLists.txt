@@ -13,7 +13,7 @@ target_include_directories(isd_sim PUBLIC
 set_source_files_properties(src/normal.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 # Eigen and SUNDIALS are private: no public header of sim needs them (isdConfig.cmake finds both for
 # a consumer, since the library is static).
-target_link_libraries(isd_sim PUBLIC isd_core PRIVATE Eigen3::Eigen SUNDIALS::cvode SUNDIALS::nvecserial
+target_link_libraries(isd_sim PUBLIC isd_core PRIVATE isd_support Eigen3::Eigen SUNDIALS::cvode SUNDIALS::nvecserial
                                                       SUNDIALS::sunmatrixdense SUNDIALS::sunlinsoldense isd_warnings isd_fast)
 
 install(TARGETS isd_sim EXPORT isdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})

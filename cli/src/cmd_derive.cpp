@@ -2,6 +2,8 @@
 #include "commands.h"
 #include "common.h"
 
+#include "isd/support/files.h"
+
 #include "isd/codegen/emit_network.h"
 #include "isd/codegen/standalone.h"
 #include "isd/synth/derive.h"
@@ -260,15 +262,21 @@ struct CodegenArgs {
 int run_codegen(const CodegenArgs& a) {
   const std::string path = resolve(a.network);
   const codegen::EmittedCode code = codegen::emit_network(parse_filled(path, a.fills));
-  // Files are written into DIR one by one (support::write_file): DIR itself is never replaced.
-  // Everything a user needs to build it elsewhere: the model, the ABI header, a CMakeLists.txt.
+  // Everything a user needs to build it elsewhere: the model, the ABI header, a CMakeLists.txt,
+  // written into DIR as one unit (support::write_files: all on disk before any is renamed into
+  // place, so a full disk never leaves a new header beside an old source); DIR itself is never
+  // replaced, so files of the user's beside them stay.
   std::string written;
+  std::vector<std::pair<std::string, std::string>> files;
   for (const auto& [rel, text] : codegen::standalone_files(code)) {
     const std::filesystem::path p = std::filesystem::path(a.out_dir) / rel;
-    std::filesystem::create_directories(p.parent_path());
-    write_file_atomic(p.string(), text);
+    std::error_code ec;
+    std::filesystem::create_directories(p.parent_path(), ec);
+    if (ec) throw std::runtime_error("cannot create '" + p.parent_path().string() + "': " + ec.message());
+    files.emplace_back(p.string(), text);
     written += (written.empty() ? "" : ", ") + p.string();
   }
+  support::write_files(files);
   message("wrote " + written + " (model hash " + code.hash + ")");
   message("build it with `cmake -S " + a.out_dir + " -B " + a.out_dir + "/build && cmake --build " + a.out_dir +
           "/build`, or as a shared object: " + codegen::standalone_compile_command(code, a.out_dir));

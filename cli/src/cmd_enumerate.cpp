@@ -216,6 +216,39 @@ search::Candidate candidate_from_task_json(const distrib::Json& j, const search:
   return c;
 }
 
+// A candidate read back from a checkpoint: every field candidate_from_task_json() reads, of its
+// type, RMS values and times non-negative, one RMS an output and one value an objective.
+void check_candidate_json(const distrib::Json& j) {
+  const auto text = [&](const char* key) {
+    if (!checked_field(j, key).is_string()) throw std::invalid_argument(std::string("\"") + key + "\" is not text");
+  };
+  const auto list = [&](const char* key) -> const distrib::Json& {
+    const distrib::Json& v = checked_field(j, key);
+    if (!v.is_array()) throw std::invalid_argument(std::string("\"") + key + "\" is not an array");
+    return v;
+  };
+  for (const char* key : {"text", "admittance", "reason", "network"}) text(key);
+  for (const auto& v : list("values")) distrib::decode_double(v);
+  const distrib::Json& names = list("objective_names");
+  const distrib::Json& objectives = list("objectives");
+  const distrib::Json& outputs = list("output_names");
+  const distrib::Json& rms = list("rms");
+  for (const auto* names_list : {&names, &outputs})
+    for (const auto& n : *names_list)
+      if (!n.is_string()) throw std::invalid_argument("a name is not text");
+  if (names.size() != objectives.size() || outputs.size() != rms.size())
+    throw std::invalid_argument("names and values differ in number");
+  for (const auto& v : objectives) distrib::decode_double(v);
+  for (const auto& v : rms) checked_nonnegative(v, "an RMS");
+  distrib::decode_double(checked_field(j, "J"));
+  if (!checked_field(j, "feasible").is_boolean()) throw std::invalid_argument("\"feasible\" is not true/false");
+  if (!checked_field(j, "evaluations").is_number_unsigned())
+    throw std::invalid_argument("\"evaluations\" is not a count");
+  for (const char* key : {"derive_seconds", "optimise_seconds"})
+    if (!checked_field(j, key).is_number() || checked_nonnegative(j[key], key) < 0)
+      throw std::invalid_argument(std::string("\"") + key + "\" is not a time");
+}
+
 int run_enumerate(const EnumerateArgs& a) {
   const std::string path = resolve(a.common.network);
   synth::Network host = parse_filled(path, a.common.fills);
@@ -255,7 +288,7 @@ int run_enumerate(const EnumerateArgs& a) {
           // Each candidate in a process of its own, forked from the same state: a derivation's
           // GiNaC term order (and the rounding of its coefficients) would otherwise depend on the
           // candidates this rank derived before it.
-          distrib::RunOptions ro = run_options("candidates", a.checkpoint, path);
+          distrib::RunOptions ro = run_options("candidates", a.checkpoint, path, check_candidate_json);
           ro.isolate = true;
           return ro;
         }());
@@ -344,8 +377,8 @@ Runner add_enumerate(CLI::App& app) {
   add_seed_option(*sub, a->seed, "seed of the GA and of the de-duplication, 0 to 4294967295 (default 1)");
   sub->add_option("--threads", a->threads, "worker threads (default: all cores); results do not depend on it")
       ->type_name("N");
-  sub->add_option("--population", a->population, "GA population per candidate (default 60)")->type_name("N");
-  sub->add_option("--generations", a->generations, "GA generations per candidate (default 20)")->type_name("N");
+  add_ga_size_options(*sub, a->population, a->generations, "GA population per candidate (default 60)",
+                      "GA generations per candidate (default 20)");
   sub->add_option("--starts", a->starts,
                   "independent GA + refinement runs per candidate (seeds SEED, SEED+1, ...), the best kept (default 3)")
       ->type_name("N");

@@ -212,8 +212,30 @@ int run_multi_start(const OptimizeArgs& a, const optim::DesignProblem& pb, const
     }
     return t;
   };
+  // A start read back from a checkpoint must be one the task above could have written.
+  const auto check = [](const distrib::Json& t) {
+    const auto boolean = [&](const char* key) {
+      if (!checked_field(t, key).is_boolean())
+        throw std::invalid_argument(std::string("\"") + key + "\" is not true/false");
+      return t[key].get<bool>();
+    };
+    if (!boolean("admissible")) {
+      if (!checked_field(t, "reason").is_string()) throw std::invalid_argument("\"reason\" is not text");
+      return;
+    }
+    distrib::decode_double(checked_field(t, "J"));
+    boolean("feasible");
+    boolean("interrupted");
+    if (!checked_field(t, "text").is_string()) throw std::invalid_argument("\"text\" is not text");
+    const distrib::Json& r = checked_field(t, "result");
+    const distrib::Json& rms = checked_field(r, "rms");
+    if (!rms.is_object()) throw std::invalid_argument("\"rms\" is not an object");
+    for (const auto& [name, v] : rms.items())
+      if (!v.is_null()) checked_nonnegative(v, "the RMS of " + name);
+    if (!checked_field(r, "best").is_object()) throw std::invalid_argument("\"best\" is not an object");
+  };
   const std::vector<distrib::Json> results =
-      distrib::run_tasks(a.starts, task, run_options("starts", a.checkpoint, network_path));
+      distrib::run_tasks(a.starts, task, run_options("starts", a.checkpoint, network_path, check));
   if (!distrib::is_root()) return kOk;
   std::optional<size_t> best;
   ordered_json start_J = ordered_json::array();
@@ -488,8 +510,7 @@ Runner add_optimize(CLI::App& app) {
   add_seed_option(*sub, a->seed, "seed of the GA and of the road realisation, 0 to 4294967295 (default 1)");
   sub->add_option("--threads", a->threads, "worker threads (default: all cores); results do not depend on it")
       ->type_name("N");
-  sub->add_option("--population", a->population, "population size (default 60)")->type_name("N");
-  sub->add_option("--generations", a->generations, "generations (default 20)")->type_name("N");
+  add_ga_size_options(*sub, a->population, a->generations, "population size (default 60)", "generations (default 20)");
   sub->add_option("--variables", a->variables, "design variables (default: every parameter with bounds), e.g. k1,b,c")
       ->delimiter(',')
       ->type_name("NAMES");

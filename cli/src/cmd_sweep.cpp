@@ -182,8 +182,24 @@ int run_sweep(const SweepArgs& a) {
     t["share"] = distrib::encode_double(s);
     return t;
   };
+  // A point read back from a checkpoint must be one the task above could have written.
+  const auto check = [&](const distrib::Json& t) {
+    const distrib::Json& st = checked_field(t, "status");
+    if (!st.is_number_integer() || st.get<long long>() < 0 ||
+        st.get<long long>() > static_cast<long long>(sim::Status::Unsupported))
+      throw std::invalid_argument("unknown status " + st.dump().substr(0, 40));
+    if (static_cast<sim::Status>(st.get<int>()) != sim::Status::Ok) {
+      if (!checked_field(t, "message").is_string()) throw std::invalid_argument("\"message\" is not text");
+      return;
+    }
+    const distrib::Json& rms = checked_field(t, "rms");
+    if (!rms.is_array() || rms.size() != static_cast<size_t>(model.n_outputs()))
+      throw std::invalid_argument("\"rms\" is not an array of " + std::to_string(model.n_outputs()) + " values");
+    for (const auto& x : rms) checked_nonnegative(x, "an RMS");
+    distrib::decode_double(checked_field(t, "share"));
+  };
   const std::vector<distrib::Json> results =
-      distrib::run_tasks(total, task, run_options("points", a.checkpoint, resolve(a.common.network)));
+      distrib::run_tasks(total, task, run_options("points", a.checkpoint, resolve(a.common.network), check));
   if (!distrib::is_root()) return kOk;
 
   const bool legacy = axes.size() == 1 && axes[0].param >= 0;  // --param only: the original output

@@ -1,5 +1,7 @@
 #include "common.h"
 
+#include "distributed.h"
+
 #include "isd/generated/registry.h"
 #include "isd/support/files.h"
 #include "isd/synth/compose.h"
@@ -69,6 +71,7 @@ synth::Network parse_filled(const std::string& path, const std::vector<std::stri
   } catch (const std::invalid_argument& e) {
     throw UsageError(e.what());
   }
+  note_input(net);
   return net;
 }
 
@@ -82,6 +85,34 @@ CLI::Validator seed_validator() {
         return {};
       },
       "0.." + std::to_string(kMaxSeed), "SEED");
+}
+
+namespace {
+
+CLI::Validator whole_number_validator(const std::string& option, unsigned long long max, const std::string& hint) {
+  return CLI::Validator(
+      [option, max, hint](std::string& text) -> std::string {
+        const std::string why = option + " must be a whole number from 1 to " + std::to_string(max) + ", got '" + text +
+                                "'" + (hint.empty() ? "" : " (" + hint + ")");
+        if (text.empty() || text.size() > 12 || text.find_first_not_of("0123456789") != std::string::npos) return why;
+        const unsigned long long v = std::stoull(text);
+        if (v < 1 || v > max) return why;
+        return {};
+      },
+      "1.." + std::to_string(max), "N");
+}
+
+}  // namespace
+
+void add_ga_size_options(CLI::App& sub, std::optional<unsigned>& population, std::optional<unsigned>& generations,
+                         const std::string& population_help, const std::string& generations_help) {
+  sub.add_option("--population", population, population_help)
+      ->type_name("N")
+      ->check(whole_number_validator("--population", kMaxPopulation,
+                                     "for a wider search give more --generations or --starts"));
+  sub.add_option("--generations", generations, generations_help)
+      ->type_name("N")
+      ->check(whole_number_validator("--generations", kMaxGenerations, ""));
 }
 
 sim::RoadSpec road_from(const CommonOptions& o) {
@@ -251,6 +282,7 @@ Loaded load(const std::string& network, const std::vector<std::string>& sets, co
   for (const auto& p : out.net.network.params) out.params.push_back(p.value);
   apply_sets(out.net, sets, out.params);
   warn_unless_positive_real(out.net.network, out.params);
+  note_input(out.net.network);
   return out;
 }
 

@@ -66,6 +66,13 @@ CLI::Option* add_seed_option(CLI::App& sub, T& seed, const std::string& help) {
   return sub.add_option("--seed", seed, help)->type_name("N")->check(seed_validator());
 }
 
+/// The GA's sizes, checked on their text before anything is allocated: --population 1 … 100000
+/// and --generations 1 … 1000000 (a larger population is a memory error, not a search). Anything
+/// else is a usage error naming the option and its range.
+inline constexpr unsigned kMaxPopulation = 100000, kMaxGenerations = 1000000;
+void add_ga_size_options(CLI::App& sub, std::optional<unsigned>& population, std::optional<unsigned>& generations,
+                         const std::string& population_help, const std::string& generations_help);
+
 /// The road of the common options (contract defaults where unset). Throws UsageError.
 sim::RoadSpec road_from(const CommonOptions& o);
 

@@ -2,8 +2,11 @@
 #include "distributed.h"
 
 #include "isd/support/files.h"
+#include "isd/synth/compose.h"
 
 #include <filesystem>
+#include <mutex>
+#include <utility>
 #include <vector>
 
 #ifndef ISD_VERSION
@@ -16,6 +19,17 @@ namespace {
 std::vector<std::string>& command_line() {
   static std::vector<std::string> args;
   return args;
+}
+
+// Every network this process loaded, as (file, composition text): the files it read, parts
+// included. Guarded: Python may load networks from several threads.
+std::mutex& inputs_mutex() {
+  static std::mutex m;
+  return m;
+}
+std::vector<std::pair<std::string, std::string>>& inputs() {
+  static std::vector<std::pair<std::string, std::string>> v;
+  return v;
 }
 
 // The text of a file the command reads, when `arg` (or the part after '=' of NAME=FILE) names one.
@@ -36,6 +50,19 @@ void append_file_text(const std::string& arg, std::string& out) {
 }  // namespace
 
 void set_command_line(int argc, char** argv) { command_line().assign(argv + 1, argv + argc); }
+
+void note_input(const synth::Network& net) {
+  std::string text = synth::composition_text(net);
+  std::lock_guard<std::mutex> lock(inputs_mutex());
+  for (const auto& [file, t] : inputs())
+    if (file == net.file && t == text) return;
+  inputs().emplace_back(net.file, std::move(text));
+}
+
+void clear_inputs() {
+  std::lock_guard<std::mutex> lock(inputs_mutex());
+  inputs().clear();
+}
 
 void add_checkpoint_option(CLI::App& sub, std::optional<std::string>& checkpoint) {
   sub.add_option("--checkpoint", checkpoint,
@@ -59,11 +86,34 @@ std::string command_fingerprint(const std::string& network_path) {
   }
   append_file_text(network_path, text);
   for (const std::string& a : kept) append_file_text(a, text);
+  // What the loaded networks read: every `use`d part (wherever ISD_PARTS_DIR found it), the
+  // `baseline FILE`, the --fill parts, each framed by its length so no two sets give one text.
+  std::lock_guard<std::mutex> lock(inputs_mutex());
+  for (const auto& [file, t] : inputs())
+    text += "\n\x01network " + std::to_string(file.size()) + " " + file + " " + std::to_string(t.size()) + "\n" + t;
   return text;
 }
 
+double checked_nonnegative(const distrib::Json& j, const std::string& what) {
+  double v = 0;
+  try {
+    v = distrib::decode_double(j);
+  } catch (const std::invalid_argument& e) {
+    throw std::invalid_argument(what + ": " + e.what());
+  }
+  if (v < 0) throw std::invalid_argument(what + " is negative");
+  return v;
+}
+
+const distrib::Json& checked_field(const distrib::Json& j, const std::string& key) {
+  if (!j.is_object()) throw std::invalid_argument("not a JSON object");
+  const auto it = j.find(key);
+  if (it == j.end()) throw std::invalid_argument("no \"" + key + "\"");
+  return *it;
+}
+
 distrib::RunOptions run_options(const std::string& noun, const std::optional<std::string>& checkpoint,
-                                const std::string& network_path) {
+                                const std::string& network_path, std::function<void(const distrib::Json&)> check) {
   distrib::RunOptions o;
   o.noun = noun;
   if (checkpoint) {
@@ -71,6 +121,7 @@ distrib::RunOptions run_options(const std::string& noun, const std::optional<std
     o.checkpoint = *checkpoint;
   }
   o.fingerprint = command_fingerprint(network_path);
+  o.check_result = std::move(check);
   return o;
 }
 

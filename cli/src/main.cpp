@@ -10,6 +10,12 @@
 #include "isd/support/interrupt.h"
 #include "isd/synth/network.h"
 
+#include <fcntl.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
 #include <fstream>
 #include <iostream>
 #include <new>
@@ -19,10 +25,43 @@
 #define ISD_VERSION "unknown"
 #endif
 
+namespace {
+
+// Everything written to standard output reached it: std::cout and stdio flushed and their error
+// flags read, and a duplicate of the descriptor closed, which is where a file system that writes
+// back late (NFS) reports a failed write. A run whose output was lost does not end with 0.
+int check_stdout(int status) {
+  if (!isd::distrib::is_root()) return status;  // its std::cout writes nowhere on purpose
+  errno = 0;
+  std::cout.flush();
+  bool bad = !std::cout;
+  int err = errno;
+  if (std::fflush(stdout) != 0) bad = true, err = errno;
+  if (std::ferror(stdout)) bad = true;
+  if (const int dup = ::fcntl(STDOUT_FILENO, F_DUPFD_CLOEXEC, 3); dup >= 0 && ::close(dup) != 0 && errno != EINTR)
+    bad = true, err = errno;
+  if (!bad) return status;
+  std::cerr << "isd: error: cannot write the output to standard output"
+            << (err != 0 ? std::string(": ") + std::strerror(err) : std::string()) << " (the output is incomplete)\n";
+  std::clearerr(stdout);
+  std::cout.clear();
+  return status == isd::cli::kOk ? isd::cli::kFailure : status;
+}
+
+int run(int argc, char** argv);
+
+}  // namespace
+
 int main(int argc, char** argv) {
-  using namespace isd::cli;
   // Under mpirun/srun: MPI up before anything else; only rank 0 prints (docs/scale-out.md).
   isd::distrib::Session mpi_session(&argc, &argv);
+  return check_stdout(run(argc, argv));
+}
+
+namespace {
+
+int run(int argc, char** argv) {
+  using namespace isd::cli;
   set_command_line(argc, argv);
   if (!isd::distrib::is_root()) {
     // A closed file's buffer swallows everything; never freed, since std::cout outlives main().
@@ -97,3 +136,5 @@ int main(int argc, char** argv) {
     return kFailure;
   }
 }
+
+}  // namespace

@@ -5,6 +5,7 @@
 
 #include <atomic>
 #include <cerrno>
+#include <cstdint>
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
@@ -92,6 +93,33 @@ std::string untrusted_dir_reason(const std::string& dir) {
   if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0)
     return "it is writable by group or others (mode " + octal_mode(st.st_mode) + ")";
   return "";
+}
+
+std::string untrusted_cache_reason(const std::string& dir) {
+  std::error_code ec;
+  const fs::path full = fs::absolute(fs::path(dir), ec);
+  fs::path prefix;
+  for (const fs::path& part : ec ? fs::path(dir) : full) {
+    prefix /= part;
+    struct stat st {};
+    if (part.empty() || part == "/" || ::lstat(prefix.c_str(), &st) != 0 || !S_ISLNK(st.st_mode)) continue;
+    if (st.st_uid != ::geteuid() && st.st_uid != 0)
+      return "it is reached through the symbolic link " + prefix.string() + ", owned by uid " +
+             std::to_string(st.st_uid) + ", not by you (uid " + std::to_string(::geteuid()) + ") or root";
+  }
+  return untrusted_dir_reason(dir);
+}
+
+std::string cache_stem(const std::string& name, const std::string& key) {
+  constexpr std::size_t kKeep = 40, kLong = 64;
+  if (name.size() <= kLong) return name + "-" + key;
+  std::uint64_t h = 14695981039346656037ull;
+  for (const unsigned char c : name) h = (h ^ c) * 1099511628211ull;
+  char hex[17];
+  std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
+  // A network file's ".isd" stays, so that `isd cache` still recognises an emission entry.
+  const std::string tail = name.size() > 4 && name.compare(name.size() - 4, 4, ".isd") == 0 ? ".isd" : "";
+  return name.substr(0, kKeep) + "~" + hex + tail + "-" + key;
 }
 
 std::optional<std::string> read_trusted(const std::string& path, std::size_t max_bytes, bool check_mode,
@@ -230,6 +258,9 @@ void remove_stale_leftovers(const std::string& dir, std::chrono::seconds age) {
   for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string n = it->path().filename().string();
     if (n.rfind(".build-", 0) != 0 && n.rfind(".tmp-", 0) != 0) continue;
+    // Only the effective user's own leftovers (root's isd included): a cache folder may be shared.
+    struct stat st {};
+    if (::lstat(it->path().c_str(), &st) != 0 || st.st_uid != ::geteuid()) continue;
     std::error_code e2;
     const auto t = fs::last_write_time(it->path(), e2);
     if (!e2 && t < cutoff) fs::remove_all(it->path(), e2);

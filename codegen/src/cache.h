@@ -9,8 +9,13 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <sys/types.h>
 #include <vector>
+
+namespace isd::codegen {
+struct LoadOptions;
+}
 
 namespace isd::codegen::detail {
 
@@ -24,6 +29,22 @@ void make_private_dir(const std::string& dir);
 /// Why `dir` must not hold trusted objects, or "" when it may: it must be a directory owned by the
 /// effective user and writable by no one else.
 std::string untrusted_dir_reason(const std::string& dir);
+
+/// Why `dir` must not be used as the model cache, or "" when it may: untrusted_dir_reason(), and
+/// no component of its path may be a symbolic link owned by anyone but the effective user or root
+/// (another user could point it elsewhere at any time).
+std::string untrusted_cache_reason(const std::string& dir);
+
+/// The model cache of `options` (cache_directory()), made private when missing, and why it must not
+/// be used ("" when it may). No cache directory at all (no ISD_CACHE_DIR, XDG_CACHE_HOME or HOME),
+/// or one that cannot be created, gives an empty path or the path with the reason: the caller then
+/// compiles in a private temporary directory and caches nothing, as for an untrusted cache.
+std::pair<std::string, std::string> cache_for_use(const LoadOptions& options);
+
+/// A file-name stem for `name` followed by "-" and `key`: `name` itself when short, else its first
+/// 40 characters and 16 hex digits of its hash, so that every cache file name stays far below
+/// NAME_MAX (255 bytes) for the longest network and file names.
+std::string cache_stem(const std::string& name, const std::string& key);
 
 /// Read `path` without following a symbolic link and without blocking on a FIFO, accepting only a
 /// regular file owned by the effective user of 1 to `max_bytes` bytes that, when `check_mode`, is

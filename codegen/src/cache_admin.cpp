@@ -76,7 +76,7 @@ CacheListing list_cache(const LoadOptions& options) {
   const auto st = fs::symlink_status(out.dir, ec);
   out.exists = !ec && fs::exists(st);
   if (!out.exists) return out;
-  out.not_private = detail::untrusted_dir_reason(out.dir);
+  out.not_private = detail::untrusted_cache_reason(out.dir);
   if (!out.not_private.empty()) return out;  // not ours to read either
   for (fs::directory_iterator it(out.dir, ec), end; !ec && it != end; it.increment(ec)) {
     const std::string name = it->path().filename().string();

@@ -6,6 +6,7 @@
 
 #include "isd/generated/registry.h"
 #include "cache.h"
+#include "isd/support/interrupt.h"
 #include "process.h"
 
 #include <cctype>
@@ -14,6 +15,9 @@
 #include <cstring>
 #include <dlfcn.h>
 #include <filesystem>
+#include <csignal>
+#include <thread>
+#include <condition_variable>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -82,7 +86,7 @@ struct Compiled {
 // bytes. The directory is removed on return, and on SIGINT/SIGTERM while the compiler runs.
 Compiled compile(const EmittedCode& code, const std::vector<std::string>& compiler, const fs::path& parent,
                  const std::string& reported_as) {
-  std::string templ = (parent / (".build-" + code.name + "-XXXXXX")).string();
+  std::string templ = (parent / (".build-" + detail::cache_stem(code.name, "XXXXXX"))).string();
   if (::mkdtemp(templ.data()) == nullptr)
     throw std::runtime_error("cannot create a build directory in " + parent.string() + ": " + std::strerror(errno));
   const fs::path tmp = templ;
@@ -108,7 +112,43 @@ Compiled compile(const EmittedCode& code, const std::vector<std::string>& compil
        {std::string("-I"), tmp.string(), std::string("-o"), object.string(), (tmp / code.source_file).string()})
     argv.push_back(a);
   const auto t0 = std::chrono::steady_clock::now();
-  const detail::ProcessResult r = detail::run_process(argv, [&](pid_t pid) { on_signal.set_child(pid); });
+  // A host that owns SIGINT (Python) asks for the end through support::abandon_requested(): the
+  // compiler is stopped then, within 50 ms, instead of after the whole compile.
+  std::mutex m;
+  std::condition_variable cv;
+  bool finished = false;
+  pid_t child = 0;
+  std::thread stopper([&] {
+    std::unique_lock<std::mutex> lock(m);
+    while (!finished) {
+      if (support::abandon_requested() && child > 0) {
+        ::kill(child, SIGTERM);
+        child = 0;
+      }
+      cv.wait_for(lock, std::chrono::milliseconds(50));
+    }
+  });
+  const auto join_stopper = [&] {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      finished = true;
+    }
+    cv.notify_all();
+    stopper.join();
+  };
+  detail::ProcessResult r;
+  try {
+    r = detail::run_process(argv, [&](pid_t pid) {
+      on_signal.set_child(pid);
+      std::lock_guard<std::mutex> lock(m);
+      child = pid;
+    });
+  } catch (...) {
+    join_stopper();
+    throw;
+  }
+  join_stopper();
+  support::throw_if_abandoned();
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (!r.started)
     throw std::runtime_error("cannot run the C++ compiler '" + reported_as + "' to build network '" + code.name +
@@ -220,6 +260,23 @@ std::string cache_directory(const LoadOptions& options) {
   throw std::runtime_error("no model cache directory: set ISD_CACHE_DIR (or XDG_CACHE_HOME or HOME)");
 }
 
+namespace detail {
+
+std::pair<std::string, std::string> cache_for_use(const LoadOptions& options) {
+  std::string dir;
+  try {
+    dir = cache_directory(options);
+    make_private_dir(dir);
+  } catch (const std::runtime_error& e) {
+    return {dir, e.what()};
+  }
+  if (std::string bad = untrusted_cache_reason(dir); !bad.empty())
+    return {dir, "the model cache " + dir + " is not private: " + bad};
+  return {dir, ""};
+}
+
+}  // namespace detail
+
 std::string resolve_network(const std::string& name_or_path) {
   if (name_or_path.find('/') != std::string::npos || ends_with(name_or_path, ".isd")) {
     if (!fs::exists(name_or_path)) throw std::runtime_error("network file '" + name_or_path + "' does not exist");
@@ -264,15 +321,17 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
   for (const auto& w : compiler) key = fnv1a64(w + "\n", key);
   for (const auto& f : compile_flags()) key = fnv1a64(f + "\n", key);
   key = fnv1a64(compiler_identity(compiler), key);
-  const std::string stem = code.name + "-" + hex64(key);
+  const std::string stem = detail::cache_stem(code.name, hex64(key));
 
-  const fs::path dir = cache_directory(options);
-  detail::make_private_dir(dir.string());
+  const auto [cache_dir, bad] = detail::cache_for_use(options);
+  const fs::path dir = cache_dir;
   std::string why;
-  if (const std::string bad = detail::untrusted_dir_reason(dir.string()); !bad.empty()) {
+  if (!bad.empty()) {
     // Anyone else who can write here could plant an object: nothing in it is read, nothing written.
-    warn(options, "the model cache " + dir.string() + " is not private: " + bad + "; compiling network '" + code.name +
-                      "' privately without caching (chmod 700 it, or set ISD_CACHE_DIR)");
+    // Without any usable cache directory (no HOME, a read-only one) the same private compile keeps
+    // every network running.
+    warn(options, bad + "; compiling network '" + code.name +
+                      "' privately without caching (chmod 700 it, or set ISD_CACHE_DIR to a private folder of yours)");
     const Compiled c = compile(code, compiler, fs::temp_directory_path(), reported_as);
     if (options.on_compile) options.on_compile(CompileEvent{code.name, reported_as, "", c.seconds});
     if (auto m = open_checked(c.bytes, code, why)) {
@@ -345,9 +404,9 @@ LoadedNetwork load_network(const std::string& name_or_path, const LoadOptions& o
   fs::path dir;
   bool cache_usable = false;
   if (!options.want_derived) {
-    dir = cache_directory(options);
-    detail::make_private_dir(dir.string());
-    cache_usable = detail::untrusted_dir_reason(dir.string()).empty();  // load_emitted warns otherwise
+    const auto [d, bad] = detail::cache_for_use(options);  // load_emitted warns when it would compile
+    dir = d;
+    cache_usable = bad.empty();
   }
   EmittedCode code;
   std::optional<EmittedCode> hit;
@@ -359,8 +418,8 @@ LoadedNetwork load_network(const std::string& name_or_path, const LoadOptions& o
     std::lock_guard<std::mutex> lock(ginac);
     out.network = isd::synth::parse_network(text, path);  // cheap: no derivation
     isd::synth::fill_slots(out.network, options.fills);
-    stem = fs::path(path).filename().string() + "-" +
-           detail::emission_key(isd::synth::composition_text(out.network), path);
+    stem = detail::cache_stem(fs::path(path).filename().string(),
+                              detail::emission_key(isd::synth::composition_text(out.network), path));
     if (cache_usable) hit = cached_emission(dir, stem, options);
     if (hit) {
       code = std::move(*hit);

@@ -108,9 +108,9 @@ UserObject load_user_object(const std::string& source_path, const LoadOptions& o
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(key));
   const std::string shown = "'" + source_path + "'";
 
-  const fs::path dir = cache_directory(options);
-  detail::make_private_dir(dir.string());
-  if (!detail::untrusted_dir_reason(dir.string()).empty()) {  // as load_emitted: nothing read from or written there
+  const auto [cache_dir, bad] = detail::cache_for_use(options);
+  const fs::path dir = cache_dir;
+  if (!bad.empty()) {  // as load_emitted: nothing read from or written there
     UserObject u = open_bytes(compile_source(source, compiler, reported_as, fs::temp_directory_path(), shown), shown);
     u.origin = "compiled";
     return u;

@@ -4,6 +4,7 @@
 #include "isd/distrib/tasks.h"
 
 #include <cstddef>
+#include <functional>
 #include <map>
 #include <string>
 
@@ -12,9 +13,10 @@ namespace isd::distrib::detail {
 class Checkpoint {
  public:
   /// No file when `path` is empty. Otherwise reads an existing file (refusing one whose header does
-  /// not match: CheckpointMismatch), rewrites it atomically without a torn last line, and keeps it
-  /// open for appending; a missing file is created with its header.
-  Checkpoint(const std::string& path, const std::string& hash, std::size_t tasks, const std::string& noun);
+  /// not match or that has a damaged or forged line: CheckpointMismatch), rewrites it atomically without a torn last
+  /// line, and keeps it open for appending; a missing file is created with its header. Every line read is checked by
+  /// read_checkpoint() (with `check` on each result).
+  Checkpoint(const std::string& path, const CheckpointKey& key, const std::function<void(const Json&)>& check);
   ~Checkpoint();
   Checkpoint(const Checkpoint&) = delete;
   Checkpoint& operator=(const Checkpoint&) = delete;

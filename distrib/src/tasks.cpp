@@ -72,7 +72,7 @@ class Collector {
       : n_(n),
         o_(o),
         results_(n),
-        checkpoint_(o.checkpoint, fingerprint_hash(o.fingerprint), n, o.noun),
+        checkpoint_(o.checkpoint, CheckpointKey{fingerprint_hash(o.fingerprint), n, o.noun}, o.check_result),
         stop_after_(stop_after()) {
     for (auto& [i, r] : checkpoint_.done()) results_[i] = std::move(r);
     resumed_ = checkpoint_.done().size();
@@ -229,6 +229,7 @@ Json run_one(const Task& task, std::size_t i, bool isolate) { return isolate ? r
 void work_locally(Collector& c, const Task& task, bool isolate) {
   while (auto i = c.next()) {
     try {
+      support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h): no further task
       c.finished(*i, run_one(task, *i, isolate));
     } catch (const std::exception& e) {
       c.fail(task_error(*i, e));
@@ -390,10 +391,13 @@ Json encode_double(double x) {
 
 double decode_double(const Json& j) {
   if (j.is_number()) return j.get<double>();
-  const std::string s = j.get<std::string>();
-  if (s == "inf") return INFINITY;
-  if (s == "-inf") return -INFINITY;
-  return NAN;
+  if (j.is_string()) {
+    const std::string& s = j.get_ref<const std::string&>();
+    if (s == "inf") return INFINITY;
+    if (s == "-inf") return -INFINITY;
+    if (s == "nan") return NAN;
+  }
+  throw std::invalid_argument("not a number: " + j.dump().substr(0, 40));
 }
 
 }  // namespace isd::distrib

@@ -5,6 +5,7 @@
 #include "common.h"
 
 #include "isd/model.hpp"
+#include "distributed.h"
 #include "isd/support/interrupt.h"
 #include "isd/synth/network.h"
 
@@ -38,6 +39,9 @@ int run_subcommand(const std::vector<std::string>& args) {
   std::vector<const char*> argv{"isd"};
   for (const auto& a : args) argv.push_back(a.c_str());
   const int argc = static_cast<int>(argv.size());
+  // A checkpoint's fingerprint: this command's line and the networks it loads (distributed.h).
+  cli::clear_inputs();
+  cli::set_command_line(argc, const_cast<char**>(argv.data()));
   try {
     app.parse(argc, argv.data());
   } catch (const CLI::ParseError& e) {
@@ -117,6 +121,7 @@ py::object run_cli_json(const std::vector<std::string>& args) {
   std::string out, err;
   int status = 0;
   std::exception_ptr thrown;
+  support::SigintToStop sigint;  // Ctrl-C stops the subcommand (long_call)
   {
     py::gil_scoped_release release;
     std::lock_guard<std::mutex> lock(mutex);
@@ -140,6 +145,7 @@ py::object run_cli_json(const std::vector<std::string>& args) {
       passed += line + '\n';
   }
   write_python_stderr(passed);
+  raise_if_interrupted(sigint);
   if (thrown) std::rethrow_exception(thrown);
   if (status != 0) {
     const std::string what = errors.empty() ? "isd " + (args.empty() ? std::string() : args[0]) +
@@ -154,6 +160,25 @@ py::object run_cli_json(const std::vector<std::string>& args) {
   } catch (const nlohmann::json::parse_error&) {
     return py::str(out);  // a subcommand whose result is text
   }
+}
+
+void raise_if_interrupted(const support::SigintToStop& sigint) {
+  if (!sigint.interrupted()) return;
+  PyErr_SetNone(PyExc_KeyboardInterrupt);
+  throw py::error_already_set();
+}
+
+double number_arg(const py::handle& v, const std::string& what) {
+  // Python's own numbers and NumPy's scalars (they implement __float__); never a list, bool or text.
+  if (!py::isinstance<py::bool_>(v) && !py::isinstance<py::str>(v) && PyNumber_Check(v.ptr()) != 0 &&
+      PyObject_HasAttrString(v.ptr(), "__float__") != 0) {
+    try {
+      return v.cast<double>();
+    } catch (const py::cast_error&) {
+    }
+  }
+  throw InputError(what + " must be a number, got " + std::string(py::str(py::type::of(v).attr("__name__"))) + " " +
+                   std::string(py::str(py::repr(v))).substr(0, 60));
 }
 
 std::string exact_text(double v) {

@@ -1,10 +1,14 @@
 // The Python module's bridge to the `isd` subcommands and its exceptions.
 #pragma once
 
+#include "isd/support/interrupt.h"
+
 #include <nlohmann/json.hpp>
 #include <pybind11/pybind11.h>
 
+#include <optional>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace isd::python {
@@ -33,6 +37,35 @@ std::vector<std::string> kwargs_to_options(const pybind11::kwargs& kw);
 
 /// A JSON value as the Python object it reads as (null → None).
 pybind11::object to_python(const nlohmann::ordered_json& j);
+
+/// Raises KeyboardInterrupt (py::error_already_set) when a SIGINT came while `sigint` was alive.
+void raise_if_interrupted(const support::SigintToStop& sigint);
+
+/// Runs `f` with the GIL released and SIGINT bridged to isd's stop flag (support::SigintToStop):
+/// the long loops poll it, so Ctrl-C ends the call within a second and raises KeyboardInterrupt.
+template <class F>
+auto long_call(F&& f) {
+  support::SigintToStop sigint;
+  using R = decltype(f());
+  if constexpr (std::is_void_v<R>) {
+    {
+      pybind11::gil_scoped_release release;
+      f();
+    }
+    raise_if_interrupted(sigint);
+  } else {
+    std::optional<R> out;
+    {
+      pybind11::gil_scoped_release release;
+      out.emplace(f());
+    }
+    raise_if_interrupted(sigint);
+    return std::move(*out);
+  }
+}
+
+/// A Python number as a double; anything else (a list, None, text) is an InputError naming `what`.
+double number_arg(const pybind11::handle& v, const std::string& what);
 
 /// The shortest text of `v` that reads back as the same double.
 std::string exact_text(double v);

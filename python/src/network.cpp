@@ -2,6 +2,7 @@
 #include "network.h"
 
 #include "bridge.h"
+#include "sim_args.h"
 
 #include "isd/sim/analysis.h"
 #include "isd/sim/freq.h"
@@ -35,15 +36,15 @@ cli::CommonOptions road_options(const py::kwargs& kw, const std::string& call) {
     if (key == "road")
       o.road_class = py::str(v).cast<std::string>();
     else if (key == "speed")
-      o.speed = v.cast<double>();
+      o.speed = number_arg(v, "speed");
     else if (key == "g0")
-      o.g0 = v.cast<double>();
+      o.g0 = number_arg(v, "g0");
     else if (key == "f0")
-      o.f0 = v.cast<double>();
+      o.f0 = number_arg(v, "f0");
     else if (key == "intensity_scale")
-      o.intensity_scale = v.cast<double>();
+      o.intensity_scale = number_arg(v, "intensity_scale");
     else if (key == "kappa")
-      o.kappa = v.cast<double>();
+      o.kappa = number_arg(v, "kappa");
     else
       throw InputError(call + "() got an unexpected keyword argument '" + key +
                        "' (road options: road, speed, g0, f0, intensity_scale, kappa)");
@@ -122,13 +123,16 @@ TempDir::~TempDir() {
 
 Network::Network(const std::string& net, const py::dict& sets, const py::dict& fills, std::shared_ptr<TempDir> temp)
     : source_(net), temp_(std::move(temp)) {
-  for (const auto& [k, v] : sets)
-    sets_.push_back(py::str(k).cast<std::string>() + "=" +
-                    (py::isinstance<py::str>(v) ? v.cast<std::string>() : exact_text(v.cast<double>())));
+  for (const auto& [k, v] : sets) {
+    const std::string name = py::str(k).cast<std::string>();
+    sets_.push_back(
+        name + "=" +
+        (py::isinstance<py::str>(v) ? v.cast<std::string>() : exact_text(number_arg(v, "set['" + name + "']"))));
+  }
   for (const auto& [k, v] : fills)
     fills_.push_back(py::str(k).cast<std::string>() + "=" + py::str(v).cast<std::string>());
-  py::gil_scoped_release release;  // a network met for the first time is derived and compiled
-  loaded_ = cli::load(source_, sets_, fills_);
+  // A network met for the first time is derived and compiled: a long call.
+  loaded_ = long_call([&] { return cli::load(source_, sets_, fills_); });
 }
 
 py::dict Network::params() const {
@@ -157,11 +161,11 @@ py::dict Network::rms(const std::string& method_name, const py::kwargs& kw) cons
   for (const auto& [k, v] : kw) {
     const std::string key = k.cast<std::string>();
     if (key == "duration")
-      duration = v.cast<double>();
+      duration = number_arg(v, "duration");
     else if (key == "dt")
-      dt = v.cast<double>();
+      dt = number_arg(v, "dt");
     else if (key == "transient")
-      transient = v.cast<double>();
+      transient = number_arg(v, "transient");
     else if (key == "seed")
       seed = v.cast<unsigned long long>();
     else if (key == "integrator")
@@ -175,11 +179,7 @@ py::dict Network::rms(const std::string& method_name, const py::kwargs& kw) cons
   const sim::RoadSpec road = cli::road_from(road_options(road_kw, "rms"));
   const sim::SimOptions so = sim_options(duration, dt, transient, seed, integrator, rtol);
   const Model& model = loaded_.net.model;
-  sim::RmsResult r;
-  {
-    py::gil_scoped_release release;
-    r = sim::rms(model, loaded_.params, road, method, so);
-  }
+  const sim::RmsResult r = long_call([&] { return sim::rms(model, loaded_.params, road, method, so); });
   if (!r.ok()) raise_status(r.status, "rms of '" + model.name() + "'", r.message);
   py::dict d, values, ci;
   d["network"] = model.name();
@@ -208,8 +208,23 @@ py::dict Network::rms(const std::string& method_name, const py::kwargs& kw) cons
   return d;
 }
 
-py::dict Network::freq(const std::vector<double>& f_hz, const std::string& method_name, const py::object& amplitude,
+py::dict Network::freq(const py::object& frequencies, const std::string& method_name, const py::object& amplitude,
                        const py::kwargs& kw) const {
+  // The CLI's cap on --points, checked before the array is converted or anything allocated.
+  const Py_ssize_t count = PyObject_Length(frequencies.ptr());
+  if (count < 0) {
+    PyErr_Clear();
+    throw InputError("f_hz must be a sequence or array of frequencies in Hz");
+  }
+  if (count > cli::kMaxPoints)
+    throw InputError("f_hz has " + std::to_string(count) + " frequencies; at most " + std::to_string(cli::kMaxPoints) +
+                     " (as isd freq --points)");
+  std::vector<double> f_hz;
+  try {
+    f_hz = frequencies.cast<std::vector<double>>();
+  } catch (const py::cast_error&) {
+    throw InputError("f_hz must be a sequence or array of numbers (frequencies in Hz)");
+  }
   const sim::RoadSpec road = cli::road_from(road_options(kw, "freq"));
   sim::FreqMethod method;
   try {
@@ -219,7 +234,7 @@ py::dict Network::freq(const std::vector<double>& f_hz, const std::string& metho
   }
   sim::FreqOptions fo;
   if (!amplitude.is_none()) {
-    fo.amplitude_m = amplitude.cast<double>();
+    fo.amplitude_m = number_arg(amplitude, "amplitude");
     if (!(fo.amplitude_m > 0)) throw InputError("amplitude must be positive (metres of road displacement)");
   }
   const Model& model = loaded_.net.model;
@@ -228,23 +243,18 @@ py::dict Network::freq(const std::vector<double>& f_hz, const std::string& metho
   if (sim::several_inputs(model)) {
     if (method != sim::FreqMethod::Linear)
       throw InputError("'" + model.name() + "' has several inputs: only method='linear' is available for it");
-    sim::InputResponses r;
-    {
-      py::gil_scoped_release release;
-      r = sim::input_responses(model, loaded_.params, road, f_hz);
-    }
+    const sim::InputResponses r = long_call([&] { return sim::input_responses(model, loaded_.params, road, f_hz); });
     for (size_t o = 0; o < outs.size(); ++o) d[py::str(outs[o])] = array(r.h[0][o]);
     return d;
   }
   sim::FreqResult r;
   std::vector<std::vector<std::complex<double>>> h;
-  {
-    py::gil_scoped_release release;
+  long_call([&] {
     // freq_response decides admissibility and stability exactly as `isd freq`; linear_response
     // gives the same solve's complex values.
     r = sim::freq_response(model, loaded_.params, f_hz, method, fo);
     if (r.ok() && method == sim::FreqMethod::Linear) h = sim::linear_response(model, loaded_.params, f_hz);
-  }
+  });
   if (!r.ok()) raise_status(r.status, "frequency response of '" + model.name() + "'", r.message);
   for (size_t o = 0; o < outs.size(); ++o)
     d[py::str(outs[o])] =
@@ -260,8 +270,7 @@ py::dict Network::simulate(double duration, double dt, unsigned long long seed, 
   const Model& model = loaded_.net.model;
   sim::TimeHistory h;
   std::vector<std::vector<double>> roads;
-  {
-    py::gil_scoped_release release;
+  long_call([&] {
     if (sim::several_inputs(model)) {
       sim::InputsHistory ih = sim::simulate_inputs(model, loaded_.params, road, so, decimate);
       h.t = std::move(ih.t);
@@ -272,7 +281,7 @@ py::dict Network::simulate(double duration, double dt, unsigned long long seed, 
     } else {
       h = sim::simulate(model, loaded_.params, road, so, decimate);
     }
-  }
+  });
   if (!h.rms.ok()) raise_status(h.rms.status, "simulation of '" + model.name() + "'", h.rms.message);
   py::dict d;
   d["t"] = array(h.t);
@@ -303,6 +312,10 @@ py::object Network::cli(const std::string& subcommand, const std::vector<std::st
 }
 
 Network load_string(const std::string& text, const py::dict& sets, const py::dict& fills) {
+  // The limit of network files (support::read_input_file), before anything is parsed or written.
+  if (text.size() > support::kMaxInputBytes)
+    throw InputError("<string>: the network text is larger than " + std::to_string(support::kMaxInputBytes >> 20) +
+                     " MiB, the limit for input files");
   (void)synth::parse_network(text, "<string>");  // a syntax error names the text, not a temporary file
   auto dir = std::make_shared<TempDir>();
   const std::string path = dir->path + "/network.isd";

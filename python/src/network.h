@@ -35,7 +35,7 @@ class Network {
   std::vector<std::string> inputs() const;
 
   pybind11::dict rms(const std::string& method, const pybind11::kwargs& kw) const;
-  pybind11::dict freq(const std::vector<double>& f_hz, const std::string& method, const pybind11::object& amplitude,
+  pybind11::dict freq(const pybind11::object& f_hz, const std::string& method, const pybind11::object& amplitude,
                       const pybind11::kwargs& kw) const;
   pybind11::dict simulate(double duration, double dt, unsigned long long seed, double transient, int decimate,
                           const std::string& integrator, double rtol, const pybind11::kwargs& kw) const;

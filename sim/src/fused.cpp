@@ -4,6 +4,8 @@
 
 #include "simulation_internal.hpp"
 
+#include "isd/support/interrupt.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
@@ -65,6 +67,7 @@ RmsResult run_scalar_fused(const Model& model, const double* cache, const SimPla
   std::uint64_t batch = 0;
   std::string msg;
   for (std::uint64_t i = 0; i < total; i += kFusedBlock) {
+    support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h)
     const std::uint64_t len = std::min<std::uint64_t>(kFusedBlock, total - i);
     src.fill(noise.data(), static_cast<size_t>(len), P.wscale);
     const bool ok = for_segments(
@@ -105,6 +108,7 @@ void run_batch_fused(const Model& model, const double* cache, std::size_t cnt, c
   const size_t B = static_cast<size_t>(P.batches);
   std::uint64_t batch = 0;
   for (std::uint64_t i = 0; i < total; i += kFusedBlock) {
+    support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h)
     const std::uint64_t len = std::min<std::uint64_t>(kFusedBlock, total - i);
     src.fill(noise.data(), static_cast<size_t>(len), P.wscale);
     const bool ok = for_segments(

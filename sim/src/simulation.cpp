@@ -9,6 +9,8 @@
 #include "simulation_internal.hpp"
 #include "white_velocity.hpp"
 
+#include "isd/support/interrupt.h"
+
 #include <algorithm>
 #include <cmath>
 #include <sstream>
@@ -121,6 +123,7 @@ bool run_scalar(const Model& model, const double* cache, const SimPlan& P, doubl
   double q = P.q0;
   detail::RoadStages st;
   for (std::uint64_t i = 0; i < total; ++i) {
+    if ((i & 0x3FFF) == 0) support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h)
     detail::road_rk4(P.a, P.g * (P.wscale * src()), h, q, st);
     if (i >= P.transient) {
       const std::uint64_t k = i - P.transient;
@@ -245,6 +248,7 @@ void run_batch(const Model& model, const double* cache, std::size_t cnt, const S
     std::fill(u + cnt, u + 2 * cnt, st.qd[stage]);
   };
   for (std::uint64_t i = 0; i < total; ++i) {
+    if ((i & 0x3FFF) == 0) support::throw_if_abandoned();
     if (pos == kNoiseBlock) {
       src.fill(noise, kNoiseBlock, P.wscale);
       pos = 0;

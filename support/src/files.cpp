@@ -7,6 +7,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <cerrno>
 #include <cstring>
 #include <ctime>
@@ -227,8 +228,9 @@ OutputFile::~OutputFile() {
 std::ostream& OutputFile::stream() { return *impl_->os; }
 const std::string& OutputFile::temp_path() const { return impl_->tmp; }
 
-void OutputFile::commit() {
+void OutputFile::prepare() {
   Impl& I = *impl_;
+  if (I.fd < 0) return;  // prepared already (or failed, which threw)
   auto fail = [&](const std::string& w) {
     if (I.fd >= 0) ::close(I.fd);
     I.fd = -1;
@@ -243,6 +245,12 @@ void OutputFile::commit() {
   const int rc = ::close(I.fd);
   I.fd = -1;
   if (rc != 0) fail(why());
+}
+
+void OutputFile::commit() {
+  Impl& I = *impl_;
+  if (I.done) throw std::runtime_error("cannot write '" + I.path + "': written already or failed");
+  prepare();
   const fs::path target = normalised(I.path);
   try {
     check_replaceable_file(target);  // again: the target may have changed while we wrote
@@ -271,6 +279,67 @@ void write_file(const std::string& path, const std::string& text) {
   OutputFile f(path);
   f.stream() << text;
   f.commit();
+}
+
+namespace {
+
+// A second name for `target` beside it (a hard link, ".NAME.isd-old.PID.N"), so that it can be put
+// back after it was replaced; "" when it does not exist or cannot be linked.
+std::string keep_old(const fs::path& target) {
+  struct stat st {};
+  if (::lstat(target.c_str(), &st) != 0) return "";
+  static std::atomic<unsigned> counter{0};
+  for (int attempt = 0; attempt < 100; ++attempt) {
+    std::string name = temp_template(target, "old");
+    name.replace(name.size() - 6, 6, std::to_string(100000 + counter.fetch_add(1) % 900000));
+    if (::link(target.c_str(), name.c_str()) == 0) {
+      enroll(name);
+      return name;
+    }
+    if (errno != EEXIST) break;
+  }
+  throw std::runtime_error("cannot keep the old '" + target.string() + "' while replacing it: " + why());
+}
+
+}  // namespace
+
+void write_files(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::unique_ptr<OutputFile>> outs;
+  for (const auto& [path, text] : files) {
+    outs.push_back(std::make_unique<OutputFile>(path));
+    outs.back()->stream() << text;
+  }
+  for (auto& o : outs) o->prepare();  // every byte on disk before anything is renamed
+  // Renames only from here; each replaced file keeps a second name until all are in place.
+  std::vector<std::pair<fs::path, std::string>> done;  // target, its old version ("" if none)
+  const auto forget = [&](const std::string& old) {
+    if (old.empty()) return;
+    ::unlink(old.c_str());
+    unenroll(old);
+  };
+  try {
+    for (size_t i = 0; i < outs.size(); ++i) {
+      const fs::path target = normalised(files[i].first);
+      const std::string old = keep_old(target);
+      try {
+        outs[i]->commit();
+      } catch (...) {
+        forget(old);
+        throw;
+      }
+      done.emplace_back(target, old);
+    }
+  } catch (...) {
+    for (auto it = done.rbegin(); it != done.rend(); ++it) {
+      if (it->second.empty()) {
+        ::unlink(it->first.c_str());
+      } else if (::rename(it->second.c_str(), it->first.c_str()) == 0) {
+        unenroll(it->second);
+      }
+    }
+    throw;
+  }
+  for (const auto& d : done) forget(d.second);
 }
 
 // ---- OutputDir --------------------------------------------------------------------------------
@@ -369,6 +438,9 @@ void remove_stale_temporaries(const fs::path& dir) {
     if (::kill(static_cast<pid_t>(pid), 0) == 0 || errno == EPERM) continue;  // still running
     struct stat st {};
     if (::lstat(it->path().c_str(), &st) != 0 || S_ISLNK(st.st_mode)) continue;
+    // In a shared folder (/tmp, mode 1777) only the effective user's own leftovers are ours to
+    // remove, root's isd included: another user's may belong to a process in another PID namespace.
+    if (st.st_uid != ::geteuid()) continue;
     if (now - st.st_mtime < kStaleSeconds) continue;
     std::error_code rm;
     fs::remove_all(it->path(), rm);

@@ -72,7 +72,49 @@ void watch() {
   }
 }
 
+// SigintToStop: the SIGINTs seen while a scope was alive, and whether work must end now.
+std::atomic<unsigned long> g_bridged{0};
+std::atomic<bool> g_abandon{false};
+static_assert(std::atomic<unsigned long>::is_always_lock_free, "the signal handler may only touch lock-free atomics");
+std::mutex g_bridge_mutex;
+int g_bridge_scopes = 0;
+struct sigaction g_host_action {};
+
+extern "C" void on_bridged_sigint(int) {
+  g_stop.store(true, std::memory_order_relaxed);
+  g_abandon.store(true, std::memory_order_relaxed);
+  g_bridged.fetch_add(1, std::memory_order_relaxed);
+}
+
 }  // namespace
+
+bool abandon_requested() noexcept { return g_abandon.load(std::memory_order_relaxed); }
+
+void throw_if_abandoned() {
+  if (abandon_requested()) throw Interrupted();
+}
+
+SigintToStop::SigintToStop() {
+  std::lock_guard<std::mutex> lock(g_bridge_mutex);
+  if (g_bridge_scopes++ == 0) {
+    struct sigaction sa {};
+    sa.sa_handler = on_bridged_sigint;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = SA_RESTART;
+    ::sigaction(SIGINT, &sa, &g_host_action);
+  }
+  first_ = g_bridged.load();
+}
+
+SigintToStop::~SigintToStop() {
+  std::lock_guard<std::mutex> lock(g_bridge_mutex);
+  if (--g_bridge_scopes == 0) {
+    ::sigaction(SIGINT, &g_host_action, nullptr);
+    if (g_abandon.exchange(false)) g_stop.store(false);
+  }
+}
+
+bool SigintToStop::interrupted() const noexcept { return g_bridged.load() != first_; }
 
 void request_stop() noexcept { g_stop.store(true, std::memory_order_relaxed); }
 void clear_stop() noexcept { g_stop.store(false, std::memory_order_relaxed); }

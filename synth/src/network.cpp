@@ -343,7 +343,12 @@ class FileReader {
     const Piece kw = cur.word();
     static const std::set<std::string> known(std::begin(kStatements), std::end(kStatements));
     if (!known.count(kw.text)) {
-      if (!seen_any) cur.fail(kw.column, "expected 'network NAME' as the first statement, found '" + kw.text + "'");
+      // Not a network file (any file a `use` names could be, /etc/shadow included): its content is
+      // never quoted back.
+      if (!seen_any)
+        cur.fail(kw.column,
+                 "not a network file: expected 'network NAME' as the first statement, found a word that is no "
+                 "statement");
       cur.fail(kw.column, "unknown statement '" + kw.text + "' (expected " + statement_list() + ")");
     }
     if (!seen_any && kw.text != "network")

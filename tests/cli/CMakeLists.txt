@@ -69,3 +69,6 @@ target_compile_definitions(cli_test_scale_out PRIVATE ISD_MPIEXEC="${ISD_MPIEXEC
 # Issue #20's user tools: freq --psd against the covariance, units, isd report, isd bench, --help examples.
 isd_cli_test(cli_test_usertools test_usertools_cli.cpp)
 target_compile_definitions(cli_test_usertools PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")
+# Reliability and security III (#28): checkpoints over every input and validated line by line,
+# full stdout and disks, codegen as one unit, no cache directory, leftovers, long names, symlinks.
+isd_cli_test(cli_test_reliability test_reliability_cli.cpp)

@@ -16,6 +16,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -70,7 +71,28 @@ struct RunOptions {
   /// when a task builds GiNaC expressions: their term order, and so the rounding of their numeric
   /// values, depends on how many symbols the process made before (docs/scale-out.md).
   bool isolate = false;
+  /// Checks one result read back from a checkpoint: throws (any std::exception, its text the
+  /// reason) when it is not a result this command could have written — a field of the wrong type,
+  /// a value out of range (a negative RMS), an unknown status. The reader then refuses the file,
+  /// naming the line (CheckpointMismatch). Empty: every JSON value is accepted.
+  std::function<void(const Json& result)> check_result;
 };
+
+/// What a checkpoint file must match: its header (docs/scale-out.md, "Checkpoint format").
+struct CheckpointKey {
+  std::string fingerprint;  ///< fingerprint_hash() of RunOptions::fingerprint
+  std::size_t tasks = 0;
+  std::string noun = "tasks";
+};
+
+/// A checkpoint file's results read from its whole text `text` (`path` names it in messages).
+/// Throws CheckpointMismatch when the header does not match `key` or is not a checkpoint header,
+/// and for any whole line that is not `{"task":I,"result":R}` with I < tasks, R passing `check`
+/// (when set) and I not given twice with another result: "--checkpoint PATH:LINE: …". Only a last
+/// line without its newline (torn by a kill) is dropped. `kept`, when given, receives the header
+/// and the accepted lines (what the file is rewritten to).
+std::map<std::size_t, Json> read_checkpoint(const std::string& text, const std::string& path, const CheckpointKey& key,
+                                            const std::function<void(const Json&)>& check, std::string* kept = nullptr);
 
 /// Runs tasks 0 … n−1 across the ranks. Every rank must call it with the same n, options and
 /// fingerprint. Rank 0 gets the n results in index order; other ranks get an empty vector.
@@ -82,6 +104,8 @@ std::string fingerprint_hash(const std::string& text);
 /// A double as JSON that survives the trip: a number when finite, else "nan", "inf" or "-inf"
 /// (JSON has no NaN; nlohmann would write null).
 Json encode_double(double x);
+/// The inverse of encode_double(); anything else (another string, an object, a boolean, null)
+/// throws std::invalid_argument.
 double decode_double(const Json& j);
 
 }  // namespace isd::distrib

@@ -18,6 +18,8 @@
 #include <ostream>
 #include <stdexcept>
 #include <string>
+#include <utility>
+#include <vector>
 
 namespace isd::support {
 
@@ -58,7 +60,10 @@ class OutputFile {
   OutputFile(const OutputFile&) = delete;
   OutputFile& operator=(const OutputFile&) = delete;
   std::ostream& stream();
-  void commit();  ///< throws std::runtime_error (disk full, …); the temporary is then removed
+  /// commit()'s first half: flushes, fsyncs and closes the temporary, so that what remains is a
+  /// rename. Throws std::runtime_error (disk full, …) and removes the temporary on failure.
+  void prepare();
+  void commit();  ///< prepare() when not done yet, then the rename; throws std::runtime_error, the temporary removed
   const std::string& temp_path() const;
 
  private:
@@ -68,6 +73,13 @@ class OutputFile {
 
 /// `text` into `path` through an OutputFile.
 void write_file(const std::string& path, const std::string& text);
+
+/// Several files as one unit (a header and its source): every temporary is written and fsync'ed
+/// (OutputFile::prepare) before the first rename, and when a rename fails the files already renamed
+/// are put back as they were (an old version restored, a new file removed). So a full disk or a
+/// refused target leaves every target as it was; readers may see some files new and some old only
+/// during the renames themselves. Missing parent directories must exist already.
+void write_files(const std::vector<std::pair<std::string, std::string>>& files);
 
 /// An output directory being built: a fresh directory (mkdtemp) beside `final_dir` holding
 /// kOutputMarker; commit() swaps it into place (the old output survives until the new one is
@@ -89,7 +101,8 @@ class OutputDir {
 };
 
 /// Removes temporaries isd left in `dir` (names `.NAME.isd-tmp.PID.XXXXXX`) whose process PID no
-/// longer runs and that are older than kStaleSeconds. Errors are ignored (best effort).
+/// longer runs, that are older than kStaleSeconds and that belong to the effective user (in a
+/// shared folder, root's isd leaves other users' files alone). Errors are ignored (best effort).
 void remove_stale_temporaries(const std::filesystem::path& dir);
 
 /// Removes every temporary still registered (files and directories); used on a signal, from the

@@ -32,6 +32,30 @@ class Interrupted : public std::runtime_error {
 /// Throws Interrupted when a stop was requested.
 void throw_if_stopped();
 
+/// Whether the host that owns SIGINT (the Python module, see SigintToStop) asked the running work to
+/// end now. Long loops (a simulation's steps, a list of tasks, a compile) poll it, since in such a
+/// host no watcher ends the process. Never true in the command-line program.
+bool abandon_requested() noexcept;
+/// Throws Interrupted when abandon_requested().
+void throw_if_abandoned();
+
+/// For a host that owns SIGINT (the Python module, which releases the GIL for a long call): while
+/// any such scope is alive, SIGINT only sets the stop flag and abandon_requested() — no watcher
+/// ends the process — and the host's own handler is back once the last scope ends (the flags are
+/// then cleared). interrupted() says whether a SIGINT came while this scope was alive: the host then
+/// raises its own exception (KeyboardInterrupt). Thread-safe; scopes may nest and overlap.
+class SigintToStop {
+ public:
+  SigintToStop();
+  ~SigintToStop();
+  SigintToStop(const SigintToStop&) = delete;
+  SigintToStop& operator=(const SigintToStop&) = delete;
+  bool interrupted() const noexcept;
+
+ private:
+  unsigned long first_;
+};
+
 /// Installs the SIGINT and SIGTERM handlers and the watcher thread (once; later calls do nothing).
 void install_interrupt_handlers();
 
