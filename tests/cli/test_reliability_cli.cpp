@@ -134,7 +134,8 @@ TEST_F(Reliability, CheckpointIsNotResumedAfterTheBaselineFileWasEdited) {
   // optimize --starts with a `baseline FILE` line: the baseline's text is an input too.
   write(dir_ / "base.isd", isd::test::slurp(fs::path(ISD_NETWORKS_DIR) / "passive.isd"));
   std::string net = isd::test::slurp(fs::path(ISD_NETWORKS_DIR) / "passive.isd");
-  net += "\nbaseline base.isd\nobjective J = rms(BA) / baseline(BA)\n";
+  ASSERT_NE(net.find("baseline passive.isd"), std::string::npos);
+  net.replace(net.find("baseline passive.isd"), 20, "baseline base.isd");
   write(dir_ / "net.isd", net);
   const std::string cmd = "optimize net.isd --algorithm paper-ga --method covariance --starts 2 --population 8 "
                           "--generations 2 --seed 3 --json --checkpoint ck";
@@ -240,7 +241,7 @@ TEST_F(Reliability, FullFileSystemForStdoutAndForCsvFile) {
   if (small.empty()) GTEST_SKIP() << "cannot mount a small tmpfs here (needs root): only /dev/full was checked";
   const Result r = run("simulate passive --duration 20 --csv -", "", (small / "out.csv").string());
   EXPECT_EQ(r.status, 1) << r.err;
-  EXPECT_NE(r.err.find("No space left on device"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("cannot write the output to standard output"), std::string::npos) << r.err;
   // A file target: nothing partial is left.
   const Result f = run("simulate passive --duration 20 --csv " + (small / "file.csv").string());
   EXPECT_EQ(f.status, 1) << f.err;
@@ -333,7 +334,7 @@ TEST_F(Reliability, AbsurdPopulationIsRefusedUpFrontNamingTheOption) {
 TEST_F(Reliability, ErrorNeverQuotesAFileThatIsNotANetworkFile) {
   write(dir_ / "secret.txt", "root:$6$s3cr3tHash:19000:0:99999:7:::\n");
   std::string net = kVehicle;
-  net.replace(net.find("strut.isd"), 9, "secret.txt");
+  net.replace(net.find("strut.isd"), 9, "./secret.txt");
   write(dir_ / "vehicle.isd", net);
   const Result r = run("rms vehicle.isd");
   EXPECT_EQ(r.status, 2) << r.err;
