@@ -137,8 +137,9 @@ TEST_F(Reliability, CheckpointIsNotResumedAfterTheBaselineFileWasEdited) {
   ASSERT_NE(net.find("baseline passive.isd"), std::string::npos);
   net.replace(net.find("baseline passive.isd"), 20, "baseline base.isd");
   write(dir_ / "net.isd", net);
-  const std::string cmd = "optimize net.isd --algorithm paper-ga --method covariance --starts 2 --population 8 "
-                          "--generations 2 --seed 3 --json --checkpoint ck";
+  const std::string cmd =
+      "optimize net.isd --algorithm paper-ga --method covariance --starts 2 --population 8 "
+      "--generations 2 --seed 3 --json --checkpoint ck";
   const Result first = run(cmd);
   ASSERT_EQ(first.status, 0) << first.err;
   std::string base = isd::test::slurp(dir_ / "base.isd");
@@ -154,8 +155,9 @@ class DamagedCheckpoint : public Reliability {
  protected:
   void SetUp() override {
     Reliability::SetUp();
-    const Result r = run("sweep passive --method covariance --param k1 --from 10000 --to 20000 --points 3 --json "
-                         "--checkpoint ck");
+    const Result r =
+        run("sweep passive --method covariance --param k1 --from 10000 --to 20000 --points 3 --json "
+            "--checkpoint ck");
     ASSERT_EQ(r.status, 0) << r.err;
     good_ = r.out;
     std::ifstream f(dir_ / "ck");
@@ -167,8 +169,9 @@ class DamagedCheckpoint : public Reliability {
     std::string all;
     for (size_t i = 0; i < lines_.size(); ++i) all += (i + 1 == n ? text : lines_[i]) + "\n";
     write(dir_ / "ck", all);
-    return run("sweep passive --method covariance --param k1 --from 10000 --to 20000 --points 3 --json "
-               "--checkpoint ck");
+    return run(
+        "sweep passive --method covariance --param k1 --from 10000 --to 20000 --points 3 --json "
+        "--checkpoint ck");
   }
   void expect_refused(const Result& r, size_t line, const std::string& why) {
     EXPECT_EQ(r.status, 2) << r.err;
@@ -218,8 +221,9 @@ TEST_F(DamagedCheckpoint, TaskOutOfRangeOrGivenTwiceDifferentlyIsRefused) {
 TEST_F(DamagedCheckpoint, TornLastLineIsStillDroppedQuietly) {
   std::string all = lines_[0] + "\n" + lines_[1] + "\n" + lines_[2] + "\n" + lines_[3].substr(0, 10);
   write(dir_ / "ck", all);
-  const Result r = run("sweep passive --method covariance --param k1 --from 10000 --to 20000 --points 3 --json "
-                       "--checkpoint ck");
+  const Result r =
+      run("sweep passive --method covariance --param k1 --from 10000 --to 20000 --points 3 --json "
+          "--checkpoint ck");
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.out, good_);
 }
@@ -261,6 +265,10 @@ TEST_F(Reliability, CodegenOnAFullDiskLeavesTheOldPairWhole) {
   for (const auto& e : fs::recursive_directory_iterator(out))
     if (e.is_regular_file()) old[e.path().string()] = isd::test::slurp(e.path());
   ASSERT_GE(old.size(), 2u);
+  // The same network with another output: the same four file names, a new header and source.
+  std::string v2 = isd::test::slurp(fs::path(ISD_NETWORKS_DIR) / "passive.isd");
+  v2 += "\noutput VEL = vel(sprung)\n";
+  write(dir_ / "passive.isd", v2);
   // Fill the disk but for a few KiB: the new header fits, the new source does not.
   {
     std::ofstream fill(small / "fill", std::ios::binary);
@@ -269,12 +277,17 @@ TEST_F(Reliability, CodegenOnAFullDiskLeavesTheOldPairWhole) {
     }
   }
   fs::resize_file(small / "fill", fs::file_size(small / "fill") - 12 * 1024);
-  const Result r = run("codegen series_isd -o " + out.string());
+  const Result r = run("codegen ./passive.isd -o " + out.string());
   EXPECT_EQ(r.status, 1) << r.err;
   for (const auto& [p, text] : old) EXPECT_EQ(isd::test::slurp(p), text) << p << " changed: a mismatched pair";
   size_t files = 0;
   for (const auto& e : fs::recursive_directory_iterator(out)) files += e.is_regular_file() ? 1 : 0;
   EXPECT_EQ(files, old.size()) << "a temporary or a new file was left behind";
+  // With room again, the new set is written whole.
+  fs::remove(small / "fill");
+  ASSERT_EQ(run("codegen ./passive.isd -o " + out.string()).status, 0);
+  EXPECT_NE(isd::test::slurp(out / "passive.h"), old[(out / "passive.h").string()]);
+  EXPECT_NE(isd::test::slurp(out / "passive.cpp").find("VEL"), std::string::npos);
 }
 
 // ---- 6. no creatable cache directory ------------------------------------------------------------
@@ -349,7 +362,8 @@ TEST_F(Reliability, OtherUsersLeftoversInASharedFolderAreKept) {
   fs::create_directories(shared);
   ::chmod(shared.c_str(), 01777);
   // Names of leftovers of a process that is gone (PID 999999999), two hours old.
-  const fs::path theirs = shared / ".out.csv.isd-tmp.999999999.AbCdEf", mine = shared / ".old.csv.isd-tmp.999999998.AbCdEf";
+  const fs::path theirs = shared / ".out.csv.isd-tmp.999999999.AbCdEf",
+                 mine = shared / ".old.csv.isd-tmp.999999998.AbCdEf";
   write(theirs, "theirs");
   write(mine, "mine");
   ASSERT_EQ(::chown(theirs.c_str(), 65534, 65534), 0);

@@ -11,6 +11,9 @@
 #include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
 
 namespace fs = std::filesystem;
 using namespace isd::support;
@@ -195,6 +198,65 @@ TEST(Interrupt, ASignalInsideAStopScopeOnlySetsTheFlags) {
   EXPECT_TRUE(stop_requested());
   clear_stop();  // what an optimiser does when it starts
   EXPECT_TRUE(interrupt_received());
+}
+
+}  // namespace
+
+namespace {
+
+// codegen -o DIR (#28 item 8): several files as one unit.
+class FileSet : public Files {};
+
+TEST_F(FileSet, WriteFilesReplacesEveryFileAndLeavesNoTemporary) {
+  put(dir_ / "a.h", "old header");
+  put(dir_ / "a.cpp", "old source");
+  write_files({{(dir_ / "a.h").string(), "new header"},
+               {(dir_ / "a.cpp").string(), "new source"},
+               {(dir_ / "b.txt").string(), "new file"}});
+  EXPECT_EQ(slurp(dir_ / "a.h"), "new header");
+  EXPECT_EQ(slurp(dir_ / "a.cpp"), "new source");
+  EXPECT_EQ(slurp(dir_ / "b.txt"), "new file");
+  EXPECT_EQ(entries(), 3u);
+}
+
+TEST_F(FileSet, ARefusedTargetLeavesEveryFileAsItWas) {
+  put(dir_ / "a.h", "old header");
+  fs::create_directories(dir_ / "a.cpp");  // not a file isd may replace
+  EXPECT_THROW(write_files({{(dir_ / "a.h").string(), "new header"}, {(dir_ / "a.cpp").string(), "new source"}}),
+               RefusedOutput);
+  EXPECT_EQ(slurp(dir_ / "a.h"), "old header");
+  EXPECT_EQ(entries(), 2u);
+}
+
+TEST(Interrupt, SigintToStopSetsTheFlagsAndGivesTheHostsHandlerBack) {
+  static volatile sig_atomic_t host_saw = 0;
+  struct sigaction host {
+  }, saved{};
+  host.sa_handler = [](int) { host_saw = 1; };
+  sigemptyset(&host.sa_mask);
+  ASSERT_EQ(::sigaction(SIGINT, &host, &saved), 0);
+  {
+    SigintToStop outer;
+    {
+      SigintToStop inner;  // nested scopes share one installation
+      EXPECT_FALSE(abandon_requested());
+      ASSERT_EQ(::raise(SIGINT), 0);
+      EXPECT_TRUE(inner.interrupted());
+      EXPECT_TRUE(abandon_requested());
+      EXPECT_TRUE(stop_requested());
+      EXPECT_THROW(throw_if_abandoned(), Interrupted);
+    }
+    EXPECT_TRUE(outer.interrupted());
+    EXPECT_TRUE(abandon_requested());  // until the last scope ends
+    EXPECT_EQ(host_saw, 0);
+  }
+  EXPECT_FALSE(abandon_requested());
+  EXPECT_FALSE(stop_requested());
+  ASSERT_EQ(::raise(SIGINT), 0);
+  EXPECT_EQ(host_saw, 1);  // the host's handler is back
+  SigintToStop later;
+  EXPECT_FALSE(later.interrupted());
+  ::sigaction(SIGINT, &saved, nullptr);
 }
 
 }  // namespace
