@@ -282,7 +282,7 @@ Loaded load(const std::string& network, const std::vector<std::string>& sets, co
   for (const auto& p : out.net.network.params) out.params.push_back(p.value);
   apply_sets(out.net, sets, out.params);
   warn_unless_positive_real(out.net.network, out.params);
-  note_input(out.net.network);
+  note_input(out.net.network, out.net.model->source_hash ? out.net.model->source_hash : "");
   return out;
 }
 

@@ -51,8 +51,9 @@ void append_file_text(const std::string& arg, std::string& out) {
 
 void set_command_line(int argc, char** argv) { command_line().assign(argv + 1, argv + argc); }
 
-void note_input(const synth::Network& net) {
+void note_input(const synth::Network& net, const std::string& model_hash) {
   std::string text = synth::composition_text(net);
+  if (!model_hash.empty()) text += "\n\x01model " + model_hash;
   std::lock_guard<std::mutex> lock(inputs_mutex());
   for (const auto& [file, t] : inputs())
     if (file == net.file && t == text) return;

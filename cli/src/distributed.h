@@ -19,7 +19,9 @@ void set_command_line(int argc, char** argv);
 /// Records what `net` was read from (synth::composition_text: the file, every part it `use`s, every
 /// fill): load() and parse_filled() call it for every network they return, the baseline included,
 /// so that the fingerprint changes whenever any file a result depends on does.
-void note_input(const synth::Network& net);
+/// `model_hash`, when given, is the hash of the code the generator made for it (isd_model::source_hash):
+/// a generator that emits other code for the same file makes another fingerprint.
+void note_input(const synth::Network& net, const std::string& model_hash = "");
 /// Forgets the recorded networks (the Python module runs many commands in one process).
 void clear_inputs();
 
