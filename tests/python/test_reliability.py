@@ -40,10 +40,10 @@ def test_freq_has_the_cli_cap_on_frequencies(passive):
 
 
 LONG_CALLS = {
-    "rms": "net.rms(method='simulation', duration=1e6, dt=1e-3)",
-    "simulate": "net.simulate(1e5, dt=1e-3, decimate=1000000)",
-    "optimize": "net.cli('optimize', ['--algorithm', 'paper-ga', '--method', 'simulation', '--duration', '1e5',"
-                " '--population', '60', '--generations', '1000'])",
+    "rms": "net.rms(method='simulation', duration=9e4, dt=1e-3)",
+    "simulate": "net.simulate(9e4, dt=1e-3, decimate=1000000)",
+    "optimize": "net.optimize(algorithm='paper-ga', method='simulation', duration=9e4, population=60,"
+                " generations=1000)",
 }
 
 
