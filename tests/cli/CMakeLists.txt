@@ -71,3 +71,6 @@ isd_cli_test(cli_test_usertools test_usertools_cli.cpp)
 target_compile_definitions(cli_test_usertools PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")
 # One realisation whatever the door (#29): realise::synthesize() against `isd synthesize --json`.
 isd_cli_test(cli_test_realisation_doors test_realisation_doors.cpp isd_realise isd_synth)
+# Reliability and security III (#28): checkpoints over every input and validated line by line,
+# full stdout and disks, codegen as one unit, no cache directory, leftovers, long names, symlinks.
+isd_cli_test(cli_test_reliability test_reliability_cli.cpp)
