@@ -1,0 +1,259 @@
+// synth/src/network_check.cpp — the network-file reader's second pass: the expressions parsed, the
+// values checked at the parameters' defaults, and the checks that need the whole file
+// (network_reader.h, docs/network-format.md).
+#include "network_reader.h"
+
+#include "admittance_element.h"
+#include "bodies.h"
+#include "isd/synth/problem.h"
+
+#include <cmath>
+#include <limits>
+#include <sstream>
+
+namespace isd::synth::detail {
+
+// Checks that need the whole file: the road (or the port), masses on fixed nodes, bodies.
+void FileReader::finish_structure() {
+  detail::check_body_structure(net_);
+  if (!net_.port_a.empty()) {
+    for (const auto& [n, loc] : {std::pair{net_.port_a, port_a_loc_}, std::pair{net_.port_b, port_b_loc_}})
+      if (!node_set_.count(n))
+        fail(loc.line, loc.column,
+             "port node '" + n + "' is not a node of the network (no element, 'use' or 'slot' names it)");
+  }
+  // A one-port (`port A B`) needs no road: isd derive prints its admittance, `use` puts it in a vehicle.
+  if (net_.road_node.empty() && net_.port_a.empty())
+    fail(net_.loc.line, net_.loc.column,
+         "network '" + net_.name + "' has no 'road' statement (name the node the road drives: 'road NODE')");
+  if (!net_.road_node.empty() && !node_set_.count(net_.road_node))
+    fail(net_.road_loc.line, net_.road_loc.column,
+         "unknown node '" + net_.road_node + "' in 'road' (nodes are introduced by elements)");
+  for (const RoadInput& r : net_.roads)
+    if (!node_set_.count(r.node))
+      throw Error(r.loc, "unknown node '" + r.node + "' in 'road' (nodes are introduced by elements)");
+  for (const ForceInput& f : net_.forces) {
+    if (!node_set_.count(f.node))
+      throw Error(f.node_loc, "unknown node '" + f.node + "' in 'force' (nodes are introduced by elements)");
+    if (net_.is_road_node(f.node))
+      throw Error(f.node_loc, "a force cannot act on the road node '" + f.node + "' (its motion is prescribed)");
+  }
+  for (const auto& [node, loc] : masses_at_) {  // loc: in this file, or in a part's
+    if (node == "ground") throw Error(loc, "a mass cannot sit on 'ground' (ground is fixed)");
+    if (net_.is_road_node(node))
+      throw Error(loc, "a mass cannot sit on the road node '" + node + "' (its motion is prescribed)");
+  }
+}
+
+// A coefficient (mass, k, c, b) at the parameters' defaults: masses must be positive, the others
+// must not be negative; a negative stiffness, damping or inertance is not a passive element.
+void FileReader::check_coefficient(const Element& e, const PendingElement& pe) {
+  const int line = pe.expr.line, col = pe.expr.text.column;
+  GiNaC::ex value;
+  try {
+    value = e.coefficient->subs(defaults_, GiNaC::subs_options::no_pattern).evalf();
+  } catch (const std::exception& ex) {
+    fail(line, col, "cannot evaluate the coefficient of '" + e.name + "' at the parameters' defaults: " + ex.what());
+  }
+  if (!GiNaC::is_a<GiNaC::numeric>(value) || !GiNaC::ex_to<GiNaC::numeric>(value).is_real())
+    fail(line, col, "the coefficient of '" + e.name + "' is not a real number at the parameters' defaults");
+  // Signs from the exact value: a double conversion would flush a tiny negative number to 0.
+  const GiNaC::numeric n = GiNaC::ex_to<GiNaC::numeric>(value);
+  if (e.kind == ElementKind::Mass) {
+    if (!n.is_positive())
+      fail(line, col,
+           "mass '" + e.name + "' is " + show(n.to_double()) + " at the parameters' defaults; a mass must be positive");
+    return;
+  }
+  const char* what = e.kind == ElementKind::Spring   ? "stiffness k"
+                     : e.kind == ElementKind::Damper ? "damping c"
+                                                     : "inertance b";
+  if (n.is_negative())
+    fail(line, col,
+         std::string(element_kind_name(e.kind)) + " '" + e.name + "' has " + what + " = " + show(n.to_double()) +
+             " at the parameters' defaults; it must not be negative");
+}
+
+GiNaC::ex FileReader::parse(const PendingExpr& pe) {
+  detail::ExprEnv env;
+  env.context = pe.context;
+  env.file = net_.file;
+  env.line = pe.line;
+  env.column = pe.text.column;
+  env.params = &param_table_;
+  env.x = &net_.x;
+  env.v = &net_.v;
+  env.s = &net_.s;
+  env.is_node = [this](const std::string& n) { return n == "ground" || node_set_.count(n) > 0; };
+  env.is_element = [this](const std::string& n) { return element_line_.count(n) > 0 && !body_axes_.count(n); };
+  env.body_axes = [this](const std::string& n) {
+    const auto it = body_axes_.find(n);
+    return it == body_axes_.end() ? 0 : it->second;
+  };
+  env.observables = &net_.observables;
+  return detail::parse_expression(pe.text.text, env);
+}
+
+double FileReader::number(const PendingExpr& pe) {
+  const GiNaC::ex e = parse(pe).evalf();
+  if (!GiNaC::is_a<GiNaC::numeric>(e) || !GiNaC::ex_to<GiNaC::numeric>(e).is_real())
+    fail(pe.line, pe.text.column, "not a real number");
+  const double d = GiNaC::ex_to<GiNaC::numeric>(e).to_double();
+  if (!std::isfinite(d)) fail(pe.line, pe.text.column, "number out of range");
+  // A parameter's value becomes a double and, in Network::defaults(), a GiNaC number again. CLN
+  // flushes subnormal doubles to 0 one way and refuses them ("floating point underflow") the
+  // other, so values below the smallest normal double are refused here, by name.
+  if (!e.is_zero() && !(std::fabs(d) >= std::numeric_limits<double>::min()))
+    fail(pe.line, pe.text.column,
+         "number too small for a parameter value (non-zero values must be at least 2.2250738585072014e-308 in "
+         "magnitude)");
+  return d;
+}
+
+void FileReader::second_pass() {
+  for (const Param& p : net_.params) param_table_.emplace(p.name, p.symbol);
+  for (const PendingParam& pp : pending_params_) {
+    Param& p = net_.params[pp.index];
+    p.value = number(pp.value);
+    if (pp.lo) {
+      const double lo = number(*pp.lo);
+      const double hi = number(*pp.hi);
+      if (lo > hi)
+        fail(pp.lo->line, pp.lo->text.column,
+             "lower bound " + show(lo) + " of '" + p.name + "' is above its upper bound " + show(hi));
+      if (p.value < lo || p.value > hi)
+        fail(pp.value.line, pp.value.text.column,
+             "default " + show(p.value) + " of '" + p.name + "' is outside its bounds [" + show(lo) + ", " + show(hi) +
+                 "]");
+      p.lo = lo;
+      p.hi = hi;
+    }
+  }
+  for (const Param& p : net_.params) defaults_[p.symbol] = GiNaC::numeric(p.value);
+  for (const PendingElement& pe : pending_elements_) {
+    Element& e = net_.elements[pe.index];
+    const GiNaC::ex value = parse(pe.expr);
+    if (e.kind == ElementKind::Admittance) {
+      // Y(s) itself is the law; its realisation is derive()'s (admittance_element.cpp).
+      e.law = value;
+      e.coefficient_loc = SourceLoc{net_.file, pe.expr.line, pe.expr.text.column};
+      detail::check_admittance_law(e.name, e.law, net_.s, e.coefficient_loc);
+    } else if (pe.law) {
+      e.law = value;
+    } else {
+      e.coefficient = value;
+      e.coefficient_loc = SourceLoc{net_.file, pe.expr.line, pe.expr.text.column};
+      e.law = e.kind == ElementKind::Spring ? value * net_.x : e.kind == ElementKind::Damper ? value * net_.v : value;
+      check_coefficient(e, pe);
+    }
+  }
+  for (const PendingLever& pl : pending_levers_) check_ratio(net_.levers[pl.index], pl);
+  for (const PendingBody& pb : pending_bodies_) {
+    Body& b = net_.bodies[pb.index];
+    b.m = parse(pb.m);
+    b.m_loc = SourceLoc{net_.file, pb.m.line, pb.m.text.column};
+    b.iy = parse(pb.iy);
+    b.iy_loc = SourceLoc{net_.file, pb.iy.line, pb.iy.text.column};
+    if (pb.ix) b.ix = parse(*pb.ix), b.ix_loc = SourceLoc{net_.file, pb.ix->line, pb.ix->text.column};
+  }
+  for (const PendingPoint& pp : pending_points_) {
+    BodyPoint& p = net_.points[pp.index];
+    p.x = parse(pp.x);
+    p.y = pp.y ? parse(*pp.y) : GiNaC::ex(0);
+  }
+  detail::check_body_values(net_, defaults_);
+  for (const auto& [k, pe] : pending_delays_) delay(net_.roads[k], pe);
+  for (const auto& [k, pe] : pending_intensities_) intensity(net_.forces[k], pe);
+  for (const PendingOutput& po : pending_outputs_) net_.outputs[po.index].expr = parse(po.expr);
+  for (const PendingProblem& pp : pending_problem_)
+    detail::parse_problem_statement(net_, pp.keyword, pp.text.text, pp.line, pp.text.column, param_table_);
+}
+
+/// A value of an input's expression at the defaults (and, for a delay, at the default speed of
+/// docs/road.md, 20 m/s), for the checks of delay() and intensity().
+double FileReader::at_defaults(const GiNaC::ex& e, const PendingExpr& pe, const std::string& what) {
+  GiNaC::ex value;
+  try {
+    value = e.subs(defaults_, GiNaC::subs_options::no_pattern).subs(net_.speed == 20).evalf();
+  } catch (const std::exception& ex) {
+    fail(pe.line, pe.text.column, "cannot evaluate " + what + " at the parameters' defaults: " + ex.what());
+  }
+  if (!GiNaC::is_a<GiNaC::numeric>(value) || !GiNaC::ex_to<GiNaC::numeric>(value).is_real())
+    fail(pe.line, pe.text.column, what + " is not a real number at the parameters' defaults");
+  return GiNaC::ex_to<GiNaC::numeric>(value).to_double();
+}
+
+// A delay may use `speed` (the vehicle speed); it must not be negative (a road cannot lead the
+// profile: the front wheel is the one with delay 0).
+void FileReader::delay(RoadInput& r, const PendingExpr& pe) {
+  if (param_table_.count("speed"))
+    fail(pe.line, pe.text.column,
+         "a parameter is named 'speed', which in a road's delay is the vehicle speed; rename the parameter");
+  std::map<std::string, GiNaC::symbol> table = param_table_;
+  table.emplace("speed", net_.speed);
+  detail::ExprEnv env;
+  env.context = pe.context;
+  env.file = net_.file;
+  env.line = pe.line;
+  env.column = pe.text.column;
+  env.params = &table;
+  env.x = &net_.x;
+  env.v = &net_.v;
+  env.s = &net_.s;
+  r.delay = detail::parse_expression(pe.text.text, env);
+  const double d = at_defaults(*r.delay, pe, "the delay of road '" + r.node + "'");
+  if (!(d >= 0) || !std::isfinite(d))
+    fail(pe.line, pe.text.column,
+         "the delay of road '" + r.node + "' is " + show(d) +
+             " s at the parameters' defaults and speed 20 m/s; a delay must be finite and not negative");
+}
+
+void FileReader::intensity(ForceInput& f, const PendingExpr& pe) {
+  if (pe.text.text.find("speed") != std::string::npos && !param_table_.count("speed")) {
+    // `speed` is the vehicle speed only in a road's delay; say so rather than "unknown name".
+    for (size_t i = pe.text.text.find("speed"); i != std::string::npos; i = pe.text.text.find("speed", i + 1)) {
+      const bool before =
+          i == 0 || !(std::isalnum(static_cast<unsigned char>(pe.text.text[i - 1])) || pe.text.text[i - 1] == '_');
+      const size_t e = i + 5;
+      const bool after = e >= pe.text.text.size() ||
+                         !(std::isalnum(static_cast<unsigned char>(pe.text.text[e])) || pe.text.text[e] == '_');
+      if (before && after)
+        fail(pe.line, pe.text.column + static_cast<int>(i),
+             "'speed' (the vehicle speed) may be used only in a road's delay, not in the intensity of force '" +
+                 f.name + "'");
+    }
+  }
+  f.intensity = parse(pe);
+  const double v = at_defaults(f.intensity, pe, "the intensity of force '" + f.name + "'");
+  if (!(v > 0) || !std::isfinite(v))
+    fail(pe.line, pe.text.column,
+         "the intensity of force '" + f.name + "' is " + show(v) +
+             " N²·s at the parameters' defaults; it must be positive and finite");
+}
+
+// A ratio must be a real number at the defaults and not zero: a lever of ratio 0 locks C to D and
+// leaves A–B free, which is no lever. A negative ratio is a rocker whose C–D side moves against A–B.
+void FileReader::check_ratio(Lever& lv, const PendingLever& pl) {
+  const int line = pl.ratio.line, col = pl.ratio.text.column;
+  lv.ratio = parse(pl.ratio);
+  lv.ratio_loc = SourceLoc{net_.file, line, col};
+  GiNaC::ex value;
+  try {
+    value = lv.ratio.subs(defaults_, GiNaC::subs_options::no_pattern).evalf();
+  } catch (const std::exception& ex) {
+    fail(line, col, "cannot evaluate the ratio of lever '" + lv.name + "' at the parameters' defaults: " + ex.what());
+  }
+  if (!GiNaC::is_a<GiNaC::numeric>(value) || !GiNaC::ex_to<GiNaC::numeric>(value).is_real())
+    fail(line, col, "the ratio of lever '" + lv.name + "' is not a real number at the parameters' defaults");
+  if (value.is_zero())
+    fail(line, col,
+         "lever '" + lv.name + "' has ratio 0 at the parameters' defaults; a lever's ratio must not be zero");
+}
+
+std::string FileReader::show(double d) {
+  std::ostringstream o;
+  o << d;
+  return o.str();
+}
+
+}  // namespace isd::synth::detail
