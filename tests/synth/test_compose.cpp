@@ -460,5 +460,98 @@ TEST_F(Compose, UseWithValuesRefusesUnknownRepeatedNonNumericAndOutOfBoundsValue
   at("c =", "7:43", "'use' is missing the NUMBER of 'c ='");
 }
 
+// ---- limits (issue 28): refused before the work, with FILE:LINE:COL --------------------------------
+
+/// Sets an environment variable for one scope.
+struct ScopedEnv {
+  std::string name;
+  ScopedEnv(const char* n, const char* value) : name(n) { ::setenv(n, value, 1); }
+  ~ScopedEnv() { ::unsetenv(name.c_str()); }
+};
+
+class ComposeLimits : public Compose {
+ protected:
+  // A chain of `n` files, each using the next; the last holds one damper. Returns the first.
+  std::string write_chain(int n) const {
+    std::string first;
+    for (int k = n - 1; k >= 0; --k) {
+      std::string t = "network p" + std::to_string(k) + "\nport a b\n";
+      t += k + 1 < n ? "use u p" + std::to_string(k + 1) + ".isd a b\n" : "damper d a b c = 1\n";
+      first = write("p" + std::to_string(k) + ".isd", t);
+    }
+    return first;
+  }
+};
+
+TEST_F(ComposeLimits, DeepUseNestingIsRefusedAtTheLimitNotACrash) {
+  // 1 500 nested files once overflowed the stack (recursive parsing): SIGSEGV.
+  const std::string first = write_chain(1500);
+  expect_error_at([&] { parse_network_file(first); }, (dir_ / "p63.isd").string() + ":3:7",
+                  "'use' nested more than 64 files deep");
+  try {
+    parse_network_file(first);
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("ISD_MAX_USE_DEPTH"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(ComposeLimits, DeepUseNestingWithinARaisedLimitIsReadIteratively) {
+  const std::string first = write_chain(1500);
+  const ScopedEnv depth("ISD_MAX_USE_DEPTH", "2000");
+  const Network net = parse_network_file(first);
+  ASSERT_EQ(net.elements.size(), 1u);
+  std::string name;
+  for (int k = 0; k < 1499; ++k) name += "u.";
+  EXPECT_EQ(net.elements[0].name, name + "d");
+  EXPECT_EQ(net.elements[0].a, "a");
+  EXPECT_EQ(net.sources.size(), 1500u);  // every file once in the composition's key
+}
+
+TEST_F(ComposeLimits, ExponentialCompositionIsRefusedUpFrontWithItsCount) {
+  // 15 files, each using the next twice: 2^14 dampers from a few hundred bytes.
+  for (int k = 14; k >= 0; --k) {
+    std::string t = "network e" + std::to_string(k) + "\nport a b\n";
+    t += k < 14 ? "use x e" + std::to_string(k + 1) + ".isd a b\nuse y e" + std::to_string(k + 1) + ".isd a b\n"
+                : "damper d a b c = 1\n";
+    write("e" + std::to_string(k) + ".isd", t);
+  }
+  const std::string host = write("host.isd",
+                                 "network host\nmass m top 1\nspring k top road k = 1\n"
+                                 "use strut e0.isd top road\nroad road\n");
+  // Refused where the running count passes the limit: at the `use` that brings e0's 16 384 dampers.
+  expect_error_at([&] { parse_network_file(host); }, host + ":4:11", "would have 16386 elements");
+  try {
+    parse_network_file(host);
+  } catch (const Error& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("more than the limit of 5000; set ISD_MAX_ELEMENTS"), std::string::npos) << w;
+  }
+  // Under a raised limit the same files are only as big as they say: e3 is 2^11 dampers.
+  const ScopedEnv elements("ISD_MAX_ELEMENTS", "3000");
+  const Network e3 = parse_network_file((dir_ / "e3.isd").string());
+  EXPECT_EQ(e3.elements.size(), 2048u);
+}
+
+TEST_F(ComposeLimits, TooManyStatementsAreRefusedAtTheFirstOneOverTheLimit) {
+  std::string springs = "network many\nmass m top 1\nroad road\n";
+  for (int k = 0; k < 100000; ++k) springs += "spring s" + std::to_string(k) + " top road k = 1\n";
+  expect_error_at([&] { parse_network(springs, "many.isd"); }, "many.isd:50001:1", "more than 50000 statements");
+  std::string params = "network unused\nmass m top 1\nspring s top road k = 1\nroad road\n";
+  for (int k = 0; k < 800000; ++k) params += "param p" + std::to_string(k) + " = 1\n";
+  expect_error_at([&] { parse_network(params, "unused.isd"); }, "unused.isd:50001:1", "ISD_MAX_STATEMENTS");
+  // Within the statement limit, the element and parameter limits hold.
+  const ScopedEnv statements("ISD_MAX_STATEMENTS", "1000000");
+  expect_error_at([&] { parse_network(springs, "many.isd"); }, "many.isd:5003:1",
+                  "would have 100001 elements, more than the limit of 5000");
+  expect_error_at([&] { parse_network(params, "unused.isd"); }, "unused.isd:5005:1",
+                  "would have 800000 parameters, more than the limit of 5000; set ISD_MAX_PARAMS");
+}
+
+TEST_F(ComposeLimits, ALimitSetToNonsenseIsAnError) {
+  const ScopedEnv bad("ISD_MAX_ELEMENTS", "lots");
+  expect_error_at([] { parse_network("network n\nmass m a 1\nspring s a road k = 1\nroad road\n", "n.isd"); },
+                  "ISD_MAX_ELEMENTS", "is not a positive whole number");
+}
+
 }  // namespace
 }  // namespace isd::synth::test
