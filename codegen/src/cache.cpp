@@ -87,9 +87,14 @@ std::string untrusted_dir_reason(const std::string& dir) {
   struct stat st {};
   if (::stat(dir.c_str(), &st) != 0) return std::strerror(errno);
   if (!S_ISDIR(st.st_mode)) return "it is " + file_kind(st.st_mode);
-  if (st.st_uid != ::geteuid())
-    return "it is owned by uid " + std::to_string(st.st_uid) + ", not by you (uid " + std::to_string(::geteuid()) + ")";
-  if ((st.st_mode & (S_IWGRP | S_IWOTH)) != 0)
+  return untrusted_stat_reason(st, false, true);
+}
+
+std::string untrusted_stat_reason(const struct stat& st, bool root_too, bool check_mode) {
+  if (st.st_uid != ::geteuid() && !(root_too && st.st_uid == 0))
+    return "it is owned by uid " + std::to_string(st.st_uid) + ", not by " + (root_too ? "root or " : "") +
+           "you (uid " + std::to_string(::geteuid()) + ")";
+  if (check_mode && (st.st_mode & (S_IWGRP | S_IWOTH)) != 0)
     return "it is writable by group or others (mode " + octal_mode(st.st_mode) + ")";
   return "";
 }
@@ -113,10 +118,8 @@ std::optional<std::string> read_trusted(const std::string& path, std::size_t max
   }
   if (!S_ISREG(st.st_mode)) {
     why = "it is " + file_kind(st.st_mode);
-  } else if (st.st_uid != ::geteuid()) {
-    why = "it is owned by uid " + std::to_string(st.st_uid) + ", not by you (uid " + std::to_string(::geteuid()) + ")";
-  } else if (check_mode && (st.st_mode & (S_IWGRP | S_IWOTH)) != 0) {
-    why = "it is writable by group or others (mode " + octal_mode(st.st_mode) + ")";
+  } else if (const std::string bad = untrusted_stat_reason(st, false, check_mode); !bad.empty()) {
+    why = bad;
   } else if (st.st_size <= 0 || static_cast<std::size_t>(st.st_size) > max_bytes) {
     why = "its size (" + std::to_string(st.st_size) + " bytes) is not plausible";
   } else {

@@ -9,6 +9,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <sys/stat.h>
 #include <sys/types.h>
 #include <vector>
 
@@ -24,6 +25,11 @@ void make_private_dir(const std::string& dir);
 /// Why `dir` must not hold trusted objects, or "" when it may: it must be a directory owned by the
 /// effective user and writable by no one else.
 std::string untrusted_dir_reason(const std::string& dir);
+
+/// Why a file or directory of status `st` must not be trusted, or "" when it may: it must belong to
+/// the effective user (or, when `root_too`, to root) and, when `check_mode`, be writable by no one
+/// else. The one ownership rule of the cache and of the run-time compiler (compiler.h).
+std::string untrusted_stat_reason(const struct stat& st, bool root_too, bool check_mode);
 
 /// Read `path` without following a symbolic link and without blocking on a FIFO, accepting only a
 /// regular file owned by the effective user of 1 to `max_bytes` bytes that, when `check_mode`, is

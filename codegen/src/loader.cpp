@@ -6,6 +6,7 @@
 
 #include "isd/generated/registry.h"
 #include "cache.h"
+#include "compiler.h"
 #include "process.h"
 
 #include <cctype>
@@ -135,35 +136,7 @@ void warn(const LoadOptions& options, const std::string& message) {
 
 }  // namespace
 
-namespace detail {
-// What the compiler will generate code for: its predefined macros under the run-time flags, which
-// name its version (__VERSION__), the target and every instruction-set extension -march=native
-// resolved to on this CPU (__AVX2__, __AVX512F__, ...). Asked once per compiler, flags and process.
-std::string compiler_identity(const std::vector<std::string>& compiler) {
-  static std::mutex m;
-  static std::map<std::vector<std::string>, std::string> known;  // by compiler and flags
-  std::vector<std::string> argv = compiler;
-  for (const auto& f : compile_flags())
-    if (f != "-shared") argv.push_back(f);
-  {
-    std::lock_guard<std::mutex> lock(m);
-    if (auto it = known.find(argv); it != known.end()) return it->second;
-  }
-  const std::vector<std::string> key = argv;
-  for (const char* a : {"-dM", "-E", "-x", "c++", "/dev/null"}) argv.emplace_back(a);
-  const detail::ProcessResult r = detail::run_process(argv);
-  // A compiler that cannot run gets no entry: the compile itself reports it.
-  if (!r.started) return "";
-  const std::string id = "exit " + std::to_string(r.exit_code) + "\n" + r.output;
-  std::lock_guard<std::mutex> lock(m);
-  return known.emplace(key, id).first->second;
-}
-
-}  // namespace detail
-
 namespace {
-
-using detail::compiler_identity;
 
 // Leftovers of killed runs are swept once per process and cache directory.
 void sweep_once(const fs::path& dir) {
@@ -251,11 +224,12 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
   if (code.source.find(ISD_MODEL_ENTRY_SYMBOL) == std::string::npos)
     throw std::invalid_argument("load_emitted: the code for '" + code.name +
                                 "' was emitted without shared_object_entry");
-  std::string reported_as = options.compiler;
-  if (reported_as.empty()) reported_as = env("ISD_CXX");
-  if (reported_as.empty()) reported_as = "c++";
-  const std::vector<std::string> compiler = detail::split_words(reported_as);
-  if (compiler.empty()) throw std::runtime_error("the C++ compiler command '" + reported_as + "' is blank");
+  const std::string reported_as = detail::compiler_command(options);
+  // Found once, on trusted ground only (compiler.h): never a `c++` that someone else could plant.
+  const detail::Compiler resolved = detail::resolve_compiler(reported_as);
+  const std::vector<std::string>& compiler = resolved.argv;
+  const fs::path dir = cache_directory(options);
+  detail::make_private_dir(dir.string());
 
   std::uint64_t key = fnv1a64(kCacheFormat);
   key = fnv1a64(code.source, key);  // the generator's output: a new generator version is a new key
@@ -263,11 +237,8 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
   key = fnv1a64(detail::kModelHeaderText, key);
   for (const auto& w : compiler) key = fnv1a64(w + "\n", key);
   for (const auto& f : compile_flags()) key = fnv1a64(f + "\n", key);
-  key = fnv1a64(compiler_identity(compiler), key);
+  key = fnv1a64(detail::compiler_identity(resolved, dir.string()), key);
   const std::string stem = code.name + "-" + hex64(key);
-
-  const fs::path dir = cache_directory(options);
-  detail::make_private_dir(dir.string());
   std::string why;
   if (const std::string bad = detail::untrusted_dir_reason(dir.string()); !bad.empty()) {
     // Anyone else who can write here could plant an object: nothing in it is read, nothing written.

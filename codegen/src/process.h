@@ -15,18 +15,13 @@ struct ProcessResult {
   std::string output;  ///< stdout and stderr, interleaved
 };
 
-/// Run argv[0] (searched in PATH) with argv; its stdout and stderr are read through a pipe into
+/// Run argv[0] with argv (searched in PATH by execvp when it has no '/'; the compiler's is always
+/// absolute, compiler.h); its stdout and stderr are read through a pipe into
 /// memory, so the compiler's diagnostics survive a full disk (they used to go to a log file in the
 /// cache). `on_started` receives the child's pid once it is forked (e.g. to stop it on a signal).
 ProcessResult run_process(const std::vector<std::string>& argv, const std::function<void(pid_t)>& on_started = {});
 
 /// A command line split on blanks (spaces and tabs), e.g. ISD_CXX="ccache g++": no quoting, no shell.
 std::vector<std::string> split_words(const std::string& command);
-
-/// The compiler's predefined macros under the run-time flags (-dM -E): its version, the target and
-/// every instruction-set extension -march=native resolved to (__AVX2__, __AVX512F__, …), so that a
-/// cache key changes with any of them. "" when the compiler cannot be run. Asked once per compiler
-/// and process (loader.cpp).
-std::string compiler_identity(const std::vector<std::string>& compiler);
 
 }  // namespace isd::codegen::detail

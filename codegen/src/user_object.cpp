@@ -3,6 +3,7 @@
 #include "isd/codegen/user_object.h"
 
 #include "cache.h"
+#include "compiler.h"
 #include "process.h"
 
 #include "isd/support/files.h"
@@ -31,14 +32,9 @@ std::uint64_t fnv(const std::string& s, std::uint64_t h = 1469598103934665603ULL
   return h;
 }
 
-std::vector<std::string> compiler_words(const LoadOptions& options, std::string& reported_as) {
-  reported_as = options.compiler;
-  if (reported_as.empty())
-    if (const char* e = std::getenv("ISD_CXX")) reported_as = e;
-  if (reported_as.empty()) reported_as = "c++";
-  const std::vector<std::string> words = detail::split_words(reported_as);
-  if (words.empty()) throw std::runtime_error("the C++ compiler command '" + reported_as + "' is blank");
-  return words;
+/// The compiler of `options`, resolved on trusted ground (compiler.h).
+detail::Compiler compiler_of(const LoadOptions& options) {
+  return detail::resolve_compiler(detail::compiler_command(options));
 }
 
 void write_text(const fs::path& p, const std::string& text) {
@@ -96,20 +92,20 @@ void* UserObject::symbol(const char* name) const { return handle ? ::dlsym(handl
 
 UserObject load_user_object(const std::string& source_path, const LoadOptions& options) {
   const std::string source = support::read_input_file(source_path);
-  std::string reported_as;
-  const std::vector<std::string> compiler = compiler_words(options, reported_as);
+  const detail::Compiler resolved = compiler_of(options);
+  const std::vector<std::string>& compiler = resolved.argv;
+  const std::string& reported_as = resolved.reported_as;
   std::uint64_t key = fnv("isd reference object 1\n");
   key = fnv(source, key);
   key = fnv(detail::kModelHeaderText, key);
   for (const auto& w : compiler) key = fnv(w + "\n", key);
   for (const auto& f : compile_flags()) key = fnv(f + "\n", key);
-  key = fnv(detail::compiler_identity(compiler), key);
+  const fs::path dir = cache_directory(options);
+  detail::make_private_dir(dir.string());
+  key = fnv(detail::compiler_identity(resolved, dir.string()), key);
   char hex[17];
   std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(key));
   const std::string shown = "'" + source_path + "'";
-
-  const fs::path dir = cache_directory(options);
-  detail::make_private_dir(dir.string());
   if (!detail::untrusted_dir_reason(dir.string()).empty()) {  // as load_emitted: nothing read from or written there
     UserObject u = open_bytes(compile_source(source, compiler, reported_as, fs::temp_directory_path(), shown), shown);
     u.origin = "compiled";
@@ -142,8 +138,13 @@ UserObject load_user_object(const std::string& source_path, const LoadOptions& o
 }
 
 std::string native_isa(const LoadOptions& options) {
-  std::string reported_as;
-  const std::string id = detail::compiler_identity(compiler_words(options, reported_as));
+  std::string dir;
+  try {
+    dir = cache_directory(options);
+  } catch (const std::exception&) {
+    // No cache directory: the probe is not kept, only run.
+  }
+  const std::string id = detail::compiler_identity(compiler_of(options), dir);
   auto has = [&](const char* m) { return id.find(std::string("#define ") + m + " ") != std::string::npos; };
   if (has("__AVX512F__")) return "avx512";
   if (has("__AVX2__")) return "avx2";

@@ -9,6 +9,8 @@
 #include "bodies.h"
 #include "derive_internal.hpp"
 #include "isd/synth/compose.h"
+#include "isd/synth/progress.h"
+#include "network_limits.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,6 +18,7 @@
 #include <functional>
 #include <limits>
 #include <map>
+#include <memory>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -73,15 +76,22 @@ class Deriver {
     lever_conditions();
     check_forces();
     choose_states();
+    check_state_count();
+    announce_large_model();
     force_placeholders();
     solve_spring_only();
+    step("the first-order nodes");
     solve_first_order();
+    step("the inertial nodes");
     solve_inertial();
+    step("the state equations");
     state_equations();
     outputs();
     check_symbols();
     m_.conditions.insert(m_.conditions.end(), adm_.conditions().begin(), adm_.conditions().end());
+    step("the linearisation");
     detail::linearise(m_);
+    step("the transfer functions");
     if (with_transfer_functions) detail::transfer_functions(m_);
     return std::move(m_);
   }
@@ -285,6 +295,45 @@ class Deriver {
   /// its velocity is algebraic, Σ b·(V_n − V_j) = 0 (the inerter balance integrated once).
   bool inerter_only(size_t i) const {
     return cls_[i] == NodeClass::Inertial && !has_mass_[i] && !spring_[i] && !damper_[i];
+  }
+
+  // The states are known before any symbolic solve: a model over the limit is refused here, before
+  // the work that grows with it (network_limits.h).
+  void check_state_count() const {
+    const size_t limit = detail::limits().states;
+    if (m_.states.size() > limit)
+      throw Error(net_.loc, "the model of '" + net_.name + "' would have " + std::to_string(m_.states.size()) +
+                                " states, more than the limit of " + std::to_string(limit) +
+                                "; set ISD_MAX_STATES to allow more");
+  }
+
+  // The derivation's cost grows with about the 2.4th power of the state count (a 300-mass chain,
+  // 600 states, takes tens of seconds): a large model is announced, and its progress shown.
+  void announce_large_model() {
+    if (m_.states.size() < kLargeStateCount) return;
+    detail::notify("deriving '" + net_.name + "' with " + std::to_string(m_.states.size()) +
+                   " states: this may take a minute or more");
+    start_heartbeat("the forces");
+  }
+
+  void start_heartbeat(const std::string& first_step) {
+    if (!heartbeat_) heartbeat_ = std::make_unique<detail::Heartbeat>("'" + net_.name + "'", std::chrono::seconds(10));
+    step(first_step);
+  }
+
+  void step(const std::string& what) {
+    if (heartbeat_) heartbeat_->step(what);
+  }
+
+  // The symbolic inverse of a coupled inertance block (inerters between neighbouring masses) grows
+  // very fast with its size: say so before it starts, and how far it is while it runs.
+  void announce_slow_block(const matrix& jac) {
+    size_t largest = 0;
+    for (const std::vector<unsigned>& idx : blocks(jac)) largest = std::max(largest, idx.size());
+    if (largest < kSlowInertanceBlock) return;
+    detail::notify("deriving '" + net_.name + "' with a coupled inertance block of " + std::to_string(largest) +
+                   " nodes: this may take minutes");
+    start_heartbeat("the inertance block");
   }
 
   // A displacement is a state only where a spring reads it; otherwise it is cyclic (docs/derivation.md).
@@ -624,6 +673,7 @@ class Deriver {
     matrix jac;
     std::vector<ex> rhs;
     linear_system(residual, z, jac, rhs);
+    announce_slow_block(jac);
     check_det(jac, "inertance", net_.loc, I);
     const std::vector<ex> sol = solve(jac, rhs);
     for (size_t k = 0; k < I.size(); ++k) acc_[I[k]] = sol[k];
@@ -859,11 +909,16 @@ class Deriver {
   /// for a cyclic displacement, for the velocity of a spring-only node (computed on demand) and for
   /// the acceleration of a massless non-inertial node.
   std::vector<std::optional<ex>> disp_, vel_, acc_;
-  GiNaC::lst atoms_;                      ///< states, q, qd, qdd, the F_ and K_ placeholders
-  std::vector<std::optional<ex>> force_;  ///< per spring/damper: F_e, or its linear value
-  std::map<size_t, ex> tangent_;          ///< per placeholder spring: dF/dx (K_e if nonlinear)
-  exmap realise_;                         ///< F_e → law(x_A − x_B), K_e → law'(x_A − x_B)
-  std::vector<ex> rhs_atoms_;             ///< the state equations before realise_
+  GiNaC::lst atoms_;                              ///< states, q, qd, qdd, the F_ and K_ placeholders
+  std::vector<std::optional<ex>> force_;          ///< per spring/damper: F_e, or its linear value
+  std::map<size_t, ex> tangent_;                  ///< per placeholder spring: dF/dx (K_e if nonlinear)
+  exmap realise_;                                 ///< F_e → law(x_A − x_B), K_e → law'(x_A − x_B)
+  std::vector<ex> rhs_atoms_;                     ///< the state equations before realise_
+  std::unique_ptr<detail::Heartbeat> heartbeat_;  ///< set while a slow derivation runs
+  /// Coupled inertance blocks from this size on take tens of seconds or more (docs/derivation.md).
+  static constexpr size_t kSlowInertanceBlock = 6;
+  /// Models from this many states on take several seconds or more.
+  static constexpr size_t kLargeStateCount = 300;
 };
 
 }  // namespace
