@@ -13,6 +13,12 @@ target_compile_options(fuzz_network PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZ
 target_link_options(fuzz_network PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS})
 target_link_libraries(fuzz_network PRIVATE isd_synth isd_warnings)
 
+# Several virtual files through `use`, `slot` (filled as --fill does) and `baseline`: fuzz_compose.cpp.
+add_executable(fuzz_compose fuzz_compose.cpp)
+target_compile_options(fuzz_compose PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS} -fno-omit-frame-pointer)
+target_link_options(fuzz_compose PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS})
+target_link_libraries(fuzz_compose PRIVATE isd_synth isd_warnings)
+
 # User text (file, network and element names, force laws) through the emitter: fuzz_codegen.cpp.
 add_executable(fuzz_codegen fuzz_codegen.cpp)
 target_compile_options(fuzz_codegen PRIVATE -fsanitize=fuzzer,${ISD_FUZZ_SANITIZERS} -fno-omit-frame-pointer)

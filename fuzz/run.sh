@@ -1,22 +1,28 @@
 #!/bin/sh
 # fuzz/run.sh SECONDS — build the libFuzzer targets with the `fuzz` preset (clang, libFuzzer + ASan +
 # UBSan) and run them for SECONDS in all (default 60), split between them: fuzz_network (the network
-# reader and the derivation, seeded with networks/*.isd) gets half, fuzz_codegen (user text through
-# the emitter: file, network and element names, force laws) the rest.
+# reader and the derivation, seeded with networks/*.isd) and fuzz_compose (several virtual files
+# through `use`, `slot` and `baseline`, seeded with fuzz/compose-seeds/ and networks/*.isd) a third
+# each, fuzz_codegen (user text through the emitter: file, network and element names, force laws)
+# the rest.
 # Crashes land in build-fuzz/artifacts/; turn each into a test (tests/synth/test_regressions.cpp for
-# fuzz_network, tests/codegen/test_user_text.cpp for fuzz_codegen).
+# fuzz_network, tests/synth/test_compose.cpp for fuzz_compose, tests/codegen/test_user_text.cpp for
+# fuzz_codegen).
 set -eu
 seconds=${1:-60}
-network_seconds=$((seconds / 2))
-codegen_seconds=$((seconds - network_seconds))
+network_seconds=$((seconds / 3))
+compose_seconds=$((seconds / 3))
+codegen_seconds=$((seconds - network_seconds - compose_seconds))
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 cmake --preset fuzz >/dev/null
-cmake --build --preset fuzz --target fuzz_network fuzz_codegen -j2
+cmake --build --preset fuzz --target fuzz_network fuzz_compose fuzz_codegen -j2
 corpus=build-fuzz/corpus
 codegen_corpus=build-fuzz/corpus-codegen
-mkdir -p "$corpus" "$codegen_corpus" build-fuzz/artifacts
+compose_corpus=build-fuzz/corpus-compose
+mkdir -p "$corpus" "$codegen_corpus" "$compose_corpus" build-fuzz/artifacts
 cp networks/*.isd "$corpus"/
+cp fuzz/compose-seeds/* networks/*.isd "$compose_corpus"/
 # Seeds for fuzz_codegen: NUL-separated file name, network name, five names, a reason and a force law.
 printf 'passive.isd\000passive\000x_body\000k1\000BA\000SWS\000det = 0\000k*x' >"$codegen_corpus/plain"
 printf 'evil\n#include <cstdlib>\nint x = system("touch PWNED");\000a b\000*/\000??/\000\\\000"\000\r\000k*x^3 + tanh(x)' \
@@ -29,5 +35,8 @@ export ASAN_OPTIONS
 build-fuzz/fuzz/fuzz_network -dict=fuzz/network.dict -max_total_time="$network_seconds" -max_len=4096 -timeout=10 \
   -rss_limit_mb=2048 -detect_leaks=0 \
   -artifact_prefix=build-fuzz/artifacts/ -print_final_stats=1 "$corpus"
+build-fuzz/fuzz/fuzz_compose -dict=fuzz/network.dict -max_total_time="$compose_seconds" -max_len=4096 -timeout=10 \
+  -rss_limit_mb=2048 -detect_leaks=0 \
+  -artifact_prefix=build-fuzz/artifacts/compose- -print_final_stats=1 "$compose_corpus"
 exec build-fuzz/fuzz/fuzz_codegen -max_total_time="$codegen_seconds" -max_len=1024 -timeout=10 -rss_limit_mb=2048 \
   -detect_leaks=0 -artifact_prefix=build-fuzz/artifacts/codegen- -print_final_stats=1 "$codegen_corpus"

@@ -2,6 +2,7 @@
 #include "isd/codegen/loader.h"
 #include "isd/codegen/emit_network.h"
 #include "isd/synth/compose.h"
+#include "isd/synth/progress.h"
 #include "emission_cache.h"
 
 #include "isd/generated/registry.h"
@@ -72,7 +73,8 @@ std::optional<isd::Model> open_checked(const std::string& bytes, const EmittedCo
   return std::nullopt;
 }
 
-constexpr std::size_t kMaxObjectBytes = 256u << 20;  // far above any model; refuses absurd files early
+constexpr std::size_t kLargeSourceBytes = 256u << 10;  // compiles from about here on take a minute or more
+constexpr std::size_t kMaxObjectBytes = 256u << 20;    // far above any model; refuses absurd files early
 
 struct Compiled {
   std::string bytes;  // the object
@@ -108,6 +110,12 @@ Compiled compile(const EmittedCode& code, const std::vector<std::string>& compil
   for (const std::string& a :
        {std::string("-I"), tmp.string(), std::string("-o"), object.string(), (tmp / code.source_file).string()})
     argv.push_back(a);
+  // A large model compiles for minutes (1.6 MB of C++ for 4 900 parameters: 5 minutes at -O3): say
+  // so up front, and while any compile runs, how long it has run.
+  if (code.source.size() >= kLargeSourceBytes)
+    synth::detail::notify("compiling network '" + code.name + "' (" + std::to_string(code.source.size() / 1024) +
+                          " kB of C++): this may take minutes");
+  const synth::detail::Heartbeat heartbeat("compiling network '" + code.name + "'", std::chrono::seconds(15));
   const auto t0 = std::chrono::steady_clock::now();
   const detail::ProcessResult r = detail::run_process(argv, [&](pid_t pid) { on_signal.set_child(pid); });
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

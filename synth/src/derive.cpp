@@ -317,7 +317,8 @@ class Deriver {
   }
 
   void start_heartbeat(const std::string& first_step) {
-    if (!heartbeat_) heartbeat_ = std::make_unique<detail::Heartbeat>("'" + net_.name + "'", std::chrono::seconds(10));
+    if (!heartbeat_)
+      heartbeat_ = std::make_unique<detail::Heartbeat>("deriving '" + net_.name + "'", std::chrono::seconds(10));
     step(first_step);
   }
 

@@ -31,8 +31,8 @@ void notify(const std::string& line) {
   if (sink()) sink()(line);
 }
 
-Heartbeat::Heartbeat(std::string name, std::chrono::milliseconds period)
-    : name_(std::move(name)), period_(period), start_(std::chrono::steady_clock::now()) {
+Heartbeat::Heartbeat(std::string activity, std::chrono::milliseconds period)
+    : activity_(std::move(activity)), period_(period), start_(std::chrono::steady_clock::now()) {
   thread_ = std::thread([this] { run(); });
 }
 
@@ -54,7 +54,8 @@ void Heartbeat::run() {
   std::unique_lock<std::mutex> lock(m_);
   while (!cv_.wait_for(lock, period_, [this] { return stop_; })) {
     const auto s = std::chrono::duration_cast<std::chrono::seconds>(std::chrono::steady_clock::now() - start_);
-    const std::string line = "still deriving " + name_ + " (" + step_ + ", " + std::to_string(s.count()) + " s so far)";
+    const std::string line =
+        "still " + activity_ + " (" + (step_.empty() ? "" : step_ + ", ") + std::to_string(s.count()) + " s so far)";
     lock.unlock();
     notify(line);
     lock.lock();

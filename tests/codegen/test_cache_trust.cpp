@@ -8,6 +8,7 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <csignal>
 #include <cstdlib>
 #include <filesystem>
@@ -299,6 +300,10 @@ TEST_F(CacheTrust, ObjectBuiltForAnotherCpuIsNotReused) {
   const fs::path cxx = root_ / "cxx";
   write_script(cxx, "#!/bin/sh\nexec c++ \"$@\" $ISD_TEST_MARCH\n");
   options_.compiler = cxx.string();
+  // The identity probe is kept under the compiler's fingerprint and this CPU's /proc/cpuinfo flags
+  // (compiler.h), which a real other CPU changes. The simulation changes only what the wrapper
+  // prints, so it changes the wrapper's file times too: on each side, a fingerprint of its own.
+  fs::last_write_time(cxx, fs::last_write_time(cxx) - std::chrono::hours(1));
   expect_child_succeeds(
       [&] {
         ::setenv("ISD_TEST_MARCH", "-march=x86-64", 1);
@@ -308,6 +313,7 @@ TEST_F(CacheTrust, ObjectBuiltForAnotherCpuIsNotReused) {
       },
       300, "compile on the 'other CPU'");
   ::unsetenv("ISD_TEST_MARCH");
+  fs::last_write_time(cxx, fs::last_write_time(cxx) + std::chrono::hours(2));
   std::string origin;
   const isd::Model m = load_emitted(S->code, options_, &origin);
   EXPECT_EQ(origin, "compiled") << "the other CPU's object was reused";
@@ -469,6 +475,137 @@ TEST_F(CacheTrust, CompilerCommandWithArgumentsIsSplitOnBlanks) {
   if (m.valid()) {
     EXPECT_EQ(rhs_at_defaults(m), S->f_ref);
   }
+}
+
+// ---- the run-time compiler (issue 28 item 5): found on trusted ground only --------------------------
+
+// A folder someone else could write, holding a `c++` that leaves a marker and then compiles: were it
+// ever run (for the identity probe or the compile), the marker would be there.
+struct PlantedCompiler {
+  fs::path dir, marker;
+  PlantedCompiler(const fs::path& root, mode_t mode) : dir(root / "open"), marker(root / "planted-compiler-ran") {
+    fs::create_directories(dir);
+    std::ofstream(dir / "c++") << "#!/bin/sh\ntouch '" << marker.string() << "'\nexec /usr/bin/c++ \"$@\"\n";
+    ::chmod((dir / "c++").c_str(), 0755);
+    ::chmod(dir.c_str(), mode);
+    if (::geteuid() == 0) {  // as the attacker: another account owns the folder and the program
+      EXPECT_EQ(::chown(dir.c_str(), 65534, 65534), 0);
+      EXPECT_EQ(::chown((dir / "c++").c_str(), 65534, 65534), 0);
+    }
+  }
+};
+
+/// Sets PATH (and unsets ISD_CXX) for one scope.
+struct ScopedPath {
+  std::string old;
+  explicit ScopedPath(const std::string& path) {
+    const char* p = std::getenv("PATH");
+    old = p ? p : "";
+    ::setenv("PATH", path.c_str(), 1);
+    ::unsetenv("ISD_CXX");
+  }
+  ~ScopedPath() { ::setenv("PATH", old.c_str(), 1); }
+};
+
+std::string current_path_env() {
+  const char* p = std::getenv("PATH");
+  return p ? p : "/usr/bin:/bin";
+}
+
+TEST_F(CacheTrust, CompilerPlantedFirstOnPathIsNeverRun) {
+  if (!fs::exists("/usr/bin/c++")) GTEST_SKIP() << "needs /usr/bin/c++";
+  const PlantedCompiler planted(root_, 0777);
+  const ScopedPath path(planted.dir.string() + ":" + current_path_env());
+  try {
+    load_emitted(S->code, options_);
+    FAIL() << "the planted compiler was accepted";
+  } catch (const std::runtime_error& e) {
+    const std::string w = e.what();
+    EXPECT_NE(w.find("refusing to run the C++ compiler 'c++' (" + (planted.dir / "c++").string() + ")"),
+              std::string::npos)
+        << w;
+    EXPECT_NE(w.find(::geteuid() == 0 ? "owned by uid 65534" : "writable by group or others"), std::string::npos) << w;
+  }
+  EXPECT_FALSE(fs::exists(planted.marker)) << "the planted compiler ran";
+  EXPECT_EQ(compiles_, 0);
+}
+
+TEST_F(CacheTrust, EmptyOrDotPathEntryIsNotTheWorkingDirectory) {
+  if (!fs::exists("/usr/bin/c++")) GTEST_SKIP() << "needs /usr/bin/c++";
+  const PlantedCompiler planted(root_, 0777);
+  const fs::path cwd = fs::current_path();
+  for (const std::string& entry : {std::string(""), std::string("."), std::string("open")}) {
+    fs::remove_all(cache_);
+    fs::current_path(entry == "open" ? root_ : planted.dir);
+    const ScopedPath path(entry + ":/usr/bin:/bin");
+    std::string origin;
+    isd::Model m;
+    EXPECT_NO_THROW(m = load_emitted(S->code, options_, &origin)) << "PATH entry '" << entry << "'";
+    fs::current_path(cwd);
+    EXPECT_EQ(origin, "compiled");
+    if (m.valid()) {
+      EXPECT_EQ(rhs_at_defaults(m), S->f_ref);
+    }
+    EXPECT_FALSE(fs::exists(planted.marker)) << "PATH entry '" << entry << "' ran the working directory's c++";
+  }
+}
+
+TEST_F(CacheTrust, CompilerReachedThroughALinkIntoAnOpenFolderIsRefused) {
+  if (!fs::exists("/usr/bin/c++")) GTEST_SKIP() << "needs /usr/bin/c++";
+  const PlantedCompiler planted(root_, 0777);
+  fs::create_directories(root_ / "bin");
+  fs::create_symlink(planted.dir / "c++", root_ / "bin" / "c++");
+  options_.compiler = (root_ / "bin" / "c++").string();
+  try {
+    load_emitted(S->code, options_);
+    FAIL() << "a link into an open folder was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find(planted.dir.string()), std::string::npos) << e.what();
+  }
+  EXPECT_FALSE(fs::exists(planted.marker));
+  // The same link into a folder only this user can write is run.
+  ::chmod(planted.dir.c_str(), 0755);
+  if (::geteuid() == 0) {
+    ASSERT_EQ(::chown(planted.dir.c_str(), 0, 0), 0);
+    ASSERT_EQ(::chown((planted.dir / "c++").c_str(), 0, 0), 0);
+  }
+  std::string origin;
+  EXPECT_NO_THROW(load_emitted(S->code, options_, &origin));
+  EXPECT_EQ(origin, "compiled");
+  EXPECT_TRUE(fs::exists(planted.marker));
+}
+
+TEST_F(CacheTrust, CompilerProbeIsKeptUnderTheCompilersIdentity) {
+  // A wrapper that counts its runs: the first process probes and compiles (2 runs); a second one
+  // finds both the probe and the object in the cache and runs nothing.
+  const fs::path counter = root_ / "runs";
+  const fs::path cxx = root_ / "counting-c++";
+  write_script(cxx, "#!/bin/sh\necho run >> '" + counter.string() + "'\nexec c++ \"$@\"\n");
+  options_.compiler = cxx.string();
+  auto load = [&] {
+    std::string origin;
+    load_emitted(S->code, options_, &origin);
+    return origin == "compiled" || origin == "cache";
+  };
+  expect_child_succeeds(load, 300, "first load");
+  auto runs = [&] {
+    std::ifstream in(counter);
+    std::string l;
+    int n = 0;
+    while (std::getline(in, l)) ++n;
+    return n;
+  };
+  EXPECT_EQ(runs(), 2);
+  bool kept = false;
+  for (const auto& e : fs::directory_iterator(cache_))
+    kept = kept || e.path().filename().string().rfind("compiler-", 0) == 0;
+  EXPECT_TRUE(kept);
+  expect_child_succeeds(load, 300, "second load");
+  EXPECT_EQ(runs(), 2) << "the second process ran the compiler";
+  // A changed compiler (another mtime and size) is another identity: probed again.
+  write_script(cxx, "#!/bin/sh\n# changed\necho run >> '" + counter.string() + "'\nexec c++ \"$@\"\n");
+  expect_child_succeeds(load, 300, "load after the compiler changed");
+  EXPECT_GE(runs(), 3);
 }
 
 }  // namespace

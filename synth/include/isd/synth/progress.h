@@ -1,5 +1,5 @@
-// isd/synth/progress.h — how the derivation says, up front, that it will take long, and then how far
-// it is, so that a long derivation is never minutes of silence (docs/derivation.md, "Long derivations").
+// isd/synth/progress.h — how a long derivation or compile says so up front, and then how far it is,
+// so that it is never minutes of silence (docs/derivation.md, "Long derivations").
 #pragma once
 
 #include <chrono>
@@ -23,11 +23,12 @@ namespace detail {
 /// Passes `line` to the sink.
 void notify(const std::string& line);
 
-/// While alive, notifies "still deriving NAME (STEP, N s so far)" every `period`; step() names what
-/// runs now. The first notice comes one period after construction.
+/// While alive, notifies "still ACTIVITY (STEP, N s so far)" every `period` (e.g. ACTIVITY "deriving
+/// 'chain8'"); step() names what runs now, and without one the notice is "still ACTIVITY (N s so
+/// far)". The first notice comes one period after construction.
 class Heartbeat {
  public:
-  Heartbeat(std::string name, std::chrono::milliseconds period);
+  Heartbeat(std::string activity, std::chrono::milliseconds period);
   ~Heartbeat();
   Heartbeat(const Heartbeat&) = delete;
   Heartbeat& operator=(const Heartbeat&) = delete;
@@ -35,7 +36,7 @@ class Heartbeat {
 
  private:
   void run();
-  std::string name_, step_;
+  std::string activity_, step_;
   std::chrono::milliseconds period_;
   std::chrono::steady_clock::time_point start_;
   std::mutex m_;
