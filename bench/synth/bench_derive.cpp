@@ -9,6 +9,8 @@
 
 #include <benchmark/benchmark.h>
 
+#include <cstdlib>
+
 #include "isa_context.h"
 
 namespace {
@@ -51,6 +53,9 @@ void BM_DeriveChainParallel(benchmark::State& state) {
 BENCHMARK(BM_DeriveChainParallel)->ArgName("masses")->DenseRange(2, 5)->Unit(benchmark::kMillisecond)->Complexity();
 
 void BM_DeriveManyParameters(benchmark::State& state) {
+  // Above the default parameter limit (docs/network-format.md, "Limits"): the derivation's cost
+  // alone is measured here, not the compile that the limit protects.
+  ::setenv("ISD_MAX_PARAMS", "100000", 1);
   derive_text(state, synth::many_parameters_network_text(static_cast<size_t>(state.range(0))));
 }
 BENCHMARK(BM_DeriveManyParameters)

@@ -543,8 +543,8 @@ TEST_F(ComposeLimits, TooManyStatementsAreRefusedAtTheFirstOneOverTheLimit) {
   const ScopedEnv statements("ISD_MAX_STATEMENTS", "1000000");
   expect_error_at([&] { parse_network(springs, "many.isd"); }, "many.isd:5003:1",
                   "would have 100001 elements, more than the limit of 5000");
-  expect_error_at([&] { parse_network(params, "unused.isd"); }, "unused.isd:5005:1",
-                  "would have 800000 parameters, more than the limit of 5000; set ISD_MAX_PARAMS");
+  expect_error_at([&] { parse_network(params, "unused.isd"); }, "unused.isd:1005:1",
+                  "would have 800000 parameters, more than the limit of 1000; set ISD_MAX_PARAMS");
 }
 
 TEST_F(ComposeLimits, ALimitSetToNonsenseIsAnError) {

@@ -5,11 +5,17 @@
 // parameters in one expression (the cheap normal form of linearise) against its closed form.
 #include "isd/synth/chain.h"
 #include "isd/synth/derive_linear.h"
+#include "isd/synth/progress.h"
 #include "synth_test_util.h"
 
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <iostream>
 #include <map>
+#include <mutex>
 #include <string>
+#include <thread>
 #include <vector>
 
 namespace isd::synth::test {
@@ -155,6 +161,83 @@ TEST(Chain, ManyParametersInOneStiffness) {
   double ksum = 0;
   for (size_t i = 1; i <= P; ++i) ksum += 1 + static_cast<double>(i % 7);
   EXPECT_NEAR(evaluate(m.A(vs, xs), net.defaults()), -45 * ksum / (320 * 45 + 200 * (320 + 45)), 1e-12);
+}
+
+// ---- long derivations are announced and show progress; too many states are refused (issue 28) ----
+
+/// Collects the notices of one scope (isd/synth/progress.h) instead of printing them.
+struct CapturedNotices {
+  std::vector<std::string> lines;
+  std::mutex m;
+  CapturedNotices() {
+    set_progress_sink([this](const std::string& l) {
+      const std::lock_guard<std::mutex> lock(m);
+      lines.push_back(l);
+    });
+  }
+  ~CapturedNotices() {
+    set_progress_sink([](const std::string& l) { std::cerr << "isd: " << l << std::endl; });
+  }
+};
+
+// n masses with a spring, a damper and an inerter between neighbours, every value a number: the
+// inertance block couples all n nodes (the costly shape), yet with numbers it is cheap to derive.
+std::string numeric_inerter_chain(int n) {
+  std::string t = "network numeric_chain\nroad road\nspring tyre n1 road k = 200000\n";
+  for (int i = 1; i <= n; ++i) {
+    const std::string node = "n" + std::to_string(i);
+    t += "mass M" + std::to_string(i) + " " + node + " " + std::to_string(100 + i) + "\n";
+    if (i > 1) {
+      const std::string prev = "n" + std::to_string(i - 1), tag = std::to_string(i);
+      t += "spring k" + tag + " " + prev + " " + node + " k = 20000\n";
+      t += "damper c" + tag + " " + prev + " " + node + " c = 1500\n";
+      t += "inerter b" + tag + " " + prev + " " + node + " b = " + std::to_string(10 + i) + "\n";
+    }
+  }
+  return t + "output top = acc(n" + std::to_string(n) + ")\n";
+}
+
+TEST(DeriveNotices, CoupledInertanceBlockIsAnnouncedUpFront) {
+  const CapturedNotices notices;
+  (void)derive_linear(parse_network(numeric_inerter_chain(6), "chain6.isd"));
+  ASSERT_FALSE(notices.lines.empty());
+  EXPECT_EQ(notices.lines.front(),
+            "deriving 'numeric_chain' with a coupled inertance block of 6 nodes: this may take minutes");
+}
+
+TEST(DeriveNotices, SmallBlocksAreNotAnnounced) {
+  const CapturedNotices notices;
+  (void)derive_linear(parse_network(numeric_inerter_chain(5), "chain5.isd"));
+  EXPECT_TRUE(notices.lines.empty()) << notices.lines.front();
+}
+
+TEST(DeriveNotices, HeartbeatReportsTheStepAndTheTime) {
+  CapturedNotices notices;
+  {
+    detail::Heartbeat beat("deriving 'x'", std::chrono::milliseconds(20));
+    beat.step("the inertance block");
+    std::this_thread::sleep_for(std::chrono::milliseconds(130));
+  }
+  const std::lock_guard<std::mutex> lock(notices.m);
+  ASSERT_GE(notices.lines.size(), 2u);
+  EXPECT_EQ(notices.lines[0], "still deriving 'x' (the inertance block, 0 s so far)");
+  const size_t n = notices.lines.size();
+  std::this_thread::sleep_for(std::chrono::milliseconds(60));
+  EXPECT_EQ(notices.lines.size(), n) << "the heartbeat outlived its scope";
+}
+
+TEST(DeriveLimits, TooManyStatesAreRefusedBeforeTheSolve) {
+  ::setenv("ISD_MAX_STATES", "9", 1);
+  try {
+    (void)derive_linear(parse_network(numeric_inerter_chain(5), "chain5.isd"));
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(std::string(e.what()),
+              "chain5.isd:1:1: error: the model of 'numeric_chain' would have 10 states, more than the limit of 9; "
+              "set ISD_MAX_STATES to allow more");
+  }
+  ::unsetenv("ISD_MAX_STATES");
+  EXPECT_EQ(derive_linear(parse_network(numeric_inerter_chain(5), "chain5.isd")).states.size(), 10u);
 }
 
 }  // namespace
