@@ -74,16 +74,22 @@ void FileReader::check_coefficient(const Element& e, const PendingElement& pe) {
              " at the parameters' defaults; it must not be negative");
 }
 
-GiNaC::ex FileReader::parse(const PendingExpr& pe) {
+// The expression's place and the symbols every expression may use; `params` is the name table.
+ExprEnv FileReader::plain_env(const PendingExpr& pe, const std::map<std::string, GiNaC::symbol>& params) const {
   detail::ExprEnv env;
   env.context = pe.context;
   env.file = net_.file;
   env.line = pe.line;
   env.column = pe.text.column;
-  env.params = &param_table_;
+  env.params = &params;
   env.x = &net_.x;
   env.v = &net_.v;
   env.s = &net_.s;
+  return env;
+}
+
+GiNaC::ex FileReader::parse(const PendingExpr& pe) {
+  detail::ExprEnv env = plain_env(pe, param_table_);
   env.is_node = [this](const std::string& n) { return n == "ground" || node_set_.count(n) > 0; };
   env.is_element = [this](const std::string& n) { return element_line_.count(n) > 0 && !body_axes_.count(n); };
   env.body_axes = [this](const std::string& n) {
@@ -191,16 +197,7 @@ void FileReader::delay(RoadInput& r, const PendingExpr& pe) {
          "a parameter is named 'speed', which in a road's delay is the vehicle speed; rename the parameter");
   std::map<std::string, GiNaC::symbol> table = param_table_;
   table.emplace("speed", net_.speed);
-  detail::ExprEnv env;
-  env.context = pe.context;
-  env.file = net_.file;
-  env.line = pe.line;
-  env.column = pe.text.column;
-  env.params = &table;
-  env.x = &net_.x;
-  env.v = &net_.v;
-  env.s = &net_.s;
-  r.delay = detail::parse_expression(pe.text.text, env);
+  r.delay = detail::parse_expression(pe.text.text, plain_env(pe, table));
   const double d = at_defaults(*r.delay, pe, "the delay of road '" + r.node + "'");
   if (!(d >= 0) || !std::isfinite(d))
     fail(pe.line, pe.text.column,

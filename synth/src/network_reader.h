@@ -199,6 +199,7 @@ class FileReader {
   void use(LineCursor& cur, int line, const Piece& kw);
   void finish_structure();
   void check_coefficient(const Element& e, const PendingElement& pe);
+  ExprEnv plain_env(const PendingExpr& pe, const std::map<std::string, GiNaC::symbol>& params) const;
   GiNaC::ex parse(const PendingExpr& pe);
   double number(const PendingExpr& pe);
   void second_pass();
