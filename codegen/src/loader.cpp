@@ -233,11 +233,11 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
     throw std::invalid_argument("load_emitted: the code for '" + code.name +
                                 "' was emitted without shared_object_entry");
   const std::string reported_as = detail::compiler_command(options);
+  const fs::path dir = cache_directory(options);
+  detail::make_private_dir(dir.string());
   // Found once, on trusted ground only (compiler.h): never a `c++` that someone else could plant.
   const detail::Compiler resolved = detail::resolve_compiler(reported_as);
   const std::vector<std::string>& compiler = resolved.argv;
-  const fs::path dir = cache_directory(options);
-  detail::make_private_dir(dir.string());
 
   std::uint64_t key = fnv1a64(kCacheFormat);
   key = fnv1a64(code.source, key);  // the generator's output: a new generator version is a new key
