@@ -14,7 +14,7 @@ namespace isd::codegen {
 namespace {
 
 /// Models from this many states on take a minute or more to emit (docs/codegen.md).
-constexpr size_t kLargeStateCount = 300;
+constexpr size_t kLargeStateCount = 100;
 
 EmittedCode emit_parsed(isd::synth::Network net, const EmitOptions& options, isd::synth::Network* network,
                         isd::synth::DerivedModel* derived) {

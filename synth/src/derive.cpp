@@ -308,7 +308,8 @@ class Deriver {
   }
 
   // The derivation's cost grows with about the 2.4th power of the state count (a 300-mass chain,
-  // 600 states, takes tens of seconds): a large model is announced, and its progress shown.
+  // 600 states, takes tens of seconds, and its emission far longer): a large model is announced, and
+  // its progress shown.
   void announce_large_model() {
     if (m_.states.size() < kLargeStateCount) return;
     detail::notify("deriving '" + net_.name + "' with " + std::to_string(m_.states.size()) +
@@ -918,8 +919,8 @@ class Deriver {
   std::unique_ptr<detail::Heartbeat> heartbeat_;  ///< set while a slow derivation runs
   /// Coupled inertance blocks from this size on take tens of seconds or more (docs/derivation.md).
   static constexpr size_t kSlowInertanceBlock = 6;
-  /// Models from this many states on take several seconds or more.
-  static constexpr size_t kLargeStateCount = 300;
+  /// Models from this many states on take a minute or more to derive and emit.
+  static constexpr size_t kLargeStateCount = 100;
 };
 
 }  // namespace

@@ -17,7 +17,7 @@ struct Limits {
   std::size_t elements = 5000;     ///< elements, levers and bodies once every `use` is flattened
   std::size_t parts = 5000;        ///< `use` statements once flattened (a part counts each time used)
   std::size_t params = 1000;       ///< parameters once flattened (each one is code to compile)
-  std::size_t states = 2000;       ///< states of the derived model
+  std::size_t states = 200;        ///< states of the derived model, checked before any symbolic solve
 };
 Limits limits();
 
