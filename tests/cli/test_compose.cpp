@@ -185,4 +185,20 @@ TEST_F(Compose, RefusalsSayWhereAndWhatToDo) {
   expect_refusal(isd("derive noport.isd"), "noport.isd:2:8: error: port node 'zz'", "no element");
 }
 
+TEST_F(Compose, AnExponentialCompositionIsRefusedWithExitTwoBeforeAnyWork) {
+  // 15 files each using the next twice (2^14 dampers): refused at once, nothing compiled or cached.
+  for (int k = 14; k >= 0; --k) {
+    const std::string next = "e" + std::to_string(k + 1) + ".isd";
+    write("e" + std::to_string(k) + ".isd",
+          "network e" + std::to_string(k) + "\nport a b\n" +
+              (k < 14 ? "use x " + next + " a b\nuse y " + next + " a b\n" : std::string("damper d a b c = 1\n")));
+  }
+  write("exp_car.isd", std::string("network exp_car\n") + kHead + "use strut e0.isd sprung unsprung\n");
+  const Result r = isd("rms exp_car.isd");
+  EXPECT_EQ(r.status, 2) << r.err;
+  EXPECT_NE(r.err.find("exp_car.isd:12:11: error: the network would have 16387 elements"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("more than the limit of 5000; set ISD_MAX_ELEMENTS"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(dir_ / "cache") && !fs::is_empty(dir_ / "cache")) << "work was done";
+}
+
 }  // namespace
