@@ -2,7 +2,7 @@
 // isd::distrib::read_checkpoint() with a result check of the shape `isd sweep` writes.
 // CheckpointMismatch (whose message must name the file, and a line when it is about one) is the only
 // acceptable failure; any other exception, a crash, a sanitizer report or a hang is a bug (and
-// becomes a test in tests/cli/test_checkpoint_cli.cpp).
+// becomes a test in tests/cli/test_reliability_cli.cpp).
 #include "isd/distrib/tasks.h"
 
 #include <cmath>

@@ -10,6 +10,7 @@
 #include <string>
 #include <string_view>
 #include <utility>
+#include <sys/stat.h>
 #include <sys/types.h>
 #include <vector>
 
@@ -45,6 +46,11 @@ std::pair<std::string, std::string> cache_for_use(const LoadOptions& options);
 /// 40 characters and 16 hex digits of its hash, so that every cache file name stays far below
 /// NAME_MAX (255 bytes) for the longest network and file names.
 std::string cache_stem(const std::string& name, const std::string& key);
+
+/// Why a file or directory of status `st` must not be trusted, or "" when it may: it must belong to
+/// the effective user (or, when `root_too`, to root) and, when `check_mode`, be writable by no one
+/// else. The one ownership rule of the cache and of the run-time compiler (compiler.h).
+std::string untrusted_stat_reason(const struct stat& st, bool root_too, bool check_mode);
 
 /// Read `path` without following a symbolic link and without blocking on a FIFO, accepting only a
 /// regular file owned by the effective user of 1 to `max_bytes` bytes that, when `check_mode`, is

@@ -2,10 +2,12 @@
 #include "isd/codegen/loader.h"
 #include "isd/codegen/emit_network.h"
 #include "isd/synth/compose.h"
+#include "isd/synth/progress.h"
 #include "emission_cache.h"
 
 #include "isd/generated/registry.h"
 #include "cache.h"
+#include "compiler.h"
 #include "isd/support/interrupt.h"
 #include "process.h"
 
@@ -75,7 +77,8 @@ std::optional<isd::Model> open_checked(const std::string& bytes, const EmittedCo
   return std::nullopt;
 }
 
-constexpr std::size_t kMaxObjectBytes = 256u << 20;  // far above any model; refuses absurd files early
+constexpr std::size_t kLargeSourceBytes = 256u << 10;  // compiles from about here on take a minute or more
+constexpr std::size_t kMaxObjectBytes = 256u << 20;    // far above any model; refuses absurd files early
 
 struct Compiled {
   std::string bytes;  // the object
@@ -111,6 +114,12 @@ Compiled compile(const EmittedCode& code, const std::vector<std::string>& compil
   for (const std::string& a :
        {std::string("-I"), tmp.string(), std::string("-o"), object.string(), (tmp / code.source_file).string()})
     argv.push_back(a);
+  // A large model compiles for minutes (1.6 MB of C++ for 4 900 parameters: 5 minutes at -O3): say
+  // so up front, and while any compile runs, how long it has run.
+  if (code.source.size() >= kLargeSourceBytes)
+    synth::detail::notify("compiling network '" + code.name + "' (" + std::to_string(code.source.size() / 1024) +
+                          " kB of C++): this may take minutes");
+  const synth::detail::Heartbeat heartbeat("compiling network '" + code.name + "'", std::chrono::seconds(15));
   const auto t0 = std::chrono::steady_clock::now();
   // A host that owns SIGINT (Python) asks for the end through support::abandon_requested(): the
   // compiler is stopped then, within 50 ms, instead of after the whole compile.
@@ -175,35 +184,7 @@ void warn(const LoadOptions& options, const std::string& message) {
 
 }  // namespace
 
-namespace detail {
-// What the compiler will generate code for: its predefined macros under the run-time flags, which
-// name its version (__VERSION__), the target and every instruction-set extension -march=native
-// resolved to on this CPU (__AVX2__, __AVX512F__, ...). Asked once per compiler, flags and process.
-std::string compiler_identity(const std::vector<std::string>& compiler) {
-  static std::mutex m;
-  static std::map<std::vector<std::string>, std::string> known;  // by compiler and flags
-  std::vector<std::string> argv = compiler;
-  for (const auto& f : compile_flags())
-    if (f != "-shared") argv.push_back(f);
-  {
-    std::lock_guard<std::mutex> lock(m);
-    if (auto it = known.find(argv); it != known.end()) return it->second;
-  }
-  const std::vector<std::string> key = argv;
-  for (const char* a : {"-dM", "-E", "-x", "c++", "/dev/null"}) argv.emplace_back(a);
-  const detail::ProcessResult r = detail::run_process(argv);
-  // A compiler that cannot run gets no entry: the compile itself reports it.
-  if (!r.started) return "";
-  const std::string id = "exit " + std::to_string(r.exit_code) + "\n" + r.output;
-  std::lock_guard<std::mutex> lock(m);
-  return known.emplace(key, id).first->second;
-}
-
-}  // namespace detail
-
 namespace {
-
-using detail::compiler_identity;
 
 // Leftovers of killed runs are swept once per process and cache directory.
 void sweep_once(const fs::path& dir) {
@@ -308,11 +289,14 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
   if (code.source.find(ISD_MODEL_ENTRY_SYMBOL) == std::string::npos)
     throw std::invalid_argument("load_emitted: the code for '" + code.name +
                                 "' was emitted without shared_object_entry");
-  std::string reported_as = options.compiler;
-  if (reported_as.empty()) reported_as = env("ISD_CXX");
-  if (reported_as.empty()) reported_as = "c++";
-  const std::vector<std::string> compiler = detail::split_words(reported_as);
-  if (compiler.empty()) throw std::runtime_error("the C++ compiler command '" + reported_as + "' is blank");
+  const std::string reported_as = detail::compiler_command(options);
+  // No usable cache directory (no HOME, a read-only one) or an untrusted one: `bad` says why, and
+  // the network is compiled privately without caching below.
+  const auto [cache_dir, bad] = detail::cache_for_use(options);
+  const fs::path dir = cache_dir;
+  // Found once, on trusted ground only (compiler.h): never a `c++` that someone else could plant.
+  const detail::Compiler resolved = detail::resolve_compiler(reported_as);
+  const std::vector<std::string>& compiler = resolved.argv;
 
   std::uint64_t key = fnv1a64(kCacheFormat);
   key = fnv1a64(code.source, key);  // the generator's output: a new generator version is a new key
@@ -320,11 +304,8 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
   key = fnv1a64(detail::kModelHeaderText, key);
   for (const auto& w : compiler) key = fnv1a64(w + "\n", key);
   for (const auto& f : compile_flags()) key = fnv1a64(f + "\n", key);
-  key = fnv1a64(compiler_identity(compiler), key);
+  key = fnv1a64(detail::compiler_identity(resolved, bad.empty() ? dir.string() : std::string()), key);
   const std::string stem = detail::cache_stem(code.name, hex64(key));
-
-  const auto [cache_dir, bad] = detail::cache_for_use(options);
-  const fs::path dir = cache_dir;
   std::string why;
   if (!bad.empty()) {
     // Anyone else who can write here could plant an object: nothing in it is read, nothing written.
