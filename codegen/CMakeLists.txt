@@ -47,10 +47,12 @@ set(ISD_GENERATOR_SOURCES
   ${PROJECT_SOURCE_DIR}/core/include/isd/model.h)
 foreach(f IN ITEMS admittance_element.cpp admittance_element.h bodies.cpp bodies.h compose.cpp compose_internal.h
                    derive.cpp derive_internal.hpp determinacy.cpp expression.cpp expression.h fast_normal.cpp
-                   levers.cpp linearise.cpp network.cpp nonsmooth.cpp nonsmooth.h print.cpp problem.cpp)
+                   levers.cpp linearise.cpp network.cpp network_check.cpp network_compose.cpp
+                   network_limits.cpp network_limits.h network_model.cpp network_reader.h nonsmooth.cpp
+                   nonsmooth.h print.cpp problem.cpp progress.cpp)
   list(APPEND ISD_GENERATOR_SOURCES ${PROJECT_SOURCE_DIR}/synth/src/${f})
 endforeach()
-foreach(f IN ITEMS compose.h derive.h derive_linear.h network.h problem.h)
+foreach(f IN ITEMS compose.h derive.h derive_linear.h network.h problem.h progress.h)
   list(APPEND ISD_GENERATOR_SOURCES ${PROJECT_SOURCE_DIR}/synth/include/isd/synth/${f})
 endforeach()
 set(ISD_GENERATOR_SOURCES ${ISD_GENERATOR_SOURCES} PARENT_SCOPE)
