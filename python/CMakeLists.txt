@@ -17,36 +17,14 @@ if(NOT (Python3_FOUND AND Python3_NumPy_FOUND AND pybind11_FOUND))
   return()
 endif()
 
-# The module compiles the CLI's own sources (every source of the `isd` target but main.cpp) and
-# links what `isd` links: loading with set/fill, the physical sanity checks, the road options and
-# every subcommand's result are one code for `isd` and `import isd`, so numbers and messages cannot
-# drift apart (docs/python.md, "How it is built").
-get_target_property(_isd_cli_sources isd SOURCES)
-get_target_property(_isd_cli_dir isd SOURCE_DIR)
-get_target_property(_isd_cli_links isd LINK_LIBRARIES)
-get_target_property(_isd_cli_defs isd COMPILE_DEFINITIONS)
-set(_isd_cli_abs "")
-foreach(s IN LISTS _isd_cli_sources)
-  if(NOT IS_ABSOLUTE "${s}")
-    set(s "${_isd_cli_dir}/${s}")
-  endif()
-  if(NOT s MATCHES "/main\\.cpp$")
-    list(APPEND _isd_cli_abs "${s}")
-  endif()
-endforeach()
-# NO_EXTRAS (no LTO, no strip) and default visibility for the CLI's sources: they compile with the
-# flags of the `isd` target, so the compiler cache serves them; the bindings themselves are hidden,
-# as pybind11 wants.
-pybind11_add_module(isd_python MODULE NO_EXTRAS src/module.cpp src/network.cpp src/bridge.cpp ${_isd_cli_abs})
-set_target_properties(isd_python PROPERTIES OUTPUT_NAME isd LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}
-  CXX_VISIBILITY_PRESET default VISIBILITY_INLINES_HIDDEN OFF)
-set_source_files_properties(src/module.cpp src/network.cpp src/bridge.cpp PROPERTIES
-  COMPILE_OPTIONS "-fvisibility=hidden;-fvisibility-inlines-hidden")
-target_include_directories(isd_python PRIVATE ${_isd_cli_dir}/src)
-target_link_libraries(isd_python PRIVATE ${_isd_cli_links})
-if(_isd_cli_defs)
-  target_compile_definitions(isd_python PRIVATE ${_isd_cli_defs})
-endif()
+# The module links the application library (app/, isd_app) that the `isd` program links: loading
+# with set/fill, the physical sanity checks, the road options and every subcommand's result are one
+# code, compiled once, for `isd` and `import isd`, so numbers and messages cannot drift apart
+# (docs/python.md, "How it is built"). The bindings are hidden, as pybind11 wants.
+pybind11_add_module(isd_python MODULE NO_EXTRAS src/module.cpp src/network.cpp src/bridge.cpp)
+set_target_properties(isd_python PROPERTIES OUTPUT_NAME isd LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR})
+target_link_libraries(isd_python PRIVATE isd_app isd_sim isd_synth isd_support isd_core CLI11::CLI11
+  nlohmann_json::nlohmann_json isd_warnings)
 
 # Where `import isd` finds the installed module: ISD_PYTHON_INSTALL_DIR (relative to the install
 # prefix). By default the first of the interpreter's site-packages folders (site.getsitepackages())

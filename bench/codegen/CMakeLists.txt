@@ -11,4 +11,7 @@ target_include_directories(bench_series_isd_x86_64 PRIVATE ${PROJECT_SOURCE_DIR}
 target_compile_definitions(bench_series_isd_x86_64 PRIVATE isd_model_series_isd=isd_model_series_isd_x86_64)
 target_link_libraries(bench_series_isd_x86_64 PRIVATE isd_core isd_fast)
 target_compile_options(bench_series_isd_x86_64 PRIVATE -march=x86-64 -mtune=generic)
+# A deliberate second compilation (another ISA, another symbol): the one-home rule of
+# tests/architecture lets a target that says so through.
+set_target_properties(bench_series_isd_x86_64 PROPERTIES ISD_SECOND_COMPILATION "the x86-64 baseline of a benchmark")
 target_link_libraries(bench_codegen PRIVATE bench_series_isd_x86_64)

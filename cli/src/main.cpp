@@ -1,8 +1,8 @@
 // isd — the command line. Data on stdout, messages on stderr; exit status 0 success, 2 bad usage
 // or bad input (FILE:LINE:COL: error: … for network files), 1 a failure while running.
-#include "commands.h"
-#include "common.h"
-#include "distributed.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
+#include "isd/app/distributed.h"
 
 #include "isd/distrib/tasks.h"
 #include "isd/generated/registry.h"

@@ -1,8 +1,8 @@
 // The bridge to the `isd` subcommands (bridge.h): the CLI's own parser and runners, in process.
 #include "bridge.h"
 
-#include "commands.h"
-#include "common.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
 
 #include "isd/model.hpp"
 #include "isd/support/interrupt.h"

@@ -1,7 +1,7 @@
 // isd.Network: a loaded network with its parameter values, and the analyses on it.
 #pragma once
 
-#include "common.h"  // cli/src: Loaded, load(), road_from()
+#include "isd/app/common.h"  // app/: Loaded, load(), road_from()
 
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>

@@ -8,6 +8,9 @@ and public header of a target, and every library it links, must resolve to the t
 target or library its row allows, or to the C/C++ standard library and POSIX. A target that the
 table does not list is an error too: a new arrow, or a new room, is a visible change of the table.
 
+Every source file has one home: a file that two targets compile (a second copy of another
+target's code, rather than a link to it) is a violation too.
+
 Exit status 0 when the build keeps to the table, 1 with one line per violation otherwise.
 """
 import argparse
@@ -119,7 +122,7 @@ def check(rows, targets, source_root):
                 violations.append(f"table: row {name} names unknown dependency `{u}`")
     for t in targets:
         name = t["name"]
-        if name in FLAG_TARGETS:
+        if name in FLAG_TARGETS or not t.get("table", True):
             continue
         if name not in rows:
             violations.append(f"{name}: target is not in the table of docs/architecture.md")
@@ -175,6 +178,19 @@ def check(rows, targets, source_root):
     return violations
 
 
+def shared_sources(targets):
+    """One line per C/C++ source file that more than one target compiles."""
+    homes = {}
+    for t in targets:
+        if t.get("second_compilation"):
+            continue  # a deliberate second build (its CMake target says why)
+        for src in t["sources"]:
+            if src.endswith((".c", ".cc", ".cpp", ".cxx")):
+                homes.setdefault(os.path.normpath(src), []).append(t["name"])
+    return [f"{src} is compiled into {len(names)} targets ({', '.join(sorted(names))}): give it one "
+            f"home and link that target" for src, names in sorted(homes.items()) if len(names) > 1]
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--table", required=True, help="docs/architecture.md")
@@ -197,6 +213,7 @@ def main():
         by_name[tname]["links"].append(item)
     root = os.path.abspath(a.source_root)
     violations = check(rows, targets, root)
+    violations += [v.replace(root + os.sep, "") for v in shared_sources(targets)]
     for v in violations:
         print("architecture violation: " + v)
     print(f"architecture: {len(targets)} targets, {len(violations)} violation(s)")

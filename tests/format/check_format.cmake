@@ -1,6 +1,6 @@
 # cmake -DCLANG_FORMAT=… -DROOT=… -P check_format.cmake: fails listing every hand-written C++ file
 # that clang-format (ROOT/.clang-format) would change. generated/ is the generator's own layout.
-set(dirs bench cli codegen core fuzz optim python reference report sim support synth tests)
+set(dirs app bench cli codegen core fuzz optim python reference report sim support synth tests)
 set(files "")
 foreach(d IN LISTS dirs)
   file(GLOB_RECURSE found "${ROOT}/${d}/*.cpp" "${ROOT}/${d}/*.h" "${ROOT}/${d}/*.hpp")

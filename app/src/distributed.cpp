@@ -1,5 +1,5 @@
 // The CLI's side of scale-out: see distributed.h.
-#include "distributed.h"
+#include "isd/app/distributed.h"
 
 #include "isd/support/files.h"
 

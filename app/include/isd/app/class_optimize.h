@@ -1,10 +1,10 @@
-// cli/src/class_optimize.h — `isd optimize NET --slot NAME --class biquadratic|bicubic`: the slot
+// isd/app/class_optimize.h — `isd optimize NET --slot NAME --class biquadratic|bicubic`: the slot
 // becomes an admittance element of the class, its coefficients are optimised subject to
 // positive-realness (search/admittance_class.h) and the optimum is realised as `isd synthesize` does.
 #pragma once
 
-#include "common.h"
-#include "problem.h"
+#include "isd/app/common.h"
+#include "isd/app/problem.h"
 
 #include "isd/search/admittance_class.h"
 

@@ -1,8 +1,8 @@
 // `isd rms`, `isd freq`, `isd simulate`, `isd sweep`: analyses of one design.
-#include "commands.h"
-#include "common.h"
-#include "sim_args.h"
-#include "units.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
+#include "isd/app/sim_args.h"
+#include "isd/app/units.h"
 
 #include "isd/sim/analysis.h"
 #include "isd/sim/freq.h"

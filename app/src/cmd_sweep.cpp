@@ -1,9 +1,9 @@
 // `isd sweep`: the RMS of every output over a grid of parameter values, speeds and road classes,
 // one task per grid point (split across ranks under mpirun, docs/scale-out.md).
-#include "commands.h"
-#include "common.h"
-#include "distributed.h"
-#include "sim_args.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
+#include "isd/app/distributed.h"
+#include "isd/app/sim_args.h"
 
 #include "isd/sim/analysis.h"
 #include "isd/sim/road.h"

@@ -1,7 +1,7 @@
 // `isd cache list` and `isd cache clean`: what the model cache holds, and removing what isd wrote
 // there (isd/codegen/cache_admin.h; docs/codegen.md "Run-time compilation and the cache").
-#include "commands.h"
-#include "common.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
 
 #include "isd/codegen/cache_admin.h"
 

@@ -1,4 +1,4 @@
-#include "common.h"
+#include "isd/app/common.h"
 
 #include "isd/generated/registry.h"
 #include "isd/support/files.h"

@@ -1,6 +1,6 @@
 // `isd derive NET [--port A B]` and `isd codegen NET -o DIR`: the symbolic side, no compilation.
-#include "commands.h"
-#include "common.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
 
 #include "isd/codegen/emit_network.h"
 #include "isd/codegen/standalone.h"

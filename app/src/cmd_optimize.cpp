@@ -1,10 +1,10 @@
 // `isd optimize`, `isd calibrate paper`, `isd reproduce`: the long-running jobs.
-#include "class_optimize.h"
-#include "commands.h"
-#include "common.h"
-#include "distributed.h"
-#include "problem.h"
-#include "sim_args.h"
+#include "isd/app/class_optimize.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
+#include "isd/app/distributed.h"
+#include "isd/app/problem.h"
+#include "isd/app/sim_args.h"
 
 #include "isd/draw/schematic.h"
 #include "isd/optim/calibrate.h"

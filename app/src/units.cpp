@@ -1,5 +1,5 @@
 // Units of outputs by dimensional bookkeeping of the output expression's placeholders (units.h).
-#include "units.h"
+#include "isd/app/units.h"
 
 #include <ginac/ginac.h>
 

@@ -1,10 +1,10 @@
 // `isd enumerate NET --slot NAME …`: the structure search (docs/search.md) — every series–parallel
 // one-port within the budget, one per admittance family, optimised in the slot and ranked.
-#include "class_optimize.h"
-#include "commands.h"
-#include "common.h"
-#include "distributed.h"
-#include "problem.h"
+#include "isd/app/class_optimize.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
+#include "isd/app/distributed.h"
+#include "isd/app/problem.h"
 
 #include "isd/draw/schematic.h"
 #include "isd/search/enumerate.h"

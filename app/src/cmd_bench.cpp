@@ -2,8 +2,8 @@
 // network is — its right-hand side, the fused RK4 road kernel and the covariance RMS — and, with
 // --reference, the user's own hand-written right-hand side beside it, checked for agreement
 // (docs/cli.md, "isd bench"). Wall-clock timings on a possibly shared machine: the best of three.
-#include "commands.h"
-#include "common.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
 
 #include "isd/codegen/user_object.h"
 #include "isd/support/files.h"

@@ -1,7 +1,7 @@
 // The "Examples:" footer of every subcommand's --help, kept in one place (the subcommands that set
 // their own footer — derive, modes, cache, report, bench — keep theirs). Each example runs as shown
 // from the source tree (tests/cli/test_usertools_cli.cpp runs the --help of every subcommand).
-#include "commands.h"
+#include "isd/app/commands.h"
 
 #include <map>
 #include <string>

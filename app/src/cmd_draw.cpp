@@ -1,6 +1,6 @@
 // `isd draw NET [--fill SLOT=FILE] -o FILE.svg`: the mechanical schematic of a network (docs/draw.md).
-#include "commands.h"
-#include "common.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
 
 #include "isd/draw/schematic.h"
 #include "isd/synth/network.h"

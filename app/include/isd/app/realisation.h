@@ -1,4 +1,4 @@
-// cli/src/realisation.h — the realisation of `isd synthesize` (exact methods, and the structure search
+// isd/app/realisation.h — the realisation of `isd synthesize` (exact methods, and the structure search
 // for admittances of degree ≤ 3) and its JSON, shared with `isd optimize --class` (its `realisation`).
 #pragma once
 

@@ -1,9 +1,9 @@
-// cli/src/problem.h — the design problem of `isd optimize`: the network file's objectives,
+// isd/app/problem.h — the design problem of `isd optimize`: the network file's objectives,
 // constraints and baseline, the command line's --objective/--constraint/--baseline and the
 // engineering shorthands, compiled (synth, GiNaC) into the optimiser's plain form (optim).
 #pragma once
 
-#include "common.h"
+#include "isd/app/common.h"
 
 #include "isd/optim/optimize.h"
 

@@ -1,8 +1,8 @@
 // `isd pr-check` and `isd synthesize`: positive-realness of an admittance and its realisation as
 // springs, dampers, inerters (and levers) — a thin layer over synth/positive_real.h and synthesis.h.
-#include "commands.h"
-#include "common.h"
-#include "realisation.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
+#include "isd/app/realisation.h"
 
 #include "isd/search/realise.h"
 #include "isd/support/files.h"

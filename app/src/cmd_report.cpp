@@ -1,10 +1,10 @@
 // `isd report NET [--out DIR]`: one self-contained HTML page for any network (report/network_report.h).
 // The CLI's part: load with --set/--fill, the drawing (draw/), the units (units.h), and when the file
 // declares objectives the optimum of its design problem (problem.h, as `isd optimize` builds it).
-#include "commands.h"
-#include "common.h"
-#include "problem.h"
-#include "units.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
+#include "isd/app/problem.h"
+#include "isd/app/units.h"
 
 #include "isd/draw/schematic.h"
 #include "isd/report/network_report.h"

@@ -1,5 +1,5 @@
 // The design problem of `isd optimize` (problem.h).
-#include "problem.h"
+#include "isd/app/problem.h"
 
 #include "isd/search/program.h"
 #include "isd/synth/problem.h"

@@ -1,5 +1,5 @@
 // "Did you mean …?" for a mistyped subcommand or option: the nearest name by edit distance.
-#include "common.h"
+#include "isd/app/common.h"
 
 #include <algorithm>
 #include <string>

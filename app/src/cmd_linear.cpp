@@ -1,7 +1,7 @@
 // `isd modes NET` and `isd derive NET --numeric`: the linearisation as numbers, at the parameter
 // values after --set (docs/cli.md "Numeric linear analysis").
-#include "commands.h"
-#include "common.h"
+#include "isd/app/commands.h"
+#include "isd/app/common.h"
 
 #include "isd/sim/modes.h"
 #include "isd/synth/derive.h"

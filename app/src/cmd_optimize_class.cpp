@@ -1,7 +1,7 @@
 // `isd optimize NET --slot NAME --class biquadratic|bicubic` (class_optimize.h, docs/search.md).
-#include "class_optimize.h"
+#include "isd/app/class_optimize.h"
 
-#include "realisation.h"
+#include "isd/app/realisation.h"
 
 #include "isd/search/enumerate.h"
 #include "isd/synth/positive_real.h"
