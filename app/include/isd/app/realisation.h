@@ -1,4 +1,4 @@
-// cli/src/realisation.h — the JSON of a realisation (realise::synthesize()'s result) as `isd synthesize
+// isd/app/realisation.h — the JSON of a realisation (realise::synthesize()'s result) as `isd synthesize
 // --json` prints it, shared with `isd optimize --class` (its `realisation`).
 #pragma once
 

@@ -1,6 +1,6 @@
-#include "common.h"
+#include "isd/app/common.h"
 
-#include "distributed.h"
+#include "isd/app/distributed.h"
 
 #include "isd/generated/registry.h"
 #include "isd/synth/parse_admittance.h"
