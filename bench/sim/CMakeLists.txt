@@ -22,3 +22,7 @@ if(ISD_BUILD_TESTS)
                    --isd $<TARGET_FILE:isd> --handwritten $<TARGET_FILE:handwritten_series_isd>)
   set_tests_properties(whole_process_same_car PROPERTIES LABELS "integration" TIMEOUT 120)
 endif()
+
+# The H-infinity norm (issue #31): 10- and 40-state models (docs/hinf.md records the medians).
+add_executable(bench_hinf bench_hinf.cpp)
+target_link_libraries(bench_hinf PRIVATE isd_sim benchmark::benchmark isd_warnings)

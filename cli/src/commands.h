@@ -13,6 +13,7 @@ using Runner = std::function<int()>;
 Runner add_derive(CLI::App& app);
 Runner add_rms(CLI::App& app);
 Runner add_freq(CLI::App& app);
+Runner add_hinf(CLI::App& app);
 Runner add_simulate(CLI::App& app);
 Runner add_sweep(CLI::App& app);
 Runner add_optimize(CLI::App& app);

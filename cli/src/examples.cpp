@@ -14,6 +14,9 @@ void add_examples(CLI::App& app) {
        "  isd rms series_isd\n"
        "  isd rms series_isd --method simulation --duration 200 --seed 3 --json\n"
        "  isd rms passive --set k1=20000 --road B --speed 30"},
+      {"hinf",
+       "  isd hinf series_isd\n"
+       "  isd hinf tests/networks/tmd_force.isd --from load --json"},
       {"freq",
        "  isd freq series_isd --from 0.1 --to 30 --points 200\n"
        "  isd freq series_isd --from 0.1 --to 30 --points 200 --psd --json\n"

@@ -65,6 +65,14 @@ struct Converter {
         ref.kind = optim::ExprRef::Rms;
         ref.index = model.output_index(r.name);
         ref.inputs = input_channels(r);
+      } else if (r.kind == synth::ProblemRef::Hinf) {
+        // hinf(OUT, IN): IN's channel; a one-road model's only input needs none (its track name is allowed).
+        ref.kind = optim::ExprRef::Hinf;
+        ref.index = model.output_index(r.name);
+        if (model->n_roads > 0 && !r.inputs.empty()) ref.inputs = input_channels(r);
+        if (model->n_roads > 0 && r.inputs.empty() && model->n_tracks + model->n_forces > 1)
+          throw synth::Error(r.loc, "hinf(" + r.name + ") needs its input named, hinf(" + r.name +
+                                        ", INPUT): the network has several (its road tracks and forces)");
       } else {
         ref.kind = optim::ExprRef::Baseline;
         if (baseline == nullptr)

@@ -187,11 +187,18 @@ double ExprProgram::eval_gradient(const double* slots, int n_slots, std::vector<
 
 std::vector<double> CompiledExpr::slots(const std::vector<double>& params, const std::vector<double>& rms,
                                         const std::vector<double>& baseline,
-                                        const std::vector<std::vector<double>>& input_variance) const {
+                                        const std::vector<std::vector<double>>& input_variance,
+                                        const std::vector<std::pair<int, std::vector<double>>>& hinf) const {
   std::vector<double> s(refs.size(), NAN);
   for (size_t i = 0; i < refs.size(); ++i) {
     const ExprRef& r = refs[i];
     const int k = r.index;
+    if (r.kind == ExprRef::Hinf) {
+      const int channel = r.inputs.empty() ? -1 : r.inputs.front();
+      for (const auto& [c, values] : hinf)
+        if (c == channel && k >= 0 && static_cast<size_t>(k) < values.size()) s[i] = values[static_cast<size_t>(k)];
+      continue;
+    }
     if (r.kind == ExprRef::Rms && !r.inputs.empty()) {
       // Independent inputs: their variances add, so the RMS due to some of them is √Σ.
       double var = 0.0;
@@ -269,7 +276,11 @@ CompiledExpr expr_number(double v, const std::string& text) {
 
 CompiledExpr expr_ref(const ExprRef& ref) {
   CompiledExpr e;
-  e.text = ref.kind == ExprRef::Param ? ref.name : (ref.kind == ExprRef::Rms ? "rms(" : "baseline(") + ref.name + ")";
+  e.text = ref.kind == ExprRef::Param ? ref.name
+                                      : (ref.kind == ExprRef::Rms    ? "rms("
+                                         : ref.kind == ExprRef::Hinf ? "hinf("
+                                                                     : "baseline(") +
+                                            ref.name + ")";
   e.refs.push_back(ref);
   e.value.code.push_back({ExprOp::Load, 0, 0.0});
   return e;

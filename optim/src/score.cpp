@@ -239,18 +239,27 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
       throw std::invalid_argument(where + ": " + err.what());
     }
     for (const auto& r : e.refs) {
-      const int n = r.kind == ExprRef::Param ? P.model.n_params()
-                    : r.kind == ExprRef::Rms ? P.model.n_outputs()
-                                             : static_cast<int>(baseline_values_.size());
+      const int n = r.kind == ExprRef::Param                              ? P.model.n_params()
+                    : (r.kind == ExprRef::Rms || r.kind == ExprRef::Hinf) ? P.model.n_outputs()
+                                                                          : static_cast<int>(baseline_values_.size());
       if (r.index < 0 || r.index >= n) {
         if (r.kind == ExprRef::Baseline && baseline_values_.empty())
           throw std::invalid_argument(
               where + " uses baseline(" + r.name +
               ") but the problem has no baseline (give --baseline NET or a 'baseline FILE' line)");
         throw std::invalid_argument(where + ": '" + r.name + "' is not a " +
-                                    (r.kind == ExprRef::Param ? "parameter of the model"
-                                     : r.kind == ExprRef::Rms ? "output of the model"
-                                                              : "output of the baseline"));
+                                    (r.kind == ExprRef::Param                              ? "parameter of the model"
+                                     : (r.kind == ExprRef::Rms || r.kind == ExprRef::Hinf) ? "output of the model"
+                                                                                           : "output of the baseline"));
+      }
+      if (r.kind == ExprRef::Hinf) {
+        const int channels = P.model->n_roads > 0 ? P.model->n_tracks + P.model->n_forces : 1;
+        const int c = r.inputs.empty() ? -1 : r.inputs.front();
+        if (r.inputs.size() > 1 || c >= channels || (c < 0 && channels > 1))
+          throw std::invalid_argument(where + ": hinf(" + r.name + ") needs one input of the model named (it has " +
+                                      std::to_string(channels) + ")");
+        if (std::find(hinf_channels_.begin(), hinf_channels_.end(), c) == hinf_channels_.end())
+          hinf_channels_.push_back(c);
       }
       if (r.kind == ExprRef::Baseline && !std::isfinite(baseline_values_[static_cast<size_t>(r.index)]))
         throw std::runtime_error(where + ": baseline(" + r.name + ") is not finite");
@@ -281,7 +290,8 @@ std::vector<double> Scorer::params(const std::vector<double>& x) const {
   return p;
 }
 
-Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r) const {
+Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r,
+                     const std::vector<sim::HinfGradient>* hg) const {
   Score s;
   s.status = r.status;
   s.message = r.message;
@@ -290,6 +300,28 @@ Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r) cons
     s.status = sim::Status::Diverged;
     s.message = why;
   };
+  // The H∞ norms of the hinf() slots: from the gradient run when it gave them, else computed here.
+  for (size_t j = 0; j < hinf_channels_.size() && s.feasible(); ++j) {
+    sim::HinfResult h;
+    if (hg != nullptr) {
+      h = (*hg)[j].value;
+    } else {
+      try {
+        h = sim::hinf(problem_.model, params(x), hinf_channels_[j], problem_.road);
+      } catch (const std::exception& e) {
+        h.status = sim::Status::Inadmissible;
+        h.message = e.what();
+      }
+    }
+    if (!h.ok()) {
+      s.status = h.status;
+      s.message = h.message;
+      s.reason = h.reason;
+      break;
+    }
+    s.hinf.emplace_back(hinf_channels_[j], h.value);
+    if (hg != nullptr) s.d_hinf.push_back((*hg)[j].d_value);
+  }
   if (r.ok()) {
     for (size_t k = 0; k < out_idx_.size(); ++k) {
       const size_t o = static_cast<size_t>(out_idx_[k]);
@@ -307,7 +339,7 @@ Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r) cons
     s.input_variance = r.input_variance;
     const std::vector<double> p = params(x);
     const auto value = [&](const CompiledExpr& e) {
-      return e.eval(e.slots(p, s.all_rms, baseline_values_, s.input_variance));
+      return e.eval(e.slots(p, s.all_rms, baseline_values_, s.input_variance, s.hinf));
     };
     for (const auto& o : objectives_) {
       const double v = value(o.expr);
@@ -336,6 +368,8 @@ Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r) cons
     s.ci95.clear();
     s.all_rms.clear();
     s.input_variance.clear();
+    s.hinf.clear();
+    s.d_hinf.clear();
     s.objectives.clear();
     s.constraint_value.clear();
     s.constraint_bound.clear();
@@ -442,7 +476,19 @@ Score Scorer::score_gradient_all(const std::vector<double>& x, std::vector<doubl
     g.value.status = sim::Status::Inadmissible;
     g.value.message = e.what();
   }
-  Score s = finish(x, g.value);
+  // hinf() slots: Danskin's derivative at each norm's peak (sim::hinf_gradient).
+  std::vector<sim::HinfGradient> hg;
+  for (int c : hinf_channels_) {
+    sim::HinfGradient h;
+    try {
+      h = sim::hinf_gradient(problem_.model, params(x), c, problem_.road, wrt);
+    } catch (const std::exception& e) {
+      h.value.status = sim::Status::Inadmissible;
+      h.value.message = e.what();
+    }
+    hg.push_back(std::move(h));
+  }
+  Score s = finish(x, g.value, &hg);
   if (s.feasible()) d_all = g.d_rms;
   return s;
 }
@@ -451,13 +497,22 @@ std::vector<double> Scorer::expr_gradient(const CompiledExpr& e, const std::vect
                                           const std::vector<double>& d_all) const {
   const size_t n = problem_.variables.size();
   std::vector<double> out(n, 0.0), g;
-  e.eval_gradient(e.slots(params(x), s.all_rms, baseline_values_, s.input_variance), g);
+  e.eval_gradient(e.slots(params(x), s.all_rms, baseline_values_, s.input_variance, s.hinf), g);
   for (size_t j = 0; j < e.refs.size() && j < g.size(); ++j) {
     const ExprRef& r = e.refs[j];
     if (r.kind == ExprRef::Baseline || g[j] == 0.0) continue;  // the baseline does not move with x
+    const std::vector<double>* d_hinf = nullptr;
+    if (r.kind == ExprRef::Hinf) {
+      const int channel = r.inputs.empty() ? -1 : r.inputs.front();
+      for (size_t h = 0; h < s.hinf.size() && h < s.d_hinf.size(); ++h)
+        if (s.hinf[h].first == channel) d_hinf = &s.d_hinf[h];
+    }
     for (size_t i = 0; i < n; ++i) {
       if (r.kind == ExprRef::Param) {
         if (problem_.variables[i].index == r.index) out[i] += g[j];
+      } else if (r.kind == ExprRef::Hinf) {
+        const size_t at = static_cast<size_t>(r.index) * n + i;
+        out[i] += g[j] * (d_hinf != nullptr && at < d_hinf->size() ? (*d_hinf)[at] : NAN);
       } else {
         const size_t at = static_cast<size_t>(r.index) * n + i;
         out[i] += g[j] * (at < d_all.size() ? d_all[at] : NAN);

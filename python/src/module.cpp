@@ -56,6 +56,10 @@ PYBIND11_MODULE(isd, m) {
       .def("freq", &Network::freq, py::arg("f_hz"), py::arg("method") = "linear", py::arg("amplitude") = py::none(),
            "{OUT: complex H(j2πf) per unit road displacement} (method 'linear'); the nonlinear methods "
            "('harmonic-balance', 'sine-dwell') give magnitudes. Road keywords as rms().")
+      .def("hinf", &Network::hinf, py::arg("input") = py::none(), py::arg("tolerance") = 1e-9,
+           "H-infinity norms sup |G(jw)| from one input (a road track or force name; None: the only one) to "
+           "every output, as `isd hinf --json`: {network, from, linearised, hinf: {OUT: v}, frequency_hz: "
+           "{OUT: f}, tolerance, eigen_solves, notes}. Road keywords as rms() (speed sets a track's delays).")
       .def("simulate", &Network::simulate, py::arg("duration"), py::arg("dt") = 1e-3, py::arg("seed") = 1,
            py::arg("transient") = 5.0, py::arg("decimate") = 1, py::arg("integrator") = "auto", py::arg("rtol") = 1e-6,
            "Time histories under a road realisation: {t, q, [q_NODE…], OUT…} as NumPy arrays; integrator "

@@ -2,9 +2,11 @@
 #include "network.h"
 
 #include "bridge.h"
+#include "hinf_input.h"
 
 #include "isd/sim/analysis.h"
 #include "isd/sim/freq.h"
+#include "isd/sim/hinf.h"
 #include "isd/sim/inputs.h"
 #include "isd/support/files.h"
 #include "isd/synth/network.h"
@@ -249,6 +251,36 @@ py::dict Network::freq(const std::vector<double>& f_hz, const std::string& metho
   for (size_t o = 0; o < outs.size(); ++o)
     d[py::str(outs[o])] =
         method == sim::FreqMethod::Linear ? py::object(array(h[o])) : py::object(array(r.magnitude[o]));
+  return d;
+}
+
+py::dict Network::hinf(const py::object& input, double tolerance, const py::kwargs& kw) const {
+  const sim::RoadSpec road = cli::road_from(road_options(kw, "hinf"));
+  if (!(tolerance >= 1e-13 && tolerance <= 0.1)) throw InputError("tolerance must be between 1e-13 and 0.1");
+  const int channel = cli::hinf_input_index(loaded_, input.is_none() ? std::string() : input.cast<std::string>());
+  const Model& model = loaded_.net.model;
+  sim::HinfOptions o;
+  o.tolerance = tolerance;
+  sim::HinfResult r;
+  {
+    py::gil_scoped_release release;
+    r = sim::hinf(model, loaded_.params, channel, road, o);
+  }
+  if (!r.ok()) raise_status(r.status, "H-infinity norm of '" + model.name() + "'", r.message);
+  py::dict d, values, freq;
+  const auto outs = model.output_names();
+  for (size_t k = 0; k < outs.size(); ++k) {
+    values[py::str(outs[k])] = r.value[k];
+    freq[py::str(outs[k])] = r.frequency_hz[k];
+  }
+  d["network"] = model.name();
+  d["from"] = r.from;
+  d["linearised"] = r.linearised;
+  d["hinf"] = values;
+  d["frequency_hz"] = freq;
+  d["tolerance"] = tolerance;
+  d["eigen_solves"] = r.eigen_solves;
+  d["notes"] = r.notes;
   return d;
 }
 

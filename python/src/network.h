@@ -40,6 +40,8 @@ class Network {
   pybind11::dict simulate(double duration, double dt, unsigned long long seed, double transient, int decimate,
                           const std::string& integrator, double rtol, const pybind11::kwargs& kw) const;
   pybind11::tuple linear() const;
+  /// As `isd hinf --json`: {network, from, linearised, hinf: {OUT: v}, frequency_hz: {OUT: f}, …}.
+  pybind11::dict hinf(const pybind11::object& input, double tolerance, const pybind11::kwargs& kw) const;
 
   /// `isd SUBCOMMAND NET --set … --fill … OPTIONS… --json`: this network as the CLI sees it.
   pybind11::object cli(const std::string& subcommand, const std::vector<std::string>& options) const;

@@ -380,7 +380,8 @@ class Reader {
       s.degree = 1;
       return s;
     }
-    if (ctx == ExprContext::Problem && (name == "rms" || name == "baseline") && peek().kind == Tok::LParen) {
+    if (ctx == ExprContext::Problem && (name == "rms" || name == "baseline" || name == "hinf") &&
+        peek().kind == Tok::LParen) {
       problem_ref(t, out);
       Size s;
       s.numeric = false;
@@ -529,24 +530,29 @@ class Reader {
     out += sym("isd_b_" + t.text + "_" + arg.text, it->first);
   }
 
-  // rms(OUT) / rms(OUT, IN, …) / baseline(OUT) of a design problem: one placeholder symbol per
-  // (kind, output, set of inputs).
+  // rms(OUT) / rms(OUT, IN, …) / hinf(OUT) / hinf(OUT, IN) / baseline(OUT) of a design problem: one
+  // placeholder symbol per (kind, output, set of inputs).
   void problem_ref(const Token& t, std::string& out) {
     next();  // '('
     const Token& arg = peek();
     if (arg.kind != Tok::Ident) fail(arg.pos, "expected an output name in '" + t.text + "(...)'");
     next();
-    const bool is_rms = t.text == "rms";
-    if (is_rms && !env_.is_output(arg.text)) fail(arg.pos, "unknown output '" + arg.text + "' in 'rms(...)'");
+    const bool is_rms = t.text == "rms", is_hinf = t.text == "hinf";
+    if ((is_rms || is_hinf) && !env_.is_output(arg.text))
+      fail(arg.pos, "unknown output '" + arg.text + "' in '" + t.text + "(...)'");
     std::vector<std::string> inputs;
     while (peek().kind == Tok::Comma) {
-      if (!is_rms)
+      if (!is_rms && !is_hinf)
         fail(peek().pos, "baseline(OUTPUT) takes one output (it is the baseline's total RMS, over all its inputs)");
+      if (is_hinf && !inputs.empty())
+        fail(peek().pos, "hinf(OUTPUT, INPUT) takes one input (the norm of one transfer)");
       next();
       const Token& in = peek();
-      if (in.kind != Tok::Ident) fail(in.pos, "expected an input name (a road track or a force) in 'rms(...)'");
+      if (in.kind != Tok::Ident)
+        fail(in.pos, "expected an input name (a road track or a force) in '" + t.text + "(...)'");
       if (!env_.is_input || !env_.is_input(in.text))
-        fail(in.pos, "unknown input '" + in.text + "' in 'rms(...)' (inputs are the roads' tracks and the forces)");
+        fail(in.pos,
+             "unknown input '" + in.text + "' in '" + t.text + "(...)' (inputs are the roads' tracks and the forces)");
       if (std::find(inputs.begin(), inputs.end(), in.text) != inputs.end())
         fail(in.pos, "the input '" + in.text + "' is named twice in 'rms(...)'");
       inputs.push_back(in.text);
@@ -557,7 +563,7 @@ class Reader {
     std::sort(inputs.begin(), inputs.end());
     std::string key = arg.text;
     for (const auto& in : inputs) key += "," + in;
-    const ProblemRef::Kind kind = is_rms ? ProblemRef::Rms : ProblemRef::Baseline;
+    const ProblemRef::Kind kind = is_rms ? ProblemRef::Rms : is_hinf ? ProblemRef::Hinf : ProblemRef::Baseline;
     auto& refs = *env_.problem_refs;
     auto it = std::find_if(refs.begin(), refs.end(), [&](const auto& r) {
       return r.second.kind == kind && r.second.name == arg.text && r.second.inputs == inputs;

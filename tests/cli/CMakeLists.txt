@@ -69,3 +69,6 @@ target_compile_definitions(cli_test_scale_out PRIVATE ISD_MPIEXEC="${ISD_MPIEXEC
 # Issue #20's user tools: freq --psd against the covariance, units, isd report, isd bench, --help examples.
 isd_cli_test(cli_test_usertools test_usertools_cli.cpp)
 target_compile_definitions(cli_test_usertools PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")
+# `isd hinf` and hinf() in design problems (#31): the tuned mass damper against an independent scan.
+isd_cli_test(cli_test_hinf test_hinf_cli.cpp)
+target_compile_definitions(cli_test_hinf PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")

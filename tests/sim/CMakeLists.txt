@@ -43,3 +43,6 @@ endif()
 # The implicit integrator (issue #21): the stiff quarter car of tests/networks, compiled at run time.
 target_link_libraries(sim_test_cvode PRIVATE isd_loader)
 target_compile_definitions(sim_test_cvode PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")
+# The H-infinity norm (issue #31): the tuned mass damper of tests/networks, compiled at run time.
+target_link_libraries(sim_test_hinf PRIVATE isd_loader)
+target_compile_definitions(sim_test_hinf PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")

@@ -12,20 +12,23 @@
 
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace isd::optim {
 
 /// What a slot of an expression stands for.
 struct ExprRef {
-  enum Kind : std::uint8_t { Param, Rms, Baseline };
+  enum Kind : std::uint8_t { Param, Rms, Baseline, Hinf };
   Kind kind = Param;
-  /// Param: index into the model's parameter vector; Rms: index into the model's outputs;
+  /// Param: index into the model's parameter vector; Rms, Hinf: index into the model's outputs;
   /// Baseline: index into Scorer::baseline_values() (the baseline network's outputs).
   int index = -1;
   std::string name;  ///< the parameter or output name (messages, JSON)
-  /// Rms only, `rms(OUT, IN, …)`: the input channels whose contributions count (sim::RmsResult::
+  /// Rms, `rms(OUT, IN, …)`: the input channels whose contributions count (sim::RmsResult::
   /// input_variance's indices: tracks, then forces), ascending; empty: every input (the total).
+  /// Hinf, `hinf(OUT, IN)`: the one channel the norm is from (sim::hinf_input_names' index);
+  /// empty: the model's only input.
   std::vector<int> inputs;
 };
 
@@ -71,10 +74,12 @@ struct CompiledExpr {
 
   /// The slot values for a design: params (model parameter vector), rms (model outputs), baseline;
   /// an Rms slot naming inputs takes √(Σ over its inputs of input_variance[input][output]) (NaN when
-  /// input_variance does not have them).
+  /// input_variance does not have them); a Hinf slot takes hinf[j].second[output] of the entry j
+  /// whose channel (first; −1 for the only input) is its input (NaN when there is none).
   std::vector<double> slots(const std::vector<double>& params, const std::vector<double>& rms,
                             const std::vector<double>& baseline,
-                            const std::vector<std::vector<double>>& input_variance = {}) const;
+                            const std::vector<std::vector<double>>& input_variance = {},
+                            const std::vector<std::pair<int, std::vector<double>>>& hinf = {}) const;
   /// Whether some Rms slot names inputs (rms(OUT, IN, …)).
   bool splits_inputs() const;
   double eval(const std::vector<double>& slots) const;

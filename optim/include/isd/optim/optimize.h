@@ -23,6 +23,7 @@
 #include "isd/model.hpp"
 #include "isd/optim/expression.h"
 #include "isd/sim/analysis.h"
+#include "isd/sim/hinf.h"
 #include "isd/sim/road.h"
 
 #include <cstdint>
@@ -30,6 +31,7 @@
 #include <map>
 #include <optional>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace isd::optim {
@@ -134,6 +136,11 @@ struct Score {
   /// [input][output]: each input's share of every output's variance (sim::RmsResult::input_variance;
   /// covariance of a several-input model, feasible designs only)
   std::vector<std::vector<double>> input_variance;
+  /// The H∞ norms the expressions use (hinf(OUT[, IN])): per input channel (−1: the only input),
+  /// every output's norm (sim::hinf; feasible designs only)
+  std::vector<std::pair<int, std::vector<double>>> hinf;
+  /// score_gradient_all only: d_hinf[j][k·n + i] = ∂hinf[j]_k/∂x_i (sim::hinf_gradient)
+  std::vector<std::vector<double>> d_hinf;
   sim::Status status = sim::Status::Ok;
   std::string message;  ///< why, when infeasible
   std::string reason;   ///< the analysis's named reason (e.g. "step-too-large"), if any
@@ -177,7 +184,11 @@ class Scorer {
   std::vector<Score> score_all(const std::vector<std::vector<double>>& xs, unsigned threads) const;
 
  private:
-  Score finish(const std::vector<double>& x, const sim::RmsResult& r) const;
+  /// With `hg` (one per hinf_channels_) the norms and their derivatives come from there; without,
+  /// finish computes the norms.
+  Score finish(const std::vector<double>& x, const sim::RmsResult& r,
+               const std::vector<sim::HinfGradient>* hg = nullptr) const;
+  std::vector<int> hinf_channels_;  ///< the input channels of the hinf() slots (−1: the only input)
   DesignProblem problem_;
   std::vector<int> out_idx_;
   std::vector<double> baseline_;

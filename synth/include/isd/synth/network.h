@@ -146,12 +146,13 @@ struct Observable {
 /// What a name in a design-problem expression stands for: a parameter, rms(OUT) of this network,
 /// or baseline(OUT) of the baseline network (docs/optimization.md).
 struct ProblemRef {
-  enum Kind { Param, Rms, Baseline };
+  enum Kind { Param, Rms, Baseline, Hinf };  ///< Hinf: hinf(OUT) / hinf(OUT, INPUT), the H∞ norm
   Kind kind = Param;
   std::string name;  ///< parameter or output name
   SourceLoc loc;     ///< where it is written (first mention)
   /// rms(OUT, IN, …): the inputs whose contributions count (track or force names, sorted, each
-  /// once); empty: every input (the output's total RMS). Always empty for Param and Baseline.
+  /// once); empty: every input (the output's total RMS). hinf(OUT, IN): the one input the norm is
+  /// from (empty: the only input). Always empty for Param and Baseline.
   std::vector<std::string> inputs;
 };
 using ProblemRefs = std::vector<std::pair<GiNaC::symbol, ProblemRef>>;
