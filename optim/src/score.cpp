@@ -254,12 +254,12 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
       }
       if (r.kind == ExprRef::Hinf) {
         const int channels = P.model->n_roads > 0 ? P.model->n_tracks + P.model->n_forces : 1;
-        const int c = r.inputs.empty() ? -1 : r.inputs.front();
-        if (r.inputs.size() > 1 || c >= channels || (c < 0 && channels > 1))
+        const int ch = r.inputs.empty() ? -1 : r.inputs.front();
+        if (r.inputs.size() > 1 || ch >= channels || (ch < 0 && channels > 1))
           throw std::invalid_argument(where + ": hinf(" + r.name + ") needs one input of the model named (it has " +
                                       std::to_string(channels) + ")");
-        if (std::find(hinf_channels_.begin(), hinf_channels_.end(), c) == hinf_channels_.end())
-          hinf_channels_.push_back(c);
+        if (std::find(hinf_channels_.begin(), hinf_channels_.end(), ch) == hinf_channels_.end())
+          hinf_channels_.push_back(ch);
       }
       if (r.kind == ExprRef::Baseline && !std::isfinite(baseline_values_[static_cast<size_t>(r.index)]))
         throw std::runtime_error(where + ": baseline(" + r.name + ") is not finite");
@@ -272,6 +272,13 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
   }
   // rms(OUT, IN, ...) needs each input's share of the variance, which only the covariance route of
   // a several-input model reports (sim::RmsResult::input_variance).
+  const auto mentions_rms = [](const CompiledExpr& e) {
+    for (const auto& r : e.refs)
+      if (r.kind == ExprRef::Rms) return true;
+    return false;
+  };
+  for (const auto& o : objectives_) uses_rms_ = uses_rms_ || mentions_rms(o.expr);
+  for (const auto& k : constraints_) uses_rms_ = uses_rms_ || mentions_rms(k.lhs) || mentions_rms(k.rhs);
   for (const auto& o : objectives_) splits_inputs_ = splits_inputs_ || o.expr.splits_inputs();
   for (const auto& k : constraints_) splits_inputs_ = splits_inputs_ || k.lhs.splits_inputs() || k.rhs.splits_inputs();
   if (splits_inputs_ && P.method != sim::RmsMethod::Covariance)
@@ -436,6 +443,10 @@ bool Scorer::has_exact_gradient(std::string* why) const {
     return set("only the covariance method has exact derivatives (equivalent linearisation and simulation do not)");
   if (problem_.model->linear_p == nullptr)
     return set("the model does not provide linear_p (the parameter derivatives of its linearisation)");
+  if (problem_.model->n_roads > 0 && uses_rms_)
+    return set(
+        "the covariance sensitivities of a model with several inputs are not implemented (rms() of it has no "
+        "exact derivatives; hinf() has)");
   return true;
 }
 
@@ -471,7 +482,13 @@ Score Scorer::score_gradient_all(const std::vector<double>& x, std::vector<doubl
   for (const auto& v : problem_.variables) wrt.push_back(v.index);
   sim::RmsGradient g;
   try {
-    g = sim::rms_covariance_gradient(problem_.model, params(x), problem_.road, wrt);
+    if (problem_.model->n_roads > 0) {
+      // No rms() slot needs derivatives here (has_exact_gradient): the values, and NaN for their derivatives.
+      g.value = sim::rms(problem_.model, params(x), problem_.road, problem_.method, problem_.sim, problem_.eql);
+      if (g.value.ok()) g.d_rms.assign(g.value.rms.size() * wrt.size(), NAN);
+    } else {
+      g = sim::rms_covariance_gradient(problem_.model, params(x), problem_.road, wrt);
+    }
   } catch (const std::exception& e) {
     g.value.status = sim::Status::Inadmissible;
     g.value.message = e.what();

@@ -147,15 +147,19 @@ class Response {
 };
 
 /// The largest |G|² on [lo, hi] near w0 by Newton on f'(ω) = 0 with bisection as the safeguard
-/// (the bracket moves to the side where f rises). Returns (ω, |G(jω)|) of the best point seen.
+/// (the bracket moves to the side where f rises). Returns (ω, |G(jω)|): the last iterate, where f' = 0
+/// to rounding — not the best value seen, which near the flat top picks a point ~√ε off the peak
+/// (the derivatives at the peak need its frequency to full precision) — unless that iterate is lower
+/// than the best beyond rounding.
 std::pair<double, double> refine_peak(Response& G, double lo, double hi, double w0) {
-  double w = w0, best_w = w0, best = -1.0;
+  double w = w0, best_w = w0, best = -1.0, last_w = w0, last = -1.0;
   for (int it = 0; it < 60; ++it) {
     cd g1, g2;
     const cd g = G.eval(w, &g1, &g2);
     const double f = std::norm(g);
     const double f1 = 2.0 * (std::conj(g) * g1).real();
     const double f2 = 2.0 * (std::norm(g1) + (std::conj(g) * g2).real());
+    last_w = w, last = f;
     if (f > best) best = f, best_w = w;
     if (f1 == 0.0) break;
     if (f1 > 0)
@@ -168,6 +172,7 @@ std::pair<double, double> refine_peak(Response& G, double lo, double hi, double 
     if (std::abs(wn - w) <= 2e-16 * std::abs(w)) break;
     w = wn;
   }
+  if (last >= best * (1.0 - 1e-13)) return {last_w, std::sqrt(last)};
   return {best_w, std::sqrt(best)};
 }
 
@@ -252,18 +257,20 @@ HinfSiso siso(const Mat& A, const Vec& b, const Vec& c, double d, const HinfOpti
   HinfSiso r;
   Response G(n, A, b, c, d);
   double lb = std::abs(d), w_lb = kInf;
-  raise_bound(G, pole_frequencies(A), lb, w_lb);
-  if (n == 0 || b.cwiseAbs().maxCoeff() == 0.0 || c.cwiseAbs().maxCoeff() == 0.0 || !(lb > 0)) {
-    // The transfer is the constant d (or every test point gives 0 and the state is not reached).
-    if (!(lb > 0) && n > 0 && b.cwiseAbs().maxCoeff() != 0.0 && c.cwiseAbs().maxCoeff() != 0.0) {
-      r.why = "|G| is 0 at every test frequency but the state is reached and observed: no level to start from";
-      r.evaluations = G.evaluations;
+  const std::vector<double> w0 = pole_frequencies(A);
+  raise_bound(G, w0, lb, w_lb);
+  const bool reached = n > 0 && b.cwiseAbs().maxCoeff() != 0.0 && c.cwiseAbs().maxCoeff() != 0.0;
+  if (!reached || !(lb > 0)) {
+    // The transfer is the constant d, or G is 0 at every test point: then (d = 0 here) its numerator
+    // has degree ≤ n − 1, so zeros at n or more distinct frequencies make G ≡ 0.
+    r.evaluations = G.evaluations;
+    if (reached && 2 * w0.size() - 1 < static_cast<size_t>(n)) {
+      r.why = "|G| is 0 at every test frequency, too few to prove that G is identically 0";
       return r;
     }
     r.ok = true;
     r.value = std::abs(d);
     r.omega = d == 0.0 ? 0.0 : kInf;
-    r.evaluations = G.evaluations;
     return r;
   }
   Hamiltonian H{n, A, b, c, d};

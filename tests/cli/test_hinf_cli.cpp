@@ -52,8 +52,8 @@ TEST_F(HinfCli, JsonKeysAndValuesAgainstTheScan) {
   EXPECT_EQ(j["linearised"], false);
   isd::test::Tmd t;
   t.f = 0.9, t.z = 0.05;
-  const std::pair<const char*, isd::test::TmdOutput> outs[] = {
-      {"X1", isd::test::TmdOutput::X1}, {"A1", isd::test::TmdOutput::A1}, {"REL", isd::test::TmdOutput::REL}};
+  const std::pair<const char*, isd::test::TmdOutput> outs[] = {{"X1", isd::test::TmdOutput::X1},
+                                                               {"REL", isd::test::TmdOutput::REL}};
   for (const auto& [name, o] : outs) {
     double w = 0;
     const double ref = isd::test::tmd_scan_norm(t, o, &w);

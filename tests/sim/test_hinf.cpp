@@ -10,7 +10,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -20,11 +23,20 @@ using isd::test::TmdOutput;
 
 namespace {
 
+/// tests/networks/tmd_force.isd with the primary's acceleration as a third output, A1 = acc(x1):
+/// the force reaches it directly (d = 1/m1 ≠ 0).
 const isd::Model& tmd_model() {
   static isd::codegen::LoadedNetwork net = [] {
+    std::ifstream in(std::string(ISD_TEST_NETWORKS_DIR) + "/tmd_force.isd");
+    std::stringstream text;
+    text << in.rdbuf();
+    std::string s = text.str();
+    s.replace(s.find("network tmd_force"), 17, "network tmd_force_acc");
+    const std::filesystem::path path = isd::test::scratch_dir() / "tmd_force_acc.isd";
+    std::ofstream(path) << s << "output A1 = acc(x1)\n";
     isd::codegen::LoadOptions o;
     o.cache_dir = (isd::test::scratch_dir() / "cache").string();
-    return isd::codegen::load_network(std::string(ISD_TEST_NETWORKS_DIR) + "/tmd_force.isd", o);
+    return isd::codegen::load_network(path.string(), o);
   }();
   return net.model;
 }
@@ -59,7 +71,7 @@ TEST(Hinf, TunedMassDamperMatchesDenseScanToOneInABillion) {
                                     {1, 1, 0.05, 1.05, 0.02, 1e-9},
                                     {2, 800, 0.1, 1 / 1.1, 0.168, 1e-9},
                                     {1, 1, 0.01, 0.99, 0.3, 1e-9}};
-  const TmdOutput outs[] = {TmdOutput::X1, TmdOutput::A1, TmdOutput::REL};
+  const TmdOutput outs[] = {TmdOutput::X1, TmdOutput::REL, TmdOutput::A1};  // the model's order
   for (const Tmd& t : designs) {
     const HinfResult r = hinf(m, params_of(m, t), in);
     ASSERT_TRUE(r.ok()) << r.message;

@@ -63,7 +63,8 @@ inline std::pair<double, double> scan_norm(const std::function<double(double)>& 
     w[static_cast<size_t>(i)] = lo * std::pow(hi / lo, double(i) / (points - 1));
     v[static_cast<size_t>(i)] = g(w[static_cast<size_t>(i)]);
   }
-  std::pair<double, double> best{w[0], v[0]};
+  std::pair<double, double> best{0.0, g(0.0)};  // a static peak (ω = 0) lies below every grid
+  if (v[0] > best.second) best = {w[0], v[0]};
   if (v.back() > best.second) best = {w.back(), v.back()};
   for (size_t i = 1; i + 1 < w.size(); ++i)
     if (v[i] >= v[i - 1] && v[i] >= v[i + 1]) {

@@ -165,7 +165,8 @@ class Scorer {
   std::vector<double> params(const std::vector<double>& x) const;
   Score score(const std::vector<double>& x) const;
   /// Whether score_gradient() gives exact derivatives for this problem: the covariance method on a
-  /// model with linear_p (ABI 3). Otherwise the reason, in `why` if given.
+  /// model with linear_p (ABI 3), and no rms() of a several-input model (hinf() is exact on any).
+  /// Otherwise the reason, in `why` if given.
   bool has_exact_gradient(std::string* why = nullptr) const;
   /// score(x) (the same Score, bit for bit) and d_rms[k·n + i] = ∂rms_k/∂x_i of the three scored
   /// outputs by the design variables (3 × n, row-major) from sim::rms_covariance_gradient. d_rms is
@@ -196,6 +197,7 @@ class Scorer {
   std::vector<ProblemObjective> objectives_;
   std::vector<ProblemConstraint> constraints_;
   bool splits_inputs_ = false;  ///< some expression has rms(OUT, IN, ...)
+  bool uses_rms_ = false;       ///< some expression has rms(...)
   bool paper_ = false;          // the paper's J (objectives not stated)
 };
 
