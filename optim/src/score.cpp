@@ -498,7 +498,10 @@ Score Scorer::score_gradient_all(const std::vector<double>& x, std::vector<doubl
   for (int c : hinf_channels_) {
     sim::HinfGradient h;
     try {
-      h = sim::hinf_gradient(problem_.model, params(x), c, problem_.road, wrt);
+      // The refinement steps in variables scaled to [0, 1]: the metric of its steps is (hi − lo)².
+      sim::HinfOptions ho;
+      for (const auto& v : problem_.variables) ho.metric.push_back((v.hi - v.lo) * (v.hi - v.lo));
+      h = sim::hinf_gradient(problem_.model, params(x), c, problem_.road, wrt, ho);
     } catch (const std::exception& e) {
       h.value.status = sim::Status::Inadmissible;
       h.value.message = e.what();

@@ -49,8 +49,8 @@ constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 /// |Re λ| ≤ kCandidate·‖H‖∞ makes an eigenvalue of H a candidate crossing (checked by evaluating |G|).
 constexpr double kCandidate = 1e-6;
-/// Peaks within this of the norm count as active for the derivative.
-constexpr double kActive = 1e-6;
+/// Peaks within this (relative) of the norm take part in the derivative (proximal_direction).
+constexpr double kBand = 1e-2;
 
 std::string fmt(double v) {
   char buf[40];
@@ -526,26 +526,60 @@ HinfResult hinf(const Model& model, const std::vector<double>& p, int input, con
 
 namespace {
 
-/// The minimum-norm point of the convex hull of `g` (Frank–Wolfe with exact line search): the
-/// steepest-descent direction of a maximum of smooth functions at a point where they are equal.
-std::vector<double> min_norm_hull(const std::vector<std::vector<double>>& g) {
-  std::vector<double> x = g.front();
-  auto dot = [](const std::vector<double>& a, const std::vector<double>& b) {
+/// The descent direction of max_i h_i (peaks h, gradients g; several within kBand of the highest):
+/// the dual of the proximal step min_s max_i (h_i + g_i·s) + |s|²/(2κ), i.e. λ maximising
+/// Σλ_i h_i − (κ/2)|Σλ_i g_i|² over the simplex (Frank–Wolfe, exact line search), returned as Σλ_i g_i.
+/// |·| is the metric of the step that will be taken along −Σλ_i g_i (HinfOptions::metric): the
+/// combination that is a common descent of the peaks depends on it.
+/// With κ = kBand·h_max/max|g_i − g_j|² the direction is the highest peak's gradient at the band's
+/// edge and the minimum-norm element of the hull (0 at a minimax point) where the peaks are equal;
+/// in between it steers a descent towards balancing them, as a bundle method's step does.
+std::vector<double> proximal_direction(const std::vector<double>& h, const std::vector<std::vector<double>>& g,
+                                       const std::vector<double>& metric) {
+  const size_t m = g.size(), nw = g.front().size();
+  if (m == 1) return g.front();
+  auto wt = [&](size_t i) { return i < metric.size() ? metric[i] : 1.0; };
+  auto dot = [&](const std::vector<double>& a, const std::vector<double>& b) {
     double s = 0;
-    for (size_t i = 0; i < a.size(); ++i) s += a[i] * b[i];
+    for (size_t i = 0; i < a.size(); ++i) s += wt(i) * a[i] * b[i];
     return s;
   };
-  for (int it = 0; it < 200 && g.size() > 1; ++it) {
+  double spread = 0, hmax = 0;
+  for (size_t i = 0; i < m; ++i) {
+    hmax = std::max(hmax, h[i]);
+    for (size_t j = 0; j < i; ++j) {
+      double d2 = 0;
+      for (size_t k = 0; k < nw; ++k) d2 += wt(k) * (g[i][k] - g[j][k]) * (g[i][k] - g[j][k]);
+      spread = std::max(spread, d2);
+    }
+  }
+  if (!(spread > 0)) return g.front();
+  const double kappa = kBand * hmax / spread;
+  std::vector<double> lam(m, 0.0), x(nw);
+  size_t top = 0;
+  for (size_t i = 1; i < m; ++i)
+    if (h[i] > h[top]) top = i;
+  lam[top] = 1;
+  x = g[top];
+  for (int it = 0; it < 200; ++it) {
+    // ∂/∂λ_i of the dual: h_i − κ g_i·x; move towards the best vertex.
     size_t k = 0;
-    for (size_t j = 1; j < g.size(); ++j)
-      if (dot(g[j], x) < dot(g[k], x)) k = j;
-    std::vector<double> dir(x.size());
-    for (size_t i = 0; i < x.size(); ++i) dir[i] = g[k][i] - x[i];
+    double best = -kInf, cur = 0;
+    for (size_t i = 0; i < m; ++i) {
+      const double v = h[i] - kappa * dot(g[i], x);
+      cur += lam[i] * v;
+      if (v > best) best = v, k = i;
+    }
+    if (!(best > cur + 1e-16 * hmax)) break;
+    std::vector<double> dir(nw);
+    for (size_t i = 0; i < nw; ++i) dir[i] = g[k][i] - x[i];
     const double dd = dot(dir, dir);
     if (!(dd > 0)) break;
-    const double t = std::clamp(-dot(x, dir) / dd, 0.0, 1.0);
-    if (t <= 0) break;
-    for (size_t i = 0; i < x.size(); ++i) x[i] += t * dir[i];
+    const double t = std::clamp((best - cur) / (kappa * dd), 0.0, 1.0);
+    if (!(t > 0)) break;
+    for (size_t i = 0; i < m; ++i) lam[i] *= 1 - t;
+    lam[k] += t;
+    for (size_t i = 0; i < nw; ++i) x[i] += t * dir[i];
   }
   return x;
 }
@@ -598,13 +632,14 @@ HinfGradient hinf_gradient(const Model& model, const std::vector<double>& p, int
     const double h = r.value[static_cast<size_t>(o)];
     if (!(h > 0) || !std::isfinite(h) || !std::isfinite(r.frequency_hz[static_cast<size_t>(o)])) continue;
     const Vec c = ch.C.row(o).transpose();
-    std::vector<double> peaks = active_peaks(ch.A, ch.b, c, ch.d(o), h, kActive, &r.eigen_solves);
+    std::vector<double> peaks = active_peaks(ch.A, ch.b, c, ch.d(o), h, kBand, &r.eigen_solves);
     const double w_main = per[static_cast<size_t>(o)].omega;
     bool has_main = false;
     for (double w : peaks) has_main = has_main || std::abs(w - w_main) <= 1e-6 * std::max(w, w_main);
     if (!has_main) peaks.insert(peaks.begin(), w_main);
     r.active_peaks[static_cast<size_t>(o)] = static_cast<int>(peaks.size());
     std::vector<std::vector<double>> grads;
+    std::vector<double> heights;
     for (double w : peaks) {
       const cd jw(0.0, w);
       Eigen::MatrixXcd M = jw * Eigen::MatrixXcd::Identity(n, n) - ch.A.cast<cd>();
@@ -633,8 +668,9 @@ HinfGradient hinf_gradient(const Model& model, const std::vector<double>& p, int
         g[wi] = (std::conj(G) * dG).real() / std::abs(G);
       }
       grads.push_back(g);
+      heights.push_back(std::abs(G));
     }
-    const std::vector<double> g = min_norm_hull(grads);
+    const std::vector<double> g = proximal_direction(heights, grads, options.metric);
     for (size_t wi = 0; wi < nw; ++wi) out.d_value[static_cast<size_t>(o) * nw + wi] = g[wi];
   }
   return out;

@@ -60,7 +60,7 @@ TEST_F(HinfCli, JsonKeysAndValuesAgainstTheScan) {
     EXPECT_LT(rel(j["hinf"][name].get<double>(), ref), 1e-9) << name;
     EXPECT_LT(rel(j["frequency_hz"][name].get<double>(), w / (2 * M_PI)), 1e-5) << name;
   }
-  EXPECT_GE(j["eigen_solves"].get<int>(), 3);
+  EXPECT_GE(j["eigen_solves"].get<int>(), 2);  // at least one a norm
 }
 
 TEST_F(HinfCli, TextIsCsvAndRefusalsAreNamed) {

@@ -22,6 +22,10 @@ namespace isd::sim {
 struct HinfOptions {
   double tolerance = 1e-9;  ///< relative accuracy certified: norm ∈ [value, value·(1 + tolerance)]
   int max_iterations = 60;  ///< level-set iterations (Hamiltonian eigenvalue solves) per output at most
+  /// hinf_gradient with several peaks within 1e-2 of the norm: the weights w (one per wrt entry,
+  /// default 1) of the step Δp_i = −w_i·c·g_i an optimiser will take along the returned direction g
+  /// (a scaled-variable optimiser: w_i = (hi_i − lo_i)²). See HinfGradient::d_value.
+  std::vector<double> metric;
 };
 
 /// The norm of one single-input single-output transfer G(s) = c (sI − A)⁻¹ b + d.
@@ -54,7 +58,7 @@ struct HinfResult {
   bool linearised = false;           ///< the network is nonlinear: these are the norms of its linearisation at 0
   std::vector<double> value;         ///< per output; +inf when the output depends on a derivative of the road directly
   std::vector<double> frequency_hz;  ///< per output; the peak's frequency (0: static; +inf: at ω → ∞)
-  std::vector<int> active_peaks;     ///< filled by hinf_gradient: peaks within 1e-6 of the norm (1 when smooth)
+  std::vector<int> active_peaks;     ///< filled by hinf_gradient: peaks within 1e-2 of the norm (1: exact derivative)
   std::vector<std::string> notes;    ///< e.g. why an output is +inf
   int eigen_solves = 0;              ///< Hamiltonian eigenvalue problems over all outputs
   bool ok() const { return status == Status::Ok; }
@@ -76,11 +80,12 @@ HinfResult hinf(const Model& model, const std::vector<double>& p, int input = -1
 struct HinfGradient {
   HinfResult value;  ///< what hinf returns, plus active_peaks
   /// ∂value_o/∂p_wrt[w] at d_value[o·wrt.size() + w]: Danskin's derivative at the peak ω*,
-  /// ∂|G(jω*)|/∂p = Re(conj(G) ∂G/∂p)/|G| with ∂G from the model's linear_p. With several active
-  /// peaks (within 1e-6 of the norm) the norm is not differentiable there: the minimum-norm element
-  /// of the convex hull of their gradients is returned (an element of Clarke's subdifferential, the
-  /// steepest-descent one; 0 at a minimax point where the peaks balance). NaN where the value is 0
-  /// or infinite. Empty unless value.ok().
+  /// ∂|G(jω*)|/∂p = Re(conj(G) ∂G/∂p)/|G| with ∂G from the model's linear_p — exact while one peak
+  /// is within 1e-2 of the norm. With several such peaks (the norm has a kink where they are equal)
+  /// the value is a descent direction instead: the combination Σλ_i g_i of their gradients of a
+  /// proximal bundle step (docs/hinf.md) — the highest peak's gradient at the band's edge, the
+  /// minimum-norm element of their hull where they are equal (0 at a minimax point), steering
+  /// towards balance in between. NaN where the value is 0 or infinite. Empty unless value.ok().
   std::vector<double> d_value;
   bool ok() const { return value.ok(); }
 };
