@@ -61,7 +61,6 @@ void run(benchmark::State& state, const Ss& s) {
   if (!last.ok) state.SkipWithError(last.why.c_str());
   state.counters["eigen_solves"] = last.eigen_solves;
   state.counters["evaluations"] = last.evaluations;
-  state.counters["hinf"] = last.value;
 }
 
 void BM_HinfChain(benchmark::State& state) { run(state, chain(static_cast<int>(state.range(0)))); }
