@@ -5,7 +5,7 @@
 #include "isd/app/common.h"
 
 #include "isd/model.hpp"
-#include "distributed.h"
+#include "isd/app/distributed.h"
 #include "isd/support/interrupt.h"
 #include "isd/synth/network.h"
 

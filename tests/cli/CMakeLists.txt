@@ -74,3 +74,6 @@ isd_cli_test(cli_test_realisation_doors test_realisation_doors.cpp isd_realise i
 # Reliability and security III (#28): checkpoints over every input and validated line by line,
 # full stdout and disks, codegen as one unit, no cache directory, leftovers, long names, symlinks.
 isd_cli_test(cli_test_reliability test_reliability_cli.cpp)
+# `isd hinf` and hinf() in design problems (#31): the tuned mass damper against an independent scan.
+isd_cli_test(cli_test_hinf test_hinf_cli.cpp)
+target_compile_definitions(cli_test_hinf PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")
