@@ -22,3 +22,12 @@ if(ISD_BUILD_TESTS)
                    --isd $<TARGET_FILE:isd> --handwritten $<TARGET_FILE:handwritten_series_isd>)
   set_tests_properties(whole_process_same_car PROPERTIES LABELS "integration" TIMEOUT 120)
 endif()
+
+# The covariance method's Lyapunov solve at n = 5 … 100 and its gradient (issue #33);
+# lyapunov_vs_scipy.py compares the same matrices with SciPy through the Python module.
+add_executable(bench_lyapunov bench_lyapunov.cpp)
+target_link_libraries(bench_lyapunov PRIVATE isd_sim benchmark::benchmark isd_warnings Eigen3::Eigen)
+if(TARGET isd_generated)
+  target_link_libraries(bench_lyapunov PRIVATE isd_generated)
+  target_compile_definitions(bench_lyapunov PRIVATE ISD_BENCH_HAVE_GENERATED)
+endif()
