@@ -77,7 +77,24 @@ struct LA {
     std::complex<double> bad(std::numeric_limits<double>::quiet_NaN(), 0.0);
     if (s.factor(aug.A)) {
       bad = s.rightmost();
-      if (bad.real() < 0 && s.solve_factored(aug.b, P)) return true;
+      if (bad.real() < 0 && s.solve_factored(aug.b, P)) {
+        // One residual correction (residual in long double, correction on the same Schur form):
+        // the iteration compares successive P to 1e-8 and more, below a badly scaled double solve.
+        const int m = static_cast<int>(aug.A.rows());
+        std::vector<double> Ad(static_cast<size_t>(m * m)), Qd(static_cast<size_t>(m * m)), Pd(P.data(), P.data() + m * m);
+        for (int i = 0; i < m; ++i)
+          for (int j = 0; j < m; ++j) {
+            Ad[static_cast<size_t>(i * m + j)] = aug.A(i, j);
+            Qd[static_cast<size_t>(i * m + j)] = aug.b(i) * aug.b(j);
+          }
+        std::vector<long double> R;
+        lyapunov_residual<long double>(m, Ad.data(), Qd.data(), Pd.data(), R);
+        Mat W(m, m), E;
+        for (int i = 0; i < m; ++i)
+          for (int j = 0; j < m; ++j) W(i, j) = static_cast<double>(-R[static_cast<size_t>(i * m + j)]);
+        if (s.solve(W, E)) P -= E;
+        return true;
+      }
     }
     std::string msg = std::string(what) + " of '" + model.name() + "' is not asymptotically stable: eigenvalue " +
                       format_complex(bad) + " has Re >= 0";
