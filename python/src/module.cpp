@@ -137,7 +137,8 @@ PYBIND11_MODULE(isd, m) {
         if (A.ndim() != 2 || B.ndim() != 2 || C.ndim() != 2 || A.shape(0) != A.shape(1) || B.shape(0) != A.shape(0) ||
             C.shape(1) != A.shape(0))
           throw isd::python::InputError("state_covariance: A must be n×n, B n×k and C ny×n");
-        const auto n = static_cast<int>(A.shape(0)), k = static_cast<int>(B.shape(1)), ny = static_cast<int>(C.shape(0));
+        const auto n = static_cast<int>(A.shape(0)), k = static_cast<int>(B.shape(1)),
+                   ny = static_cast<int>(C.shape(0));
         const std::vector<double> a(A.data(), A.data() + A.size()), b(B.data(), B.data() + B.size()),
             c(C.data(), C.data() + C.size());
         const isd::sim::StateCovariance r = isd::sim::state_covariance(n, a, k, b, ny, c);

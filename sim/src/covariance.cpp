@@ -200,9 +200,9 @@ StateCovariance state_covariance(int n, const std::vector<double>& A, int k, con
   TrustedLyapunov<Eigen::Dynamic> t;
   if (!t.run(Am, Bm, ny, terms, std::vector<char>(static_cast<size_t>(ny), 0))) {
     out.status = Status::Unstable;
-    out.message = t.factored ? "A is not asymptotically stable: eigenvalue " + format_complex(t.rightmost) +
-                                   " has Re >= 0"
-                             : "A has no real Schur form (not finite, or the QR iteration failed)";
+    out.message = t.factored
+                      ? "A is not asymptotically stable: eigenvalue " + format_complex(t.rightmost) + " has Re >= 0"
+                      : "A has no real Schur form (not finite, or the QR iteration failed)";
     return out;
   }
   out.P.assign(t.P.data(), t.P.data() + n * n);

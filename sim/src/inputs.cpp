@@ -136,8 +136,8 @@ std::vector<double> row_of(const Mat& M, int o) {
 }
 
 /// Per output, the variance due to track t by the time-domain route (inputs.h).
-bool track_variance_time(const Lin& l, const std::vector<Group>& gs, double a, double g,
-                         const std::vector<char>& skip, Vec& var, std::vector<char>& ok, std::string& why) {
+bool track_variance_time(const Lin& l, const std::vector<Group>& gs, double a, double g, const std::vector<char>& skip,
+                         Vec& var, std::vector<char>& ok, std::string& why) {
   const int n = l.n, K = static_cast<int>(gs.size()), m = K * n + 1;
   Mat Az = Mat::Zero(m, m);
   Mat G = Mat::Zero(m, 1);

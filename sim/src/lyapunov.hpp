@@ -81,7 +81,8 @@ struct LA {
         // One residual correction (residual in long double, correction on the same Schur form):
         // the iteration compares successive P to 1e-8 and more, below a badly scaled double solve.
         const int m = static_cast<int>(aug.A.rows());
-        std::vector<double> Ad(static_cast<size_t>(m * m)), Qd(static_cast<size_t>(m * m)), Pd(P.data(), P.data() + m * m);
+        std::vector<double> Ad(static_cast<size_t>(m * m)), Qd(static_cast<size_t>(m * m)),
+            Pd(P.data(), P.data() + m * m);
         for (int i = 0; i < m; ++i)
           for (int j = 0; j < m; ++j) {
             Ad[static_cast<size_t>(i * m + j)] = aug.A(i, j);
@@ -226,8 +227,8 @@ struct LA {
   struct Sensitivity {
     int m = 0, ny = 0;
     bool quad = false;
-    std::vector<Mat> H;               // Λ_o P
-    std::vector<Vec> Lb, Pc;          // Λ_o b, P c_oᵀ
+    std::vector<Mat> H;       // Λ_o P
+    std::vector<Vec> Lb, Pc;  // Λ_o b, P c_oᵀ
     std::vector<std::vector<__float128>> Hq, Lbq, Pcq;
 
     /// False when an adjoint solve is not finite. want[o] = 0 skips output o.

@@ -112,9 +112,9 @@ void variance_functionals(int n, int ny, const std::vector<VarianceTerm>& terms,
 /// `cs` of A (adjoint: M = Aᵀ). Per output (not skipped) sets var, err and ok when its correction
 /// contracted below the tolerance. Returns the number of trusted outputs.
 template <class H, class SL, class QT>
-int refine_lyapunov(const SL& cs, bool adjoint, int n, const double* M, const QT* Q, std::vector<H>& X,
-                    int ny, const std::vector<VarianceTerm>& terms, const std::vector<char>& skip,
-                    std::vector<H>& var, std::vector<double>& err, std::vector<char>& ok, int max_iter = 8) {
+int refine_lyapunov(const SL& cs, bool adjoint, int n, const double* M, const QT* Q, std::vector<H>& X, int ny,
+                    const std::vector<VarianceTerm>& terms, const std::vector<char>& skip, std::vector<H>& var,
+                    std::vector<double>& err, std::vector<char>& ok, int max_iter = 8) {
   using CP = typename SL::Scalar;
   using CMat = typename SL::Mat;
   const H u = unit_roundoff<H>();
@@ -174,10 +174,10 @@ struct TrustedLyapunov {
   SchurLyapunov<double, MaxN> schur;
   SchurLyapunov<long double> schur_ld;  ///< level 2's corrector
   bool have_ld = false;
-  Mat P;                      ///< the solution (rounded to double when refined)
-  std::vector<__float128> Pq; ///< level > 0: the refined solution
+  Mat P;                       ///< the solution (rounded to double when refined)
+  std::vector<__float128> Pq;  ///< level > 0: the refined solution
   std::vector<double> var, err;
-  std::vector<char> ok;  ///< per output: var within kVarianceTolerance (skipped outputs: 1)
+  std::vector<char> ok;        ///< per output: var within kVarianceTolerance (skipped outputs: 1)
   std::vector<double> Ad, Qd;  // row-major copies (the refinement's residuals)
 
   bool all_ok() const {
@@ -262,8 +262,8 @@ struct TrustedLyapunov {
     std::vector<long double> vl;
     std::vector<double> e1;
     std::vector<char> ok1;
-    const int t1 = refine_lyapunov<long double>(schur, false, n, Ad.data(),
-                                                         Qd.data(), Xl, ny, terms, skip, vl, e1, ok1);
+    const int t1 =
+        refine_lyapunov<long double>(schur, false, n, Ad.data(), Qd.data(), Xl, ny, terms, skip, vl, e1, ok1);
     level = 1;
     take(vl, e1, ok1, Xl);
     if (t1 == ny) return true;
@@ -282,13 +282,13 @@ struct TrustedLyapunov {
       const bool solved = sl.solve(Ql, X0);
       for (int i = 0; i < n; ++i)
         for (int j = 0; j < n; ++j)
-          Xq[static_cast<size_t>(i * n + j)] = solved ? __float128(X0(i, j)) : __float128(Xl[static_cast<size_t>(i * n + j)]);
+          Xq[static_cast<size_t>(i * n + j)] =
+              solved ? __float128(X0(i, j)) : __float128(Xl[static_cast<size_t>(i * n + j)]);
     }
     std::vector<__float128> vq;
     std::vector<double> e2;
     std::vector<char> ok2;
-    const int t2 = refine_lyapunov<__float128>(sl, false, n, Ad.data(), Qd.data(), Xq, ny, terms, skip,
-                                                             vq, e2, ok2);
+    const int t2 = refine_lyapunov<__float128>(sl, false, n, Ad.data(), Qd.data(), Xq, ny, terms, skip, vq, e2, ok2);
     if (t2 >= t1) {
       level = 2;
       take(vq, e2, ok2, Xq);
@@ -297,7 +297,8 @@ struct TrustedLyapunov {
   }
 
   template <class H>
-  void take(const std::vector<H>& v, const std::vector<double>& e, const std::vector<char>& k, const std::vector<H>& X) {
+  void take(const std::vector<H>& v, const std::vector<double>& e, const std::vector<char>& k,
+            const std::vector<H>& X) {
     for (int o = 0; o < ny; ++o) {
       var[static_cast<size_t>(o)] = static_cast<double>(v[static_cast<size_t>(o)]);
       err[static_cast<size_t>(o)] = e[static_cast<size_t>(o)];

@@ -64,7 +64,8 @@ template <class T>
 T quadratic_form(int n, const std::vector<T>& X, const std::vector<double>& c) {
   T acc = 0;
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) acc += T(c[static_cast<size_t>(i)]) * X[static_cast<size_t>(i * n + j)] * T(c[static_cast<size_t>(j)]);
+    for (int j = 0; j < n; ++j)
+      acc += T(c[static_cast<size_t>(i)]) * X[static_cast<size_t>(i * n + j)] * T(c[static_cast<size_t>(j)]);
   return acc;
 }
 

@@ -128,8 +128,9 @@ void expect_trusted_and_exact(const Row& A, const Row& B, const Row& C, const ch
   for (int o = 0; o < ny; ++o) {
     std::vector<double> c(C.data() + o * n, C.data() + (o + 1) * n);
     const double exact = static_cast<double>(quadratic_form(n, ref, c));
-    const double plain = c.empty() ? 0 : Eigen::Map<const Eigen::RowVectorXd>(c.data(), n) * X *
-                                             Eigen::Map<const Eigen::VectorXd>(c.data(), n);
+    const double plain = c.empty() ? 0
+                                   : Eigen::Map<const Eigen::RowVectorXd>(c.data(), n) * X *
+                                         Eigen::Map<const Eigen::VectorXd>(c.data(), n);
     if (std::fabs(plain - exact) > 1e-8 * exact) *was_hard = true;
     if (!r.trusted[static_cast<size_t>(o)]) continue;
     EXPECT_LE(std::fabs(r.variance[static_cast<size_t>(o)] - exact), 1e-9 * exact)

@@ -19,7 +19,7 @@ struct StateCovariance {
   std::vector<double> variance;  ///< per output C_o P C_oᵀ
   std::vector<double> error;     ///< per output: the bound on |variance − exact| (inf when refused)
   std::vector<bool> trusted;     ///< per output: error ≤ 2e-8 · variance
-  int precision = 0;  ///< 0 double, 1 refined with long double residuals, 2 with __float128 residuals
+  int precision = 0;             ///< 0 double, 1 refined with long double residuals, 2 with __float128 residuals
 };
 
 /// A (n×n), B (n×k), C (ny×n), all row-major. Throws std::invalid_argument on wrong sizes.
