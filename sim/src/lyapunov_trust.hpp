@@ -5,8 +5,8 @@
 // error E = X̂ − X solves A E + E Aᵀ = R and can be large when the Lyapunov operator is
 // ill-conditioned (a near-marginal mode, a badly scaled A). An output's variance is a linear
 // functional var_o = ⟨W_o, X⟩ (W_o = c_oᵀ c_o, or a sum of such terms for delayed roads), so its
-// error is ⟨W_o, E⟩. isd computes R in long double (or __float128) from the double X̂ — exact to
-// far below the size that matters — solves for the correction Ê with the same Schur factors, and
+// error is ⟨W_o, E⟩. isd computes R in double-double (or __float128 when refining) from the double
+// X̂ — exact to far below the size that matters — solves for the correction Ê with the same Schur factors, and
 // takes d_o = ⟨W_o, Ê⟩ as the error of var_o. That is exact to first order in κ·u (the relative
 // error of the corrector); it is used as the bound only when ‖Ê‖/‖X̂‖ ≤ 1e-6 (the solve is far
 // from its conditioning limit, so the estimate itself is right to a few digits), with a margin.
@@ -81,6 +81,57 @@ void lyapunov_residual(int n, const MT* M, const QT* Q, const XT* X, std::vector
     for (int j = 0; j < n; ++j)
       R[static_cast<size_t>(i * n + j)] =
           MX[static_cast<size_t>(i * n + j)] + MX[static_cast<size_t>(j * n + i)] + H(Q[i * n + j]);
+}
+
+/// R = M X + X Mᵀ + Q for double M, Q, X, rounded to double from a double-double evaluation:
+/// every product split exactly (Dekker: a = a_hi + a_lo with 26-bit halves, so each partial product
+/// is exact) and every sum error-free (Knuth's TwoSum), the errors gathered in a second double.
+/// About 2⁻¹⁰⁶ relative to the terms, as accurate as long double and more, and vectorisable over
+/// the columns (the x87 long double loop is not): the fast path's residual.
+inline void lyapunov_residual_dd(int n, const double* M, const double* Q, const double* X, std::vector<double>& R) {
+  const auto nn = static_cast<size_t>(n) * static_cast<size_t>(n);
+  thread_local std::vector<double> xh, xl, sh, sl;
+  xh.resize(nn);
+  xl.resize(nn);
+  sh.assign(nn, 0.0);
+  sl.assign(nn, 0.0);
+  constexpr double kSplit = 134217729.0;  // 2²⁷ + 1
+  for (size_t k = 0; k < nn; ++k) {
+    const double c = kSplit * X[k];
+    xh[k] = c - (c - X[k]);
+    xl[k] = X[k] - xh[k];
+  }
+  for (int i = 0; i < n; ++i) {
+    double* hi = sh.data() + static_cast<size_t>(i) * static_cast<size_t>(n);
+    double* lo = sl.data() + static_cast<size_t>(i) * static_cast<size_t>(n);
+    for (int k = 0; k < n; ++k) {
+      const double m = M[static_cast<size_t>(i) * static_cast<size_t>(n) + static_cast<size_t>(k)];
+      if (m == 0) continue;
+      const double c = kSplit * m, mh = c - (c - m), ml = m - mh;
+      const double* x = X + static_cast<size_t>(k) * static_cast<size_t>(n);
+      const double* ph = xh.data() + static_cast<size_t>(k) * static_cast<size_t>(n);
+      const double* pl = xl.data() + static_cast<size_t>(k) * static_cast<size_t>(n);
+      for (int j = 0; j < n; ++j) {
+        const double p = m * x[j];
+        const double e = ((mh * ph[j] - p) + mh * pl[j] + ml * ph[j]) + ml * pl[j];
+        const double a = hi[j], s = a + p, bb = s - a;
+        lo[j] += ((a - (s - bb)) + (p - bb)) + e;
+        hi[j] = s;
+      }
+    }
+  }
+  R.resize(nn);
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      const size_t ij = static_cast<size_t>(i) * static_cast<size_t>(n) + static_cast<size_t>(j);
+      const size_t ji = static_cast<size_t>(j) * static_cast<size_t>(n) + static_cast<size_t>(i);
+      // (hi_ij + hi_ji + Q_ij) error-free, then every low part.
+      const double a = sh[ij], b = sh[ji];
+      double s = a + b, bb = s - a, err = (a - (s - bb)) + (b - bb);
+      const double q = Q[ij], s2 = s + q, bb2 = s2 - s;
+      err += (s - (s2 - bb2)) + (q - bb2);
+      R[ij] = s2 + (err + sl[ij] + sl[ji]);
+    }
 }
 
 /// Σ_t α_t l_tᵀ X r_t per output, and Σ |α||l|ᵀ|X||r| (the magnitude the rounding scales with).
@@ -219,11 +270,11 @@ struct TrustedLyapunov {
     if (schur.solve_factored(G, P, &Y)) {
       std::vector<double> Pd(P.data(), P.data() + n * n), mag;
       variance_functionals<double>(n, ny, terms, Pd.data(), var, &mag);
-      thread_local std::vector<long double> R;
-      lyapunov_residual<long double>(n, Ad.data(), Qd.data(), P.data(), R);
+      thread_local std::vector<double> R;
+      lyapunov_residual_dd(n, Ad.data(), Qd.data(), P.data(), R);
       Mat W(n, n);
       for (int i = 0; i < n; ++i)
-        for (int j = 0; j < n; ++j) W(i, j) = static_cast<double>(-R[static_cast<size_t>(i * n + j)]);
+        for (int j = 0; j < n; ++j) W(i, j) = -R[static_cast<size_t>(i * n + j)];
       W = schur.U.transpose() * W * schur.U;
       W = 0.5 * (W + W.transpose()).eval();
       if (schur.solve_schur(W)) {
