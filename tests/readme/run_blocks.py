@@ -6,7 +6,7 @@ line in the page). Python blocks run too, with the built module on PYTHONPATH.
 A block is skipped when the line before its opening fence is `<!-- not run: REASON -->` (the quick
 start's own commands, a build by hand): the reason is printed, so a skip is visible.
 
-usage: run_blocks.py PAGE.md --isd BUILD/cli/isd [--python-path BUILD/python] [--timeout S]
+usage: run_blocks.py PAGE.md --isd BUILD/cli/isd [--python-path BUILD/python --python EXE] [--timeout S]
 """
 import argparse
 import os
@@ -44,6 +44,7 @@ def main():
     ap.add_argument("page")
     ap.add_argument("--isd", required=True)
     ap.add_argument("--python-path", default="")
+    ap.add_argument("--python", default=sys.executable, help="the interpreter the module was built for")
     ap.add_argument("--timeout", type=float, default=1200)
     a = ap.parse_args()
     page = os.path.abspath(a.page)
@@ -79,7 +80,7 @@ def main():
                           "$BASH_COMMAND\" >&2' ERR\n" + body + "\n")
                 cmd = ["bash", "-c", script]
             else:
-                cmd = [sys.executable if not shutil.which("python3") else "python3", "-c", body]
+                cmd = [a.python, "-c", body]
             print(f"{where}: running the {lang} block ({body.count(chr(10)) + 1} lines)", flush=True)
             r = subprocess.run(cmd, cwd=work, env=env, timeout=a.timeout, stdout=subprocess.DEVNULL,
                                stderr=subprocess.PIPE, text=True)
