@@ -5,7 +5,7 @@ find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   set(_readme_python_args "")
   if(TARGET isd_python)
-    set(_readme_python_args --python-path $<TARGET_FILE_DIR:isd_python> --python ${ISD_PYTHON_EXECUTABLE})
+    set(_readme_python_args --python-path ${ISD_PYTHON_BUILD_DIR} --python ${ISD_PYTHON_EXECUTABLE})
   endif()
   add_test(NAME readme_commands_run_as_written
     COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/run_blocks.py ${PROJECT_SOURCE_DIR}/README.md
