@@ -46,7 +46,8 @@ set(ISD_GENERATOR_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/include/isd/codegen/expr.h ${CMAKE_CURRENT_SOURCE_DIR}/include/isd/codegen/user_text.h
   ${PROJECT_SOURCE_DIR}/core/include/isd/model.h)
 foreach(f IN ITEMS admittance_element.cpp admittance_element.h bodies.cpp bodies.h compose.cpp compose_internal.h
-                   derive.cpp derive_internal.hpp determinacy.cpp expression.cpp expression.h fast_normal.cpp
+                   derive.cpp derive_balances.cpp derive_internal.hpp derive_outputs.cpp deriver.h determinacy.cpp
+                   expression.cpp expression.h fast_normal.cpp
                    levers.cpp linearise.cpp network.cpp network_check.cpp network_compose.cpp
                    network_limits.cpp network_limits.h network_model.cpp network_reader.h nonsmooth.cpp
                    nonsmooth.h print.cpp problem.cpp progress.cpp)

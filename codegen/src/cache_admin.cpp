@@ -37,6 +37,8 @@ const std::vector<Pattern>& patterns() {
       {std::regex(R"(^(.+\.isd)-[0-9a-f]{16}\.emit(\.sha256)?$)"), "emission"},
       {std::regex(R"(^\.build-(.+)-[A-Za-z0-9]{6}$)"), "build leftover"},
       {std::regex(R"(^\.tmp-(.+)-[A-Za-z0-9]{6}$)"), "temporary"},
+      // The run-time compiler's kept identity probe (compiler.cpp): isd's own, rebuilt on demand.
+      {std::regex(R"(^(compiler)-[0-9a-f]{32}\.id$)"), "compiler identity"},
   };
   return p;
 }

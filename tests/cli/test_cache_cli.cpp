@@ -68,7 +68,8 @@ TEST_F(CacheCli, ListShowsWhatACompileLeftAndCleanRemovesOnlyThat) {
   ASSERT_EQ(list.status, 0) << list.err;
   const json l = json::parse(list.out);
   EXPECT_EQ(l["directory"], cache_.string());
-  EXPECT_EQ(kinds(l), (std::set<std::string>{"model", "digest", "lock", "emission", "build leftover"}));
+  EXPECT_EQ(kinds(l),
+            (std::set<std::string>{"model", "digest", "lock", "emission", "build leftover", "compiler identity"}));
   EXPECT_EQ(l["foreign"], json({"notes.txt"}));
   for (const auto& e : l["entries"])
     if (e["kind"] == "model") {
