@@ -7,7 +7,12 @@ add_library(isd::search ALIAS isd_search)
 set_target_properties(isd_search PROPERTIES EXPORT_NAME search)
 target_include_directories(isd_search PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include> $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(isd_search PUBLIC PkgConfig::GINAC isd_realise isd_synth isd_optim isd_sim isd_core
+# isd_realise last: Debian's Ceres is a static library whose Eigen instances (inline functions, kept
+# once per program) are compiled without the sanitizers, where Eigen assumes malloc is aligned; under
+# ASan it does not (handmade alignment). A program must therefore meet isd_sim's Eigen before
+# libceres.a's, or a vector allocated by Ceres's copy is freed by ours (a heap-buffer-overflow found
+# by the asan-ubsan preset when realise's Ceres came first).
+target_link_libraries(isd_search PUBLIC PkgConfig::GINAC isd_synth isd_optim isd_sim isd_core isd_realise
   PRIVATE isd_warnings)
 
 install(TARGETS isd_search EXPORT isdTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
