@@ -14,6 +14,7 @@
 #include <iomanip>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 namespace isd::cli {
@@ -161,9 +162,10 @@ int run_rms(const RmsArgs& a) {
   Loaded l = load(a.common);
   const sim::RoadSpec road = road_from(a.common, l);
   const Model& model = l.net.model;
-  if (method == sim::RmsMethod::Simulation && so.duration_s >= 1000)
-    message("simulating " + fmt(so.duration_s) + " s…");
+  std::optional<SimulationProgress> progress;
+  if (method == sim::RmsMethod::Simulation) progress.emplace(model.name(), so.duration_s);
   const sim::RmsResult r = sim::rms(model, l.params, road, method, so);
+  progress.reset();
   // An ill-conditioned covariance still prints the outputs it can vouch for (the refused ones are
   // null / "refused" with a note), then fails with the reason: a failure while running, exit 1.
   const bool partial = !r.ok() && r.reason == "ill-conditioned" && !r.rms.empty();
@@ -463,6 +465,7 @@ int run_simulate(const SimulateArgs& a) {
   if (a.csv == "-" && a.common.json) throw UsageError("--csv - and --json would both write to stdout");
   if (!a.csv.empty() && a.csv != "-") support::check_replaceable_file(a.csv);  // refuse before simulating
   Loaded l = load(a.common);
+  std::optional<SimulationProgress> progress(std::in_place, l.net.model.name(), so.duration_s);
   if (l.net.network.has_signal_inputs()) return simulate_signal_inputs(a, l, road_from(a.common, l), so);
   const Model& model = l.net.model;
   sim::TimeHistory h;
@@ -479,6 +482,7 @@ int run_simulate(const SimulateArgs& a) {
   } else {
     h = sim::simulate(model, l.params, road, so, a.decimate);
   }
+  progress.reset();
   if (!h.rms.ok()) return report_status(h.rms.status, "simulation of '" + model.name() + "'", h.rms.message);
   say_integrator(h.rms);
   const bool to_file = !a.csv.empty() && a.csv != "-";

@@ -25,23 +25,20 @@ namespace isd::cli {
 namespace {
 
 using nlohmann::ordered_json;
-using Clock = std::chrono::steady_clock;
 
 /// Throttled progress lines on stderr: silent for the first second, then at most two a second.
 class ProgressPrinter {
  public:
   explicit ProgressPrinter(unsigned generations) : generations_(generations) {}
   void operator()(const optim::Progress& p) {
-    const auto now = Clock::now();
-    if (now - start_ < std::chrono::seconds(1) || now - last_ < std::chrono::milliseconds(500)) return;
-    last_ = now;
+    if (!throttle_.due()) return;
     std::cerr << "isd: generation " << p.generation << '/' << generations_ << ", " << p.evaluations
               << " evaluations, best J = " << fmt(p.best_J, 6) << '\n';
   }
 
  private:
   unsigned generations_;
-  Clock::time_point start_ = Clock::now(), last_ = Clock::time_point{};
+  support::ProgressThrottle throttle_{std::chrono::milliseconds(1000), std::chrono::milliseconds(500)};
 };
 
 struct OptimizeArgs {

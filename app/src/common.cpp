@@ -292,6 +292,9 @@ Loaded load(const std::string& network, const std::vector<std::string>& sets, co
     message("compiled network '" + e.model + "' with " + e.compiler + " in " + fmt(e.seconds, 3) + " s (" +
             (e.object.empty() ? std::string("not cached") : "cached as " + e.object) + ")");
   };
+  lo.on_compile_start = [](const std::string& model) {
+    message("compiling network '" + model + "' (its first run: the compiled model is cached for the next)…");
+  };
   out.net = codegen::load_network(resolve(network), lo);
   out.params.clear();
   for (const auto& p : out.net.network.params) out.params.push_back(p.value);
@@ -313,6 +316,15 @@ GiNaC::ex exact_decimal(double v) {
 
 void message(const std::string& text) { std::cerr << "isd: " << text << '\n'; }
 void warning(const std::string& text) { std::cerr << "isd: warning: " << text << '\n'; }
+
+SimulationProgress::SimulationProgress(const std::string& network, double simulated_seconds)
+    : what_("simulating '" + network + "', " + fmt(simulated_seconds) + " s"), scope_([this](double fraction) {
+        if (throttle_.due()) message(what_ + ": " + std::to_string(static_cast<int>(100 * fraction)) + " %");
+      }) {}
+
+SimulationProgress::~SimulationProgress() {
+  if (throttle_.due(true)) message(what_ + ": done in " + fmt(throttle_.seconds(), 3) + " s");
+}
 
 void print_json(const nlohmann::ordered_json& j) { std::cout << j.dump(2) << '\n'; }
 

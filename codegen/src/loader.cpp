@@ -304,6 +304,7 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
     // every network running.
     warn(options, bad + "; compiling network '" + code.name +
                       "' privately without caching (chmod 700 it, or set ISD_CACHE_DIR to a private folder of yours)");
+    if (options.on_compile_start) options.on_compile_start(code.name);
     const Compiled c = compile(code, compiler, fs::temp_directory_path(), reported_as);
     if (options.on_compile) options.on_compile(CompileEvent{code.name, reported_as, "", c.seconds});
     if (auto m = open_checked(c.bytes, code, why)) {
@@ -329,6 +330,7 @@ isd::Model load_emitted(const EmittedCode& code, const LoadOptions& options, std
     fs::remove(so, ec);  // the directory is ours, so even a foreign file or a FIFO can be unlinked
     fs::remove(sum, ec);
   }
+  if (options.on_compile_start) options.on_compile_start(code.name);
   const Compiled c = compile(code, compiler, dir, reported_as);
   detail::write_private_atomic(so.string(), c.bytes);
   detail::write_private_atomic(sum.string(), detail::sha256_hex(c.bytes) + "  " + so.filename().string() + "\n");

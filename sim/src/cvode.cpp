@@ -25,6 +25,7 @@
 #include <sunmatrix/sunmatrix_dense.h>
 
 #include "isd/support/interrupt.h"
+#include "isd/support/progress.h"
 
 #include <algorithm>
 #include <cmath>
@@ -159,7 +160,10 @@ RmsResult run_scalar_cvode(const Model& model, const double* p, const double* ca
   double q = P.q0;
   RoadStages road;
   for (std::uint64_t i = 0; i < total; ++i) {
-    if ((i & 0x3FFF) == 0) support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h)
+    if ((i & 0x3FFF) == 0) {
+      support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h)
+      support::report_progress(i, total);
+    }
     road_rk4(P.a, P.g * (P.wscale * src()), h, q, road);
     if (i >= P.transient) {  // the recording of run_scalar (simulation.cpp), unchanged
       const std::uint64_t k = i - P.transient;

@@ -5,6 +5,7 @@
 #include "simulation_internal.hpp"
 
 #include "isd/support/interrupt.h"
+#include "isd/support/progress.h"
 
 #include <algorithm>
 #include <cmath>
@@ -68,6 +69,7 @@ RmsResult run_scalar_fused(const Model& model, const double* cache, const SimPla
   std::string msg;
   for (std::uint64_t i = 0; i < total; i += kFusedBlock) {
     support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h)
+    support::report_progress(i, total);
     const std::uint64_t len = std::min<std::uint64_t>(kFusedBlock, total - i);
     src.fill(noise.data(), static_cast<size_t>(len), P.wscale);
     const bool ok = for_segments(

@@ -8,6 +8,7 @@
 #include "simulation_internal.hpp"
 
 #include "isd/support/interrupt.h"
+#include "isd/support/progress.h"
 
 #include <algorithm>
 #include <cmath>
@@ -98,7 +99,10 @@ RmsResult run(const Model& model, const std::vector<double>& p, const RoadSpec& 
   int batch = 0;
   std::uint64_t batch_end = plan.samples / static_cast<std::uint64_t>(plan.batches);
   for (std::uint64_t step = 0; step < total; ++step) {
-    if ((step & 0x3FFF) == 0) support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h)
+    if ((step & 0x3FFF) == 0) {
+      support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h)
+      support::report_progress(step, total);
+    }
     for (int t = 0; t < nt; ++t) {
       const double w = noise[static_cast<size_t>(t)]() * plan.wscale;
       RoadStages& st = hist[static_cast<size_t>((static_cast<std::int64_t>(step) % ring) * nt + t)];

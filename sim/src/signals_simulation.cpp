@@ -11,6 +11,7 @@
 
 #include "analysis_internal.hpp"
 #include "isd/support/interrupt.h"
+#include "isd/support/progress.h"
 #include "signals_internal.hpp"
 
 #include <algorithm>
@@ -317,7 +318,10 @@ SignalHistory simulate_signals(const Model& model, const std::vector<double>& p,
   std::vector<double> cuts;
   try {
     for (std::uint64_t step = 0; step < total; ++step) {
-      if ((step & 0x3FFF) == 0) support::throw_if_abandoned();
+      if ((step & 0x3FFF) == 0) {
+        support::throw_if_abandoned();
+        support::report_progress(step, total);
+      }
       const double ta = static_cast<double>(step) * h, tb = static_cast<double>(step + 1) * h;
       if (step >= transient_steps) {  // record at the start of the step
         for (size_t gi = 0; gi < gens.size(); ++gi)

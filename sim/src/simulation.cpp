@@ -11,6 +11,7 @@
 #include "white_velocity.hpp"
 
 #include "isd/support/interrupt.h"
+#include "isd/support/progress.h"
 
 #include <algorithm>
 #include <cmath>
@@ -124,7 +125,10 @@ bool run_scalar(const Model& model, const double* cache, const SimPlan& P, doubl
   double q = P.q0;
   detail::RoadStages st;
   for (std::uint64_t i = 0; i < total; ++i) {
-    if ((i & 0x3FFF) == 0) support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h)
+    if ((i & 0x3FFF) == 0) {
+      support::throw_if_abandoned();  // Ctrl-C in Python (interrupt.h)
+      support::report_progress(i, total);
+    }
     detail::road_rk4(P.a, P.g * (P.wscale * src()), h, q, st);
     if (i >= P.transient) {
       const std::uint64_t k = i - P.transient;
@@ -226,7 +230,10 @@ void run_batch(const Model& model, const double* cache, std::size_t cnt, const S
     std::fill(u + cnt, u + 2 * cnt, st.qd[stage]);
   };
   for (std::uint64_t i = 0; i < total; ++i) {
-    if ((i & 0x3FFF) == 0) support::throw_if_abandoned();
+    if ((i & 0x3FFF) == 0) {
+      support::throw_if_abandoned();
+      support::report_progress(i, total);
+    }
     if (pos == kNoiseBlock) {
       src.fill(noise, kNoiseBlock, P.wscale);
       pos = 0;

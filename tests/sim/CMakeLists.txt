@@ -3,7 +3,7 @@ file(GLOB ISD_SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp
 foreach(src IN LISTS ISD_SIM_TESTS)
   get_filename_component(name ${src} NAME_WE)
   add_executable(sim_${name} ${src})
-  target_link_libraries(sim_${name} PRIVATE isd_sim isd_reference isd_generated isd_warnings GTest::gtest_main Eigen3::Eigen)
+  target_link_libraries(sim_${name} PRIVATE isd_sim isd_support isd_reference isd_generated isd_warnings GTest::gtest_main Eigen3::Eigen)
   gtest_discover_tests(sim_${name} PROPERTIES LABELS "unit" DISCOVERY_TIMEOUT 60)
 endforeach()
 

@@ -2,11 +2,13 @@
 // reports, the batched simulator against the scalar one, reproducibility, time histories.
 #include "isd/reference/reference.h"
 #include "isd/sim/analysis.h"
+#include "isd/support/progress.h"
 
 #include <gtest/gtest.h>
 
 #include <chrono>
 #include <cmath>
+#include <vector>
 
 using namespace isd::sim;
 
@@ -155,4 +157,26 @@ TEST(Simulate, HistoryIsDecimatedAndItsRmsIsTheSimulationRms) {
   for (double v : th.y[1]) m2 += v * v;
   EXPECT_NEAR(std::sqrt(m2 / 200.0), r.rms[1], 0.1 * r.rms[1]);
   EXPECT_THROW(simulate(m, m.defaults(), RoadSpec{}, o, 0), std::invalid_argument);
+}
+
+TEST(RmsSimulation, ALongRunReportsItsProgressInOrder) {
+  // What `isd simulate` and `isd rms --method simulation` print their progress lines from
+  // (isd/support/progress.h): fractions in (0, 1), increasing, from the simulating thread only.
+  const auto m = ref("passive");
+  SimOptions o;
+  o.duration_s = 100;  // 105 000 steps of 1 ms with the transient: a report every 16 384 steps
+  std::vector<double> seen;
+  {
+    isd::support::ProgressScope scope([&](double f) { seen.push_back(f); });
+    ASSERT_TRUE(rms_simulation(m, m.defaults(), RoadSpec{}, o).ok());
+  }
+  ASSERT_GE(seen.size(), 5u);
+  for (size_t i = 0; i < seen.size(); ++i) {
+    EXPECT_GE(seen[i], 0.0);
+    EXPECT_LT(seen[i], 1.0);
+    if (i > 0) {
+      EXPECT_GT(seen[i], seen[i - 1]);
+    }
+  }
+  EXPECT_GT(seen.back(), 0.8);
 }

@@ -6,6 +6,7 @@
 #include "isd/sim/analysis.h"
 #include "isd/sim/road.h"
 #include "isd/sim/signals.h"
+#include "isd/support/progress.h"
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -140,6 +141,22 @@ double number_option(const std::string& text, const std::string& what);
 /// A status message on stderr ("isd: …").
 void message(const std::string& text);
 void warning(const std::string& text);
+
+/// While alive, a simulation on this thread that runs longer than about two seconds says on stderr
+/// how far it is, at most once a second ("isd: simulating 'passive', 100 s: 40 %"), and at its end
+/// how long it took. A shorter run prints nothing (isd/support/progress.h).
+class SimulationProgress {
+ public:
+  SimulationProgress(const std::string& network, double simulated_seconds);
+  ~SimulationProgress();
+  SimulationProgress(const SimulationProgress&) = delete;
+  SimulationProgress& operator=(const SimulationProgress&) = delete;
+
+ private:
+  std::string what_;
+  support::ProgressThrottle throttle_;
+  support::ProgressScope scope_;
+};
 
 /// Prints JSON on stdout (2-space indent, newline). Non-finite numbers become null.
 void print_json(const nlohmann::ordered_json& j);

@@ -46,6 +46,9 @@ struct LoadOptions {
   std::string compiler;
   /// Called after each compiler run (not on cache hits or built-ins); the CLI decides what to print.
   std::function<void(const CompileEvent&)> on_compile;
+  /// Called with the network's name just before each compiler run, so that a caller can say why the
+  /// next seconds pass (the CLI prints "isd: compiling network …").
+  std::function<void(const std::string& model)> on_compile_start;
   /// Receives each warning (an untrusted cache entry or directory that is being bypassed); when
   /// empty, warnings go to stderr as "isd: warning: ...".
   std::function<void(const std::string&)> on_warning;
