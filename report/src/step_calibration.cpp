@@ -55,7 +55,10 @@ json calibrate_from_paper(Run& r, Table& cal_table) {
   cal_table.note =
       "Residuals model/paper − 1 over the paper's passive RMS and its four Table 3 designs (Tables 4, 5), "
       "minimised globally (pagmo2) then by Ceres; " +
-      std::to_string(cr.evaluations) + " model evaluations. " + cr.termination;
+      std::to_string(cr.evaluations) + " model evaluations; " +
+      (cr.termination.rfind("CONVERGENCE", 0) == 0
+           ? std::string("the least-squares solve converged.")
+           : "the least-squares solve stopped before converging (Ceres: " + cr.termination + ").");
   Table resid{"calibration_residuals",
               "Calibration residuals at the estimate",
               {"quantity", "paper", "model", "relative_residual_pct", "printed_precision_pct"},

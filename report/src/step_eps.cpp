@@ -130,7 +130,7 @@ void step_eps_sweeps(Run& r) {
     if (L.key == "parallel" && eps.size() > 1) r.findings.push_back(html_escape(trend_finding(blocks_per_k)));
     for (int k = 0; k < 3; ++k) r.figs.push_back(sweep_figure(L, k, fig_of[k][li], blocks_per_k[k]));
   }
-  sweep.note = "Simulation: rms_simulation_batch over all ε on one road realisation (seed " + std::to_string(r.o.seed) +
+  sweep.note = "Simulation: every ε in one batched run on one road realisation (seed " + std::to_string(r.o.seed) +
                ", " + fmt(sw_so.duration_s, 3) +
                " s), so differences between ε values are not road noise. EqL: Gaussian "
                "equivalent linearisation.";

@@ -114,8 +114,8 @@ void step_frequency(Run& r) {
     r.figs.push_back(f);
   }
   peaks.note = "Local maxima of the sampled magnitude (" + std::to_string(r.z.freq_points) +
-               " log-spaced points 0.1–30 Hz) refined by a parabola; paper_peak_hz is the nearer of the two "
-               "frequencies the paper lists for its nonlinear design (Section 4.3).";
+               " log-spaced points 0.1–30 Hz) refined by a parabola. The CSV's paper_peak_hz column is the nearer of "
+               "the two frequencies the paper lists for its nonlinear design (Section 4.3).";
   r.tables.push_back(peaks);
 }
 

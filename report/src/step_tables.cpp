@@ -72,14 +72,15 @@ Table table45(const Run& r, const Layout& L) {
                     fmt(L.ours_nl.J), fmt(L.ours_nl.J_ci95, 2), "", "", "", fmt(L.paper_lin.J), fmt(L.paper_nl.J),
                     fmt(L.paper_nl.J_ci95, 2)});
   t.note =
-      "diff_pct = ours/paper − 1. Decreases are relative to each source's own passive RMS. Linear designs: exact "
+      "Decreases are relative to each source's own passive RMS (the CSV adds ours/paper − 1 as the *_diff_pct "
+      "columns). Linear designs: exact "
       "covariance; nonlinear designs: simulation (RK4, dt " +
       fmt(r.eval_so.dt_s, 2) + " s, " + fmt(r.eval_so.duration_s, 3) + " s, seed " + std::to_string(r.o.seed) +
       ") with 95 % half-widths. J: the paper's objective against the passive RMS of the same source. For a simulated "
       "design, J and the decreases use the passive design simulated on the same road realisation (same seed, dt "
       "and duration: common random numbers), r = √(Σ SS_design / Σ SS_passive), so the draw's own fluctuation "
-      "cancels; J's 95 % half-width (in the ci95 columns) is the delete-one-batch jackknife over " +
-      std::to_string(r.eval_so.batches) + " batches. The optimisation's own J is in table3_refinement.";
+      "cancels; J's 95 % half-width (after ±; the CSV's *_ci95 columns) is the delete-one-batch jackknife over " +
+      std::to_string(r.eval_so.batches) + " batches. The optimisation's own J is in tables/table3_refinement.csv.";
   return t;
 }
 

@@ -14,6 +14,7 @@
 #include <fstream>
 #include <iostream>
 #include <map>
+#include <regex>
 #include <set>
 #include <sstream>
 #include <string>
@@ -121,6 +122,36 @@ void check_SummaryParsesAndRecordsSettingsAndVersions(const fs::path* out_,
   }
 }
 
+/// A table's caption and note on the page name only columns that the page's table shows: a
+/// snake_case word (a CSV column's style) in them must be one of the table's headings, or be said to
+/// be the CSV's ("the CSV's paper_peak_hz column") or a CSV file's name, since the page's headings
+/// read differently.
+void check_CaptionsNameOnlyColumnsTheTableShows(const std::string& html) {
+  const std::regex figure("<figure class=\"table\"[^>]*>([\\s\\S]*?)</figure>");
+  const std::regex heading("<th[^>]*>([^<]*)</th>");
+  const std::regex text("<(caption|figcaption)[^>]*>([\\s\\S]*?)</(caption|figcaption)>");
+  const std::regex column("\\*?\\b[a-z][a-z0-9]*(_[a-z0-9]+)+\\b");
+  size_t tables = 0;
+  for (std::sregex_iterator f(html.begin(), html.end(), figure), end; f != end; ++f) {
+    ++tables;
+    const std::string t = (*f)[1];
+    std::set<std::string> headings;
+    for (std::sregex_iterator h(t.begin(), t.end(), heading); h != end; ++h) headings.insert((*h)[1]);
+    for (std::sregex_iterator c(t.begin(), t.end(), text); c != end; ++c) {
+      const std::string words = std::regex_replace(std::string((*c)[2]), std::regex("<[^>]+>"), " ");
+      for (std::sregex_iterator w(words.begin(), words.end(), column); w != end; ++w) {
+        const std::string name = w->str();
+        const std::string before = words.substr(0, static_cast<size_t>(w->position()));
+        const bool csv =
+            before.size() >= 6 && before.rfind("CSV") != std::string::npos && before.size() - before.rfind("CSV") <= 8;
+        const bool file = words.compare(static_cast<size_t>(w->position() + w->length()), 4, ".csv") == 0;
+        EXPECT_TRUE(headings.count(name) > 0 || csv || file) << "'" << name << "' in: " << words;
+      }
+    }
+  }
+  EXPECT_GE(tables, 8u);
+}
+
 void check_ReportIsSelfContainedAndReferencesEveryFigure(const fs::path* out_,
                                                          const isd::report::ReproduceResult* result_) {
   (void)result_;
@@ -152,6 +183,7 @@ void check_ReportIsSelfContainedAndReferencesEveryFigure(const fs::path* out_,
   EXPECT_EQ(embedded, pngs.size());
   EXPECT_EQ(html.find("<link"), std::string::npos);
   EXPECT_EQ(html.find("<script src"), std::string::npos);
+  check_CaptionsNameOnlyColumnsTheTableShows(html);
   for (const char* section : {"Findings", "Table 3", "Table 4", "Table 5", "Calibration"})
     EXPECT_NE(html.find(section), std::string::npos) << section;
 }
