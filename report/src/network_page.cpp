@@ -129,7 +129,8 @@ void net_page(NetReport& r) {
   h << "<h2 id=\"modes\">3. Modes</h2>\n" << table_named(r, "modes");
   h << "<h2 id=\"rms\">4. RMS under the road</h2>\n" << table_named(r, "rms");
   h << "<h2 id=\"frequency\">5. Frequency responses and PSDs</h2>\n"
-    << figures_from(r, "freq_") << table_named(r, "peaks") << "<h3 id=\"psd\">Output PSDs</h3>\n"
+    << figures_from(r, "freq_") << table_named(r, "peaks") << "<h3 id=\"hinf\">H∞ norms</h3>\n"
+    << table_named(r, "hinf") << "<h3 id=\"psd\">Output PSDs</h3>\n"
     << table_named(r, "psd_band");
   h << "<h2 id=\"time\">6. Time histories</h2>\n" << figures_from(r, "time_");
   if (!r.time_note.empty()) h << "<p>" << html_escape(r.time_note) << "</p>\n";

@@ -4,6 +4,7 @@
 
 #include "isd/report/reproduce.h"
 #include "isd/sim/freq.h"
+#include "isd/sim/hinf.h"
 #include "isd/sim/inputs.h"
 #include "isd/sim/modes.h"
 #include "isd/sim/psd.h"
@@ -185,6 +186,49 @@ void net_frequency(NetReport& r) {
   if (peaks.rows.empty()) peaks.rows.push_back({"(none)", "-", "-"});
   r.tables.push_back(peaks);
   r.tables.push_back(band);
+  net_hinf(r);
+}
+
+void net_hinf(NetReport& r) {
+  // The exact H∞ norm from every input (isd hinf, sim/hinf.h): the peak the sampled curves above
+  // approximate, certified, with its frequency; a refusal (unstable, delayed roads) says why.
+  const Model& m = *r.in.model;
+  std::vector<std::string> inputs = sim::hinf_input_names(m);
+  const bool one = inputs.empty();
+  if (one) inputs = {"road"};
+  Table t{"hinf",
+          "H∞ norms: the peak of |G(jω)| from each input to each output",
+          {"input", "output", "H∞", "unit", "at (Hz)"},
+          {},
+          ""};
+  bool linearised = false;
+  int solves = 0;
+  for (size_t i = 0; i < inputs.size(); ++i) {
+    const sim::HinfResult h = sim::hinf(m, r.in.params, one ? -1 : static_cast<int>(i), r.o.road);
+    const std::string from = h.from.empty() ? inputs[i] : h.from;
+    const bool force = !one && static_cast<int>(i) >= m->n_tracks;
+    if (!h.ok()) {
+      t.rows.push_back({from, "(every output)", "refused", "-", "-"});
+      t.note += "From " + from + ": " + h.message + " ";
+      r.data["hinf"][from]["refused"] = h.message;
+      continue;
+    }
+    linearised = linearised || h.linearised;
+    solves += h.eigen_solves;
+    for (size_t o = 0; o < static_cast<size_t>(m.n_outputs()); ++o) {
+      const std::string name = out_name(r, o), u = unit_or(r, o, "");
+      const std::string unit = u.empty() ? "-" : u + (force ? " per N" : " per m");
+      t.rows.push_back({from, name, fmt(h.value[o], 6), unit, fmt(h.frequency_hz[o], 5)});
+      r.data["hinf"][from][name] = {{"hinf", h.value[o]}, {"frequency_hz", h.frequency_hz[o]}};
+    }
+  }
+  t.note += "Exact norms, certified to a relative 1e-9 by " + std::to_string(solves) +
+            " Hamiltonian eigenvalue solves (as isd hinf); a road's quantity is its profile's displacement, a "
+            "force's is newtons." +
+            (linearised ? " The network is nonlinear: these are the norms of its linearisation at the static "
+                          "equilibrium."
+                        : "");
+  r.tables.push_back(t);
 }
 
 void net_time(NetReport& r) {

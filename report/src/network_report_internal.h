@@ -34,6 +34,7 @@ void net_model(NetReport& r);
 void net_modes(NetReport& r);
 void net_rms(NetReport& r);
 void net_frequency(NetReport& r);
+void net_hinf(NetReport& r);  // called by net_frequency: the exact H∞ norms beside the sampled peaks
 void net_time(NetReport& r);
 void net_optimum(NetReport& r);
 /// Writes tables, figures (gnuplot), report.html and summary.json into r.dir.

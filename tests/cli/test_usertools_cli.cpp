@@ -124,7 +124,7 @@ TEST_F(UserTools, ReportHasEverySectionAndTheRmsOfIsdRms) {
   ASSERT_TRUE(fs::exists(dir_ / "rep" / "report.html"));
   ASSERT_TRUE(fs::exists(dir_ / "rep" / "summary.json"));
   const std::string html = isd::test::slurp(dir_ / "rep" / "report.html");
-  for (const char* id : {"drawing", "model", "modes", "rms", "frequency", "psd", "time", "optimum"})
+  for (const char* id : {"drawing", "model", "modes", "rms", "frequency", "hinf", "psd", "time", "optimum"})
     EXPECT_NE(html.find(std::string("id=\"") + id + "\""), std::string::npos) << id;
   EXPECT_NE(html.find("<svg"), std::string::npos);  // the drawing, inline
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
@@ -140,6 +140,13 @@ TEST_F(UserTools, ReportHasEverySectionAndTheRmsOfIsdRms) {
   const json modes = parse(isd("modes passive --json"));
   ASSERT_EQ(summary["modes"].size(), modes["modes"].size() + modes.value("real_modes", json::array()).size());
   EXPECT_DOUBLE_EQ(summary["modes"][0]["frequency_hz"].get<double>(), modes["modes"][0]["frequency_hz"].get<double>());
+  // The exact H∞ norms are those of `isd hinf`, value and frequency.
+  const json hinf = parse(isd("hinf passive --json"));
+  for (const auto& [name, v] : hinf["hinf"].items()) {
+    EXPECT_EQ(summary["hinf"]["road"][name]["hinf"].get<double>(), v.get<double>()) << name;
+    EXPECT_EQ(summary["hinf"]["road"][name]["frequency_hz"].get<double>(), hinf["frequency_hz"][name].get<double>())
+        << name;
+  }
   EXPECT_TRUE(summary["optimum"].contains("best"));  // passive.isd states the paper's objective
   // A second run replaces the directory isd made.
   EXPECT_EQ(isd("report passive --quick --out rep").status, 0);
