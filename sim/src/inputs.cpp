@@ -99,38 +99,6 @@ std::vector<Group> groups_of(const Lin& l, int t) {
   return out;
 }
 
-/// A share's variances by the trusted Lyapunov solve (lyapunov_trust.hpp): A P + P Aᵀ + G Gᵀ = 0,
-/// var_o = Σ α lᵀ P r. ok[o] = 0 (with `why`) when an output's variance cannot be bounded to
-/// kVarianceTolerance even after refinement; false when A has no stationary covariance.
-bool trusted_variances(const Mat& A, const Mat& G, int ny, const std::vector<VarianceTerm>& terms,
-                       const std::vector<char>& skip, Vec& var, std::vector<char>& ok, std::string& why) {
-  TrustedLyapunov<Eigen::Dynamic> t;
-  const typename TrustedLyapunov<Eigen::Dynamic>::Mat Ar = A;
-  if (!t.run(Ar, G, ny, terms, skip)) {
-    why = t.factored ? t.unstable_reason() + ": no stationary response" : "the linearisation has no real Schur form";
-    return false;
-  }
-  var.resize(ny);
-  ok.assign(static_cast<size_t>(ny), 1);
-  for (int o = 0; o < ny; ++o) {
-    var(o) = t.var[static_cast<size_t>(o)];
-    if (!t.ok[static_cast<size_t>(o)]) {
-      ok[static_cast<size_t>(o)] = 0;
-      std::ostringstream os;
-      os.precision(3);
-      if (std::isinf(t.err[static_cast<size_t>(o)]))
-        os << "the refinement of its variance does not converge even with quadruple-precision residuals (the "
-              "Lyapunov operator is too ill-conditioned; stability margin "
-           << t.schur.stability_margin() << ")";
-      else
-        os << "its variance " << var(o) << " has an error bound of " << t.err[static_cast<size_t>(o)] << ", over "
-           << kVarianceTolerance << " relative";
-      why = os.str();
-    }
-  }
-  return true;
-}
-
 std::vector<double> row_of(const Mat& M, int o) {
   std::vector<double> v(static_cast<size_t>(M.cols()));
   for (int j = 0; j < M.cols(); ++j) v[static_cast<size_t>(j)] = M(o, j);
@@ -282,6 +250,37 @@ bool force_variance(const Lin& l, int k, DelayRoute route, const std::vector<cha
 }
 
 }  // namespace
+
+// lyapunov_trust.hpp
+bool detail::trusted_variances(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, int ny,
+                               const std::vector<VarianceTerm>& terms, const std::vector<char>& skip,
+                               Eigen::VectorXd& var, std::vector<char>& ok, std::string& why) {
+  TrustedLyapunov<Eigen::Dynamic> t;
+  const typename TrustedLyapunov<Eigen::Dynamic>::Mat Ar = A;
+  if (!t.run(Ar, G, ny, terms, skip)) {
+    why = t.factored ? t.unstable_reason() + ": no stationary response" : "the linearisation has no real Schur form";
+    return false;
+  }
+  var.resize(ny);
+  ok.assign(static_cast<size_t>(ny), 1);
+  for (int o = 0; o < ny; ++o) {
+    var(o) = t.var[static_cast<size_t>(o)];
+    if (!t.ok[static_cast<size_t>(o)]) {
+      ok[static_cast<size_t>(o)] = 0;
+      std::ostringstream os;
+      os.precision(3);
+      if (std::isinf(t.err[static_cast<size_t>(o)]))
+        os << "the refinement of its variance does not converge even with quadruple-precision residuals (the "
+              "Lyapunov operator is too ill-conditioned; stability margin "
+           << t.schur.stability_margin() << ")";
+      else
+        os << "its variance " << var(o) << " has an error bound of " << t.err[static_cast<size_t>(o)] << ", over "
+           << kVarianceTolerance << " relative";
+      why = os.str();
+    }
+  }
+  return true;
+}
 
 std::vector<double> road_delays(const Model& model, const std::vector<double>& p, double speed) {
   std::vector<double> tau(static_cast<size_t>(std::max(model->n_roads, 0)), 0.0);

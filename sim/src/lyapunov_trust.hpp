@@ -437,4 +437,13 @@ struct TrustedLyapunov {
   }
 };
 
+/// A share's variances by the trusted Lyapunov solve: A P + P Aᵀ + G Gᵀ = 0, var_o = Σ α lᵀ P r
+/// (TrustedLyapunov). ok[o] = 0 (with `why`) when an output's variance cannot be bounded to
+/// kVarianceTolerance even after refinement; false (with `why`) when A has no stationary covariance.
+/// Outputs with skip[o] are not computed. Every covariance route with numeric matrices uses it
+/// (inputs.cpp, signals.cpp), so each has the same trust bound.
+bool trusted_variances(const Eigen::MatrixXd& A, const Eigen::MatrixXd& G, int ny,
+                       const std::vector<VarianceTerm>& terms, const std::vector<char>& skip, Eigen::VectorXd& var,
+                       std::vector<char>& ok, std::string& why);
+
 }  // namespace isd::sim::detail

@@ -18,6 +18,7 @@
 #include "isd/sim/signals.h"
 
 #include "analysis_internal.hpp"
+#include "lyapunov_trust.hpp"
 #include "signals_internal.hpp"
 
 #include <Eigen/Eigenvalues>
@@ -124,27 +125,6 @@ std::string show(double v) {
   o.precision(4);
   o << v;
   return o.str();
-}
-
-/// F P + P Fᵀ + Q = 0 for stable F (complex Schur F = U T Uᴴ, then T Y + Y Tᴴ = −Uᴴ Q U column by
-/// column from the last, each an upper-triangular solve).
-Mat lyapunov(const Mat& F, const Mat& Q) {
-  const int m = static_cast<int>(F.rows());
-  if (m == 0) return Mat(0, 0);
-  Eigen::ComplexSchur<CMat> cs(F.cast<std::complex<double>>());
-  const CMat& U = cs.matrixU();
-  const CMat& T = cs.matrixT();
-  const CMat Qt = U.adjoint() * Q.cast<std::complex<double>>() * U;
-  CMat Y = CMat::Zero(m, m);
-  for (int j = m - 1; j >= 0; --j) {
-    Eigen::VectorXcd rhs = -Qt.col(j);
-    for (int k = j + 1; k < m; ++k) rhs -= std::conj(T(j, k)) * Y.col(k);
-    CMat M = T;
-    M.diagonal().array() += std::conj(T(j, j));
-    Y.col(j) = M.triangularView<Eigen::Upper>().solve(rhs);
-  }
-  const Mat P = (U * Y * U.adjoint()).real();
-  return 0.5 * (P + P.transpose());
 }
 
 /// The linearisation at p as dense matrices.
@@ -376,30 +356,43 @@ RmsResult rms_signals_covariance(const Model& model, const std::vector<double>& 
   const int M = static_cast<int>(pl.sources.size());
   r.rms.assign(static_cast<size_t>(ny), 0.0);
   r.input_variance.assign(static_cast<size_t>(M), std::vector<double>(static_cast<size_t>(ny), 0.0));
-  // The reduced system is stable by construction; a residual check guards the solve.
-  Eigen::ComplexEigenSolver<CMat> es(pl.F.cast<std::complex<double>>(), false);
-  for (int i = 0; i < pl.F.rows(); ++i)
-    if (!(es.eigenvalues()(i).real() < 0)) {
+  // The reduced system is stable by construction; each source's variances come from the trusted
+  // solve every covariance route uses (residual in extended precision, a correction solve,
+  // refinement when needed; lyapunov_trust.hpp): a variance it cannot bound to its tolerance is
+  // refused with the reason, never printed.
+  std::vector<VarianceTerm> terms;
+  std::vector<char> skip(static_cast<size_t>(ny), 0);
+  for (int o = 0; o < ny; ++o) {
+    std::vector<double> h(static_cast<size_t>(pl.H.cols()));
+    for (int j = 0; j < pl.H.cols(); ++j) h[static_cast<size_t>(j)] = pl.H(o, j);
+    terms.push_back({o, 1.0, h, h});
+    skip[static_cast<size_t>(o)] = !r.refused[static_cast<size_t>(o)].empty();
+  }
+  for (int c = 0; c < M; ++c) {
+    const Mat G = std::sqrt(pl.sources[static_cast<size_t>(c)].intensity) * pl.G.col(c);
+    Eigen::VectorXd var;
+    std::vector<char> ok;
+    std::string why;
+    if (!trusted_variances(pl.F, G, ny, terms, skip, var, ok, why)) {
       r.status = Status::Unsupported;
       r.reason = "ill-conditioned";
-      r.message = "the reduced system of the stochastic inputs is not stable (a filter pole on a mode of the network?)";
+      r.message = "the reduced system of the stochastic inputs (" + pl.sources[static_cast<size_t>(c)].name +
+                  ") has no trusted stationary covariance: " + why;
       r.rms.assign(static_cast<size_t>(ny), kNaN);
       return r;
     }
-  for (int c = 0; c < M; ++c) {
-    const Eigen::VectorXd g = pl.G.col(c);
-    const Mat Q = pl.sources[static_cast<size_t>(c)].intensity * g * g.transpose();
-    const Mat P = lyapunov(pl.F, Q);
-    const double res = (pl.F * P + P * pl.F.transpose() + Q).norm();
-    const double ref = std::max(Q.norm(), 1e-300) + 2 * pl.F.norm() * P.norm();
-    if (!(res <= 1e-8 * ref)) {
-      r.notes.push_back("the Lyapunov solve for " + pl.sources[static_cast<size_t>(c)].name +
-                        " has relative residual " + show(res / ref));
-    }
     for (int o = 0; o < ny; ++o) {
-      const double v = pl.H.row(o) * P * pl.H.row(o).transpose();
-      r.input_variance[static_cast<size_t>(c)][static_cast<size_t>(o)] = std::max(v, 0.0);
-      r.rms[static_cast<size_t>(o)] += std::max(v, 0.0);
+      if (skip[static_cast<size_t>(o)]) continue;
+      if (!ok[static_cast<size_t>(o)]) {
+        // Refused below, with the reason, like a non-stationary output.
+        r.refused[static_cast<size_t>(o)] =
+            "its variance under " + pl.sources[static_cast<size_t>(c)].name + " cannot be trusted: " + why;
+        skip[static_cast<size_t>(o)] = 1;
+        continue;
+      }
+      const double v = std::max(var(o), 0.0);
+      r.input_variance[static_cast<size_t>(c)][static_cast<size_t>(o)] = v;
+      r.rms[static_cast<size_t>(o)] += v;
     }
   }
   bool refused_any = false;

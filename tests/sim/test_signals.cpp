@@ -3,6 +3,7 @@
 // excited shear building against an augmented Lyapunov equation solved here by the Kronecker
 // route, the refusal of non-stationary outputs, and the simulation of deterministic inputs against
 // an ODE integrated here and against |G(jω)|.
+#include "kronecker_oracle.h"
 #include "scratch_dir.h"
 #include "isd/codegen/loader.h"
 #include "isd/sim/analysis.h"
@@ -183,6 +184,47 @@ TEST(SignalCovariance, RefusesAnUndampedModeTheInputReaches) {
     EXPECT_TRUE(std::isnan(r.rms[static_cast<size_t>(o)])) << m->output_names[o];
     EXPECT_NE(r.refused[static_cast<size_t>(o)].find("undamped mode"), std::string::npos)
         << r.refused[static_cast<size_t>(o)];
+  }
+}
+
+/// The trust bound of the signal inputs' covariance (the one every covariance route has): an
+/// undamped structure whose only damping is a lighter and lighter absorber makes the Lyapunov
+/// operator ill-conditioned. Each output is either right to the trusted tolerance against the
+/// Kronecker system solved in binary128 here, or refused with the reason — never a wrong number.
+TEST(SignalCovariance, EveryVarianceIsTrustedToItsToleranceOrRefused) {
+  const auto& net = load_text("tmd_force", tmd_text(false));
+  const isd::Model& m = net.model;
+  const double M = 1000, K = 4e5, mu = 0.05, f = 0.96, S = 1e4;
+  for (const double zeta : {0.1, 1e-4, 1e-8, 1e-11}) {
+    std::vector<double> p = m.defaults();  // m k mu f zeta
+    p[4] = zeta;
+    const RmsResult r = rms_covariance(m, p, with(InputSet{{white(3, S)}}));
+    SCOPED_TRACE("zeta = " + std::to_string(zeta));
+    // States x, v, xa, va: the structure undamped, the absorber's spring and damper to it.
+    const double ma = mu * M, kt = mu * f * f * K, ct = 2 * zeta * mu * M * f * std::sqrt(K / M);
+    const std::vector<double> A = {0, 1, 0, 0, -(K + kt) / M, -ct / M, kt / M,   ct / M,
+                                   0, 0, 0, 1, kt / ma,       ct / ma, -kt / ma, -ct / ma};
+    std::vector<double> Q(16, 0.0);
+    Q[5] = S / (M * M);
+    const std::vector<__float128> X = isd::test::kronecker_lyapunov<__float128>(4, A, Q);
+    const double var_x = static_cast<double>(X[0]);
+    const double var_stroke = static_cast<double>(X[10] - 2 * X[2] + X[0]);
+    if (!r.ok()) {  // the whole answer refused: it must say why
+      EXPECT_FALSE(r.message.empty());
+      continue;
+    }
+    for (const auto& [name, exact] : {std::pair<const char*, double>{"disp_floor", var_x}, {"stroke", var_stroke}}) {
+      const size_t o = static_cast<size_t>(output(m, name));
+      if (!r.refused.empty() && !r.refused[o].empty()) {
+        EXPECT_TRUE(std::isnan(r.rms[o])) << name;
+        continue;
+      }
+      EXPECT_NEAR(r.rms[o] * r.rms[o], exact, 2e-8 * exact) << name;
+    }
+    if (zeta == 0.1) {  // well conditioned: both trusted (acc_floor reads the white force itself: refused)
+      EXPECT_TRUE(r.refused.empty() || r.refused[static_cast<size_t>(output(m, "stroke"))].empty());
+      EXPECT_TRUE(r.refused.empty() || r.refused[static_cast<size_t>(output(m, "disp_floor"))].empty());
+    }
   }
 }
 
