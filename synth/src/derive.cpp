@@ -53,6 +53,7 @@ DerivedModel Deriver::run(bool with_transfer_functions) {
   step("the state equations");
   state_equations();
   outputs();
+  weights();
   check_symbols();
   m_.conditions.insert(m_.conditions.end(), adm_.conditions().begin(), adm_.conditions().end());
   step("the linearisation");

@@ -150,6 +150,9 @@ class Deriver {
   ex force_of(const Element& e, const SourceLoc& loc) const;
   ex force_of(const Lever& lv, const SourceLoc& loc) const;
   void outputs();
+  /// ---- weighted outputs (derive_weights.cpp): each `weight = W` realised as states after all
+  /// others, driven by the output's expression; the output becomes the filter's output.
+  void weights();
   void check_symbols() const;
 
   const Lever* lever(const std::string& name) const {

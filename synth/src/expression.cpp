@@ -264,9 +264,11 @@ class Reader {
     const Size ex = unary(e);
     out += "(" + b + ")^(" + e + ")";
     // An admittance must be rational in s: s only under integer powers, never in an exponent.
-    if (ex.has_s) fail(caret, "'s' in an exponent: an admittance must be a rational function of s");
+    if (ex.has_s)
+      fail(caret, std::string("'s' in an exponent: ") + env_.rational_what + " must be a rational function of s");
     if (base.has_s && !(ex.numeric && std::isfinite(ex.value) && ex.value == std::floor(ex.value)))
-      fail(caret, "non-integer power of an expression in s: an admittance must be a rational function of s");
+      fail(caret, std::string("non-integer power of an expression in s: ") + env_.rational_what +
+                      " must be a rational function of s");
     Size s = base;
     if (ex.numeric) {
       const double k = std::fabs(ex.value);
@@ -367,7 +369,9 @@ class Reader {
       if (peek().kind == Tok::Comma) fail(peek().pos, "the function '" + name + "' takes one argument");
       if (peek().kind != Tok::RParen) fail(peek().pos, "expected ')', found '" + peek().text + "'");
       next();
-      if (s.has_s) fail(t.pos, "'" + name + "' of an expression in s: an admittance must be a rational function of s");
+      if (s.has_s)
+        fail(t.pos,
+             "'" + name + "' of an expression in s: " + env_.rational_what + " must be a rational function of s");
       out += name + "(" + arg + ")";
       if (s.numeric) s.value = apply(name, s.value);
       return s;

@@ -46,7 +46,9 @@ struct ExprEnv {
   const std::map<std::string, GiNaC::symbol>* params = nullptr;
   const GiNaC::symbol* x = nullptr;
   const GiNaC::symbol* v = nullptr;
-  const GiNaC::symbol* s = nullptr;                    ///< Admittance only: the Laplace variable
+  const GiNaC::symbol* s = nullptr;  ///< Admittance only: the Laplace variable
+  /// Admittance only: what must be rational in s, in the messages ("an admittance", "a weight").
+  const char* rational_what = "an admittance";
   std::function<bool(const std::string&)> is_node;     ///< Output only
   std::function<bool(const std::string&)> is_element;  ///< Output only
   /// Output only: 0 when the name is not a body, else its number of coordinates (2, or 3 with roll).

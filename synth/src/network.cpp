@@ -9,8 +9,10 @@
 #include "bodies.h"
 #include "compose_internal.h"
 #include "isd/synth/compose.h"
+#include "isd/support/nearest.h"
 
 #include <algorithm>
+#include <cctype>
 #include <filesystem>
 
 namespace isd::synth::detail {
@@ -82,7 +84,7 @@ const char* usage(const std::string& kw) {
   if (kw == "slot") return "slot NAME A B";
   if (kw == "body") return "body NAME m = EXPR Iy = EXPR [Ix = EXPR]";
   if (kw == "point") return "point NODE BODY x = EXPR [y = EXPR]";
-  return "output NAME = EXPR";
+  return "output NAME = EXPR [weight = W]";
 }
 
 /// Every statement keyword, in the order the "unknown statement" message lists them.
@@ -568,7 +570,37 @@ void FileReader::output(LineCursor& cur, int line) {
              "duplicate output '" + name.text + "' (first defined at line " + std::to_string(it->second) + ")");
   output_line_.emplace(name.text, line);
   need_equals(cur, "output");
-  PendingOutput po{net_.outputs.size(), {need_expr(cur, "output", "EXPR"), line, detail::ExprContext::Output}};
+  const Piece rest = need_expr(cur, "output", "EXPR");
+  PendingOutput po{net_.outputs.size(), {rest, line, detail::ExprContext::Output}, std::nullopt};
+  // `weight = W` after EXPR (expressions hold no '='): the word before the first '=' is its key.
+  if (const size_t eq = rest.text.find('='); eq != std::string::npos) {
+    size_t end = eq;
+    while (end > 0 && detail::is_space(rest.text[end - 1])) --end;
+    size_t start = end;
+    while (start > 0 && (std::isalnum(static_cast<unsigned char>(rest.text[start - 1])) || rest.text[start - 1] == '_'))
+      --start;
+    const int key_column = rest.column + static_cast<int>(start);
+    const std::string key = rest.text.substr(start, end - start);
+    if (key != "weight")
+      cur.fail(key.empty() ? rest.column + static_cast<int>(eq) : key_column,
+               (key.empty() ? std::string("unexpected '='") : "unexpected '" + key + " ='") +
+                   " in 'output' (expected '" + usage("output") + "')" +
+                   (key.empty() ? "" : support::suggestion(key, {"weight"})));
+    std::string expr = rest.text.substr(0, start);
+    while (!expr.empty() && detail::is_space(expr.back())) expr.pop_back();
+    if (expr.empty())
+      cur.fail(rest.column, "'output' is missing EXPR (expected '" + std::string(usage("output")) + "')");
+    size_t w = eq + 1;
+    while (w < rest.text.size() && detail::is_space(rest.text[w])) ++w;
+    if (w >= rest.text.size())
+      cur.fail(rest.column + static_cast<int>(rest.text.size()),
+               "'weight =' is missing W (a rational expression in s, or one of Wk Wd Wb Wc We Wf Wj Wm)");
+    if (const size_t again = rest.text.find('=', w); again != std::string::npos)
+      cur.fail(rest.column + static_cast<int>(again), "unexpected '=' (an output takes one 'weight = W')");
+    po.expr.text.text = expr;
+    po.weight = PendingExpr{Piece{rest.text.substr(w), rest.column + static_cast<int>(w)}, line,
+                            detail::ExprContext::Admittance};
+  }
   Output o;
   o.name = name.text;
   o.loc = cur.loc(name.column);

@@ -237,7 +237,10 @@ void FileReader::second_pass() {
   detail::check_body_values(net_, defaults_);
   for (const auto& [k, pe] : pending_delays_) delay(net_.roads[k], pe);
   for (const auto& [k, pe] : pending_intensities_) intensity(net_.forces[k], pe);
-  for (const PendingOutput& po : pending_outputs_) net_.outputs[po.index].expr = parse(po.expr);
+  for (const PendingOutput& po : pending_outputs_) {
+    net_.outputs[po.index].expr = parse(po.expr);
+    if (po.weight) weight(net_.outputs[po.index], *po.weight);
+  }
   for (const PendingProblem& pp : pending_problem_)
     detail::parse_problem_statement(net_, pp.keyword, pp.text.text, pp.line, pp.text.column, param_table_);
 }

@@ -231,23 +231,30 @@ void input_filter(const Network& net, const Input& in, const std::vector<double>
   den = {1.0};
   const auto it = in.keys.find("filter");
   if (it == in.keys.end()) return;
-  const SourceLoc at = in.key_locs.at("filter");
-  const std::string what = "the filter of input '" + in.name + "'";
+  detail::rational_filter(it->second, net.s, values(net, p, 20.0), in.key_locs.at("filter"),
+                          "the filter of input '" + in.name + "'",
+                          "white noise through it would have infinite variance; the filter must be proper",
+                          "a shaping filter must be stable", num, den);
+}
+
+namespace detail {
+
+void rational_filter(const GiNaC::ex& h, const GiNaC::symbol& s, const GiNaC::exmap& at_values, const SourceLoc& at,
+                     const std::string& what, const std::string& improper_note, const std::string& unstable_note,
+                     std::vector<double>& num, std::vector<double>& den) {
   ex nd;
   try {
-    nd = it->second.subs(values(net, p, 20.0), GiNaC::subs_options::no_pattern).normal().numer_denom();
+    nd = h.subs(at_values, GiNaC::subs_options::no_pattern).normal().numer_denom();
   } catch (const std::exception&) {
     throw Error(at, what + " has a denominator that is identically zero");
   }
   const ex n = nd.op(0).expand(), d = nd.op(1).expand();
-  const GiNaC::symbol& s = net.s;
   if (!n.is_polynomial(s) || !d.is_polynomial(s)) throw Error(at, what + " is not rational in s");
   const int dn = n.degree(s), dd = d.degree(s);
   if (n.is_zero()) throw Error(at, what + " is identically zero");
   if (dn > dd)
     throw Error(at, what + " is improper: the numerator has degree " + std::to_string(dn) + " in s, the denominator " +
-                        std::to_string(dd) +
-                        " (white noise through it would have infinite variance; the filter must be proper)");
+                        std::to_string(dd) + " (" + improper_note + ")");
   const auto coeffs = [&](const ex& e, int deg) {
     std::vector<double> c(static_cast<size_t>(deg) + 1);
     for (int i = 0; i <= deg; ++i) {
@@ -268,10 +275,12 @@ void input_filter(const Network& net, const Input& in, const std::vector<double>
     std::string poly;
     for (size_t i = den.size(); i-- > 0;)
       poly += (poly.empty() ? "" : " + ") + show(den[i]) + (i == 0 ? "" : i == 1 ? "*s" : "*s^" + std::to_string(i));
-    throw Error(at, what + " is unstable: its denominator " + poly +
-                        " has a root with Re s >= 0 (a shaping filter must be stable)");
+    throw Error(at,
+                what + " is unstable: its denominator " + poly + " has a root with Re s >= 0 (" + unstable_note + ")");
   }
 }
+
+}  // namespace detail
 
 bool inputs_depend_on(const Network& net, const std::vector<std::string>& names) {
   for (const Input& in : net.inputs)

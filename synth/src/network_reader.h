@@ -138,6 +138,7 @@ struct PendingPoint {
 struct PendingOutput {
   size_t index;
   PendingExpr expr;
+  std::optional<PendingExpr> weight;  ///< `weight = W` (context Admittance: rational in s)
 };
 
 struct PendingProblem {
@@ -160,6 +161,12 @@ void shorthand_inputs(Network& net);
 void read_input_statement(Network& net, const std::string& text, int column, const std::string& file, int line,
                           const std::string& base_dir);
 void resolve_inputs(Network& net);
+/// The numerator and denominator of a rational H(s) (an input's shaping filter, an output's weight)
+/// at `at_values`, ascending coefficients, den monic. Throws Error at `at` ("WHAT is …") when H is
+/// not rational in s, zero, improper (then "(IMPROPER_NOTE)") or not Hurwitz ("(UNSTABLE_NOTE)").
+void rational_filter(const GiNaC::ex& h, const GiNaC::symbol& s, const GiNaC::exmap& at_values, const SourceLoc& at,
+                     const std::string& what, const std::string& improper_note, const std::string& unstable_note,
+                     std::vector<double>& num, std::vector<double>& den);
 
 class FileReader {
  public:
@@ -233,6 +240,9 @@ class FileReader {
   void delay(RoadInput& r, const PendingExpr& pe);
   void intensity(ForceInput& f, const PendingExpr& pe);
   void check_ratio(Lever& lv, const PendingLever& pl);
+  /// The weight W of output `o` (docs/weightings.md): a named weighting, or a proper rational
+  /// function of s, stable at the defaults (network_weights.cpp).
+  void weight(Output& o, const PendingExpr& pe);
   static std::string show(double d);
   void set_part_defaults(Network& part);
 

@@ -76,7 +76,7 @@ const Case kCases[] = {
      "bad.isd:5:19: error: expected 'k =' or 'F =', found 'c' (expected 'spring NAME A B k = EXPR  or  spring NAME A B "
      "F = EXPR')"},
     {"MissingEquals", kHead + "output y disp(p)\n",
-     "bad.isd:5:10: error: expected '=' (expected 'output NAME = EXPR')"},
+     "bad.isd:5:10: error: expected '=' (expected 'output NAME = EXPR [weight = W]')"},
     {"RoadExtraToken", "network n\nparam k = 1\nspring s p ground k = k\nroad p q\n",
      "bad.isd:4:8: error: unexpected 'q' in 'road' (expected 'road NODE [delay = EXPR] [track = NAME]')"},
     {"DuplicateParam", kHead + "param k = 2\n",

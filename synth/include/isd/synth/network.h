@@ -104,10 +104,17 @@ struct Slot {
 };
 
 /// A response. `expr` uses parameter symbols and the placeholders of Network::observable().
+/// `weight = W` (docs/weightings.md): the output is expr passed through W(s), the product of
+/// `weight` (each factor rational in Network::s and the parameters, proper, stable at the
+/// defaults; a named weighting is its factors Hh, Hl, Ht, Hs, weightings.h). Empty: unweighted.
 struct Output {
   std::string name;
   GiNaC::ex expr;
   SourceLoc loc;
+  std::vector<GiNaC::ex> weight;
+  std::string weight_text;  ///< W as written (a weighting's name or the expression)
+  SourceLoc weight_loc;     ///< where W starts
+  bool weighted() const { return !weight.empty(); }
 };
 
 /// `road NODE [delay = EXPR] [track = NAME]`: NODE's displacement is the profile of track NAME
