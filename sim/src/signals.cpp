@@ -335,6 +335,14 @@ Plan plan(const Model& model, const std::vector<double>& p, const RoadSpec& road
       double mag = 0;
       for (int j = 0; j < g.states(); ++j) mag = std::max(mag, scale_xi(o, goff + j));
       bool walk = false;
+      // An output that reads states only through a filter whose zeros at s = 0 cancel the
+      // generator's integrators (a weight's high-pass, docs/weightings.md) has every term of its
+      // row at rounding level: the scale is then that of its row against the largest state the
+      // generator drives, not the rounding itself.
+      if (g.states() > 0 && n > 0)
+        mag =
+            std::max(mag, L.C.row(o).cwiseAbs().maxCoeff() * T.middleCols(goff, g.states()).cwiseAbs().maxCoeff() +
+                              L.D.row(o).cwiseAbs().maxCoeff() * Cu.middleCols(goff, g.states()).cwiseAbs().maxCoeff());
       for (int j = 0; j < g.r; ++j)
         if (std::fabs(Hxi(o, goff + j)) > 1e-9 * mag) walk = true;
       if (walk && r.refused[static_cast<size_t>(o)].empty())

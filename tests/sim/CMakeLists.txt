@@ -52,3 +52,6 @@ target_link_libraries(sim_test_signals PRIVATE isd_loader)
 # The several-input gradient (issue #32) against differences, on the same test networks.
 target_link_libraries(sim_test_inputs_gradient PRIVATE isd_loader)
 target_compile_definitions(sim_test_inputs_gradient PRIVATE ISD_TEST_NETWORKS_DIR="${PROJECT_SOURCE_DIR}/tests/networks")
+
+# Weighted outputs (#31): networks compiled at run time.
+target_link_libraries(sim_test_weights PRIVATE isd_loader)

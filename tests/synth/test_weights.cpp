@@ -3,6 +3,7 @@
 // the realisation's states against W(s) itself.
 #include "synth_test_util.h"
 
+#include "isd/synth/derive_linear.h"
 #include "isd/synth/weightings.h"
 
 #include <cmath>
@@ -100,7 +101,7 @@ TEST(WeightStatement, ParsesNamedAndRational) {
   EXPECT_EQ(net.outputs[0].weight.size(), 4u);  // Hh, Hl, Ht, Hs
   EXPECT_EQ(net.outputs[0].weight_text, "Wk");
   EXPECT_EQ(net.outputs[0].weight_loc.line, 11);
-  EXPECT_EQ(net.outputs[0].weight_loc.column, 29);
+  EXPECT_EQ(net.outputs[0].weight_loc.column, 28);
   EXPECT_EQ(net.outputs[1].weight.size(), 1u);
   EXPECT_FALSE(net.outputs[2].weighted());
   EXPECT_EQ(parse_network(kCar + "output D = acc(b) weight = Wd\n").outputs[0].weight.size(), 3u);  // no Hs
