@@ -96,7 +96,8 @@ int plant_states(const isd::Model& m) {
   return n;
 }
 
-TEST(WeightedOutputs, CovarianceEqualsAnAugmentedLyapunovSolvedHere) {
+// One test for the covariance and the frequency response: one compile of the network.
+TEST(WeightedOutputs, CovarianceAndFrequencyResponseAgainstReferencesBuiltHere) {
   const isd::Model& m = load_text("wcar", kCar).model;
   ASSERT_EQ(m.n_states(), 4 + 8 + 1);
   const std::vector<double> p = m.defaults();
@@ -154,19 +155,16 @@ TEST(WeightedOutputs, CovarianceEqualsAnAugmentedLyapunovSolvedHere) {
   const double ratio = ref / r.rms[static_cast<size_t>(ba)];
   EXPECT_GT(ratio, 0.7);
   EXPECT_LT(ratio, 0.85);
-}
-
-TEST(WeightedOutputs, FrequencyResponseIsWTimesTheUnweightedOne) {
-  const isd::Model& m = load_text("wcar", kCar).model;
-  const std::vector<double> f = {0.2, 1.0, 1.3, 5.0, 9.5, 40.0, 150.0};
-  const auto h = linear_response(m, m.defaults(), f);
-  const size_t ba = static_cast<size_t>(m.output_index("BA")), baw = static_cast<size_t>(m.output_index("BAw"));
+  // The frequency response is W(jω) times the unweighted one.
+  const std::vector<double> fr = {0.2, 1.0, 1.3, 5.0, 9.5, 40.0, 150.0};
+  const auto h = linear_response(m, m.defaults(), fr);
+  const size_t bai = static_cast<size_t>(ba), baw = static_cast<size_t>(m.output_index("BAw"));
   const size_t sws = static_cast<size_t>(m.output_index("SWS")), swsw = static_cast<size_t>(m.output_index("SWSw"));
-  for (size_t i = 0; i < f.size(); ++i) {
-    const Cx want = wk(f[i]) * h[ba][i];
-    EXPECT_LT(std::abs(h[baw][i] - want), 1e-9 * std::abs(want)) << f[i];
-    const Cx lp = 30.0 / (Cx(0, 2 * kPi * f[i]) + 30.0);
-    EXPECT_LT(std::abs(h[swsw][i] - lp * h[sws][i]), 1e-9 * std::abs(lp * h[sws][i])) << f[i];
+  for (size_t i = 0; i < fr.size(); ++i) {
+    const Cx want = wk(fr[i]) * h[bai][i];
+    EXPECT_LT(std::abs(h[baw][i] - want), 1e-9 * std::abs(want)) << fr[i];
+    const Cx lp = 30.0 / (Cx(0, 2 * kPi * fr[i]) + 30.0);
+    EXPECT_LT(std::abs(h[swsw][i] - lp * h[sws][i]), 1e-9 * std::abs(lp * h[sws][i])) << fr[i];
   }
 }
 
