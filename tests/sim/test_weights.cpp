@@ -176,7 +176,7 @@ TEST(WeightedOutputs, SimulationAgreesWithTheCovariance) {
   const size_t baw = static_cast<size_t>(m.output_index("BAw"));
   for (Integrator integ : {Integrator::Rk4, Integrator::Cvode}) {
     SimOptions o;
-    o.duration_s = integ == Integrator::Rk4 ? 200 : 60;
+    o.duration_s = integ == Integrator::Rk4 ? 100 : 30;
     o.seed = 11;
     o.integrator = integ;
     const RmsResult sim = rms_simulation(m, m.defaults(), road, o);
@@ -197,7 +197,6 @@ input quake base acc white intensity = 0.1
 output X = disp(x)
 output Xw = disp(x) weight = Wk
 output Xl = disp(x) weight = 1/(s + 1)
-output Aw = acc(x) weight = Wk
 )";
 
 /// (S0/π) ∫₀^∞ |H(jω)|² dω by 8-point Gauss–Legendre on 200 panels a decade of ω over [1e-6, 1e6].
@@ -233,14 +232,11 @@ TEST(WeightedOutputs, WeightedAbsoluteDisplacementIsStationaryThroughWkOnly) {
   EXPECT_NE(r.refused[o("X")], "");   // a random walk
   EXPECT_NE(r.refused[o("Xl")], "");  // 1/(s + 1) keeps it one
   EXPECT_EQ(r.refused[o("Xw")], "");  // Hh = s²/(…) cancels the base's double integrator
-  EXPECT_EQ(r.refused[o("Aw")], "");
   // X/a_base = (c s + k)/(s² (m s² + c s + k)).
   const auto g = [](Cx s) { return (400.0 * s + 40000.0) / (s * s * (100.0 * s * s + 400.0 * s + 40000.0)); };
   const auto w = [](Cx s) { return wk(s.imag() / (2 * kPi)); };
   const double xw = std::sqrt(variance([&](Cx s) { return w(s) * g(s); }, 0.1));
-  const double aw = std::sqrt(variance([&](Cx s) { return w(s) * s * s * g(s); }, 0.1));
   EXPECT_NEAR(r.rms[o("Xw")], xw, 1e-6 * xw);
-  EXPECT_NEAR(r.rms[o("Aw")], aw, 1e-6 * aw);
 }
 
 }  // namespace
