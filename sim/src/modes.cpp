@@ -5,9 +5,12 @@
 #include <Eigen/Dense>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <limits>
 #include <sstream>
+#include <string>
+#include <vector>
 
 namespace isd::sim {
 
@@ -24,6 +27,24 @@ std::string number(double v) {
 
 }  // namespace
 
+namespace {
+
+/// The states before the first state of an output's weighting filter (w<k>_<OUTPUT>).
+int network_states(const Model& model) {
+  const std::vector<std::string> outputs = model.output_names();
+  for (int i = 0; i < model.n_states(); ++i) {
+    const std::string s = model->state_names[i];
+    size_t k = 1;
+    while (k < s.size() && std::isdigit(static_cast<unsigned char>(s[k]))) ++k;
+    if (s.size() > k + 1 && s[0] == 'w' && k > 1 && s[k] == '_' &&
+        std::find(outputs.begin(), outputs.end(), s.substr(k + 1)) != outputs.end())
+      return i;
+  }
+  return model.n_states();
+}
+
+}  // namespace
+
 ModesResult modes(const Model& model, const std::vector<double>& p) {
   ModesResult out;
   Prepared prep;
@@ -34,18 +55,27 @@ ModesResult modes(const Model& model, const std::vector<double>& p) {
     out.message = e.what();
     return out;
   }
-  const int n = model.n_states(), ny = model.n_outputs(), nu = isd_model_n_inputs(&model.raw());
-  if (n == 0) {
+  const int nt = model.n_states(), ny = model.n_outputs(), nu = isd_model_n_inputs(&model.raw());
+  if (nt == 0) {
     out.status = ModesResult::Status::NoStates;
     out.message = "the model has no states, hence no modes";
     return out;
   }
-  std::vector<double> A(static_cast<size_t>(n * n)), B(static_cast<size_t>(n * nu)), C(static_cast<size_t>(ny * n)),
+  std::vector<double> A(static_cast<size_t>(nt * nt)), B(static_cast<size_t>(nt * nu)), C(static_cast<size_t>(ny * nt)),
       D(static_cast<size_t>(ny * nu));
   model->linear(prep.p.data(), prep.cache.data(), A.data(), B.data(), C.data(), D.data());
+  // The states of a weighted output's filter (w1_OUT, w2_OUT, …, after every other state,
+  // docs/weightings.md) are no part of the network: nothing of the network reads them, so A is block
+  // lower-triangular and the network's modes are those of its leading block.
+  const int n = network_states(model);
+  if (n == 0) {
+    out.status = ModesResult::Status::NoStates;
+    out.message = "the network has no states (only its outputs' weighting filters), hence no modes";
+    return out;
+  }
   Eigen::MatrixXd M(n, n);
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) M(i, j) = A[static_cast<size_t>(i * n + j)];
+    for (int j = 0; j < n; ++j) M(i, j) = A[static_cast<size_t>(i * nt + j)];
   if (!M.allFinite()) {
     out.status = ModesResult::Status::NotTrusted;
     out.message = "the linearisation has non-finite entries at these parameters";

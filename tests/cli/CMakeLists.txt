@@ -82,3 +82,6 @@ isd_cli_test(cli_test_optimum_file test_optimum_file_cli.cpp)
 # Signal inputs (issue #30): the networks of examples/inputs.
 isd_cli_test(cli_test_signals test_signals_cli.cpp)
 target_compile_definitions(cli_test_signals PRIVATE ISD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# Weighted outputs (#31): the comfort example of examples/comfort.
+isd_cli_test(cli_test_weights test_weights_cli.cpp)
+target_compile_definitions(cli_test_weights PRIVATE ISD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -10,6 +10,7 @@
 #include "isd/model.hpp"
 #include "isd/sim/analysis.h"
 #include "isd/sim/freq.h"
+#include "isd/sim/modes.h"
 #include "isd/sim/signals.h"
 
 #include <gtest/gtest.h>
@@ -155,6 +156,11 @@ TEST(WeightedOutputs, CovarianceAndFrequencyResponseAgainstReferencesBuiltHere) 
   const double ratio = ref / r.rms[static_cast<size_t>(ba)];
   EXPECT_GT(ratio, 0.7);
   EXPECT_LT(ratio, 0.85);
+  // The network's modes are the car's two (body 1.25 Hz, wheel hop 10.9 Hz), not the filter's poles.
+  const ModesResult md = modes(m, p);
+  ASSERT_EQ(md.modes.size(), 2u) << md.message;
+  EXPECT_NEAR(md.modes[0].frequency_hz, 1.2506, 1e-3);
+  EXPECT_NEAR(md.modes[1].frequency_hz, 10.855, 1e-2);
   // The frequency response is W(jω) times the unweighted one.
   const std::vector<double> fr = {0.2, 1.0, 1.3, 5.0, 9.5, 40.0, 150.0};
   const auto h = linear_response(m, m.defaults(), fr);
