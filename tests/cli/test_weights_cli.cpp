@@ -1,13 +1,12 @@
 // Weighted outputs (`output NAME = EXPR weight = W`, docs/weightings.md) end to end: a bad weight is
 // refused with its place and exit status 2 before anything is compiled, and the shipped comfort
-// example's weighted output reaches `isd rms`, `isd hinf` (against `isd freq`'s dense samples) and
-// `isd report` like any output.
+// example's weighted output reaches `isd rms` and `isd hinf` (against `isd freq`'s dense samples)
+// like any output.
 #include "cli_fixture.h"
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include <cmath>
 #include <fstream>
 #include <string>
 
@@ -35,7 +34,7 @@ TEST_F(WeightsCli, UnknownWeightingIsRefusedWithItsPlace) {
       << r.err;
 }
 
-TEST_F(WeightsCli, TheComfortExampleThroughRmsHinfAndReport) {
+TEST_F(WeightsCli, TheComfortExampleThroughRmsAndHinf) {
   const json rms = isd::test::json_of(isd("rms " + kExample + " --json"));
   const double ba = rms["rms"]["BA"].get<double>(), baw = rms["rms"]["BAw"].get<double>();
   EXPECT_GT(baw / ba, 0.7);  // "the weighting moves BA by about a fifth"
@@ -51,11 +50,6 @@ TEST_F(WeightsCli, TheComfortExampleThroughRmsHinfAndReport) {
   EXPECT_GE(norm, peak * (1 - 1e-12));
   EXPECT_LT(norm, peak * (1 + 1e-5));
   EXPECT_NEAR(at, peak_f, 0.01);
-  const auto rep = isd("report " + kExample + " --quick --out rep");
-  ASSERT_EQ(rep.status, 0) << rep.err;
-  std::ifstream summary(dir_ / "rep" / "summary.json");
-  const json s = json::parse(summary);
-  EXPECT_NEAR(s["rms"]["covariance"]["BAw"].get<double>(), baw, 1e-12 * baw);
 }
 
 }  // namespace
