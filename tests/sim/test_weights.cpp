@@ -3,7 +3,8 @@
 // from the unweighted linearisation and a realisation of Wk written here, the frequency response
 // against |Wk(jω)|·|G(jω)|, the simulation (RK4 and CVODE) against the covariance, and the
 // stationarity of a weighted absolute displacement under white base acceleration (Wk's high-pass
-// Hh makes it stationary; a weight without a zero at s = 0 does not) against a frequency integral.
+// Hh makes it stationary; a weight without a zero at s = 0 does not) and the weighted white input
+// itself against frequency integrals.
 #include "kronecker_oracle.h"
 #include "scratch_dir.h"
 #include "isd/codegen/loader.h"
@@ -203,6 +204,7 @@ input quake base acc white intensity = 0.1
 output X = disp(x)
 output Xw = disp(x) weight = Wk
 output Xl = disp(x) weight = 1/(s + 1)
+output Abw = acc(base) weight = Wk
 )";
 
 /// (S0/π) ∫₀^∞ |H(jω)|² dω by 8-point Gauss–Legendre on 200 panels a decade of ω over [1e-6, 1e6].
@@ -243,6 +245,10 @@ TEST(WeightedOutputs, WeightedAbsoluteDisplacementIsStationaryThroughWkOnly) {
   const auto w = [](Cx s) { return wk(s.imag() / (2 * kPi)); };
   const double xw = std::sqrt(variance([&](Cx s) { return w(s) * g(s); }, 0.1));
   EXPECT_NEAR(r.rms[o("Xw")], xw, 1e-6 * xw);
+  // acc(base) is the white input itself (a D term): through the strictly proper Wk it is finite.
+  EXPECT_EQ(r.refused[o("Abw")], "");
+  const double abw = std::sqrt(variance(w, 0.1));
+  EXPECT_NEAR(r.rms[o("Abw")], abw, 1e-6 * abw);
 }
 
 }  // namespace
