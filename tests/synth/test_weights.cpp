@@ -67,7 +67,8 @@ TEST(Weightings, WeMatchesIso2631_1) {
   expect_table("We", {{0.5, 862}, {1, 880}, {2, 512}, {4, 253}, {8, 125}, {16, 62.5}});
 }
 TEST(Weightings, WjMatchesIso2631_1) { expect_table("Wj", {{1, 484}, {4, 628}, {10, 1030}, {20, 1012}, {50, 972}}); }
-// ISO 2631-4:2001 (Wb, with ISO 8041's K = 1.024) and ISO 2631-2:2003 (Wm).
+// ISO 2631-4:2001 (Wb, with ISO 8041's K = 1.024) and ISO 2631-2:2003 (Wm). These values, and Wj's
+// above, are still to be confirmed against a copy of the standards' tables (docs/weightings.md).
 TEST(Weightings, WbMatchesIso2631_4) { expect_table("Wb", {{1, 385}, {2, 417}, {4, 889}, {8, 1025}, {16, 810}}); }
 TEST(Weightings, WmMatchesIso2631_2) { expect_table("Wm", {{1, 833}, {2, 932}, {4, 817}, {8, 579}, {16, 335}}); }
 
