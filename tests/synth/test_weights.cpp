@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <complex>
+#include <utility>
 
 namespace isd::synth::test {
 namespace {
@@ -67,10 +68,25 @@ TEST(Weightings, WeMatchesIso2631_1) {
   expect_table("We", {{0.5, 862}, {1, 880}, {2, 512}, {4, 253}, {8, 125}, {16, 62.5}});
 }
 TEST(Weightings, WjMatchesIso2631_1) { expect_table("Wj", {{1, 484}, {4, 628}, {10, 1030}, {20, 1012}, {50, 972}}); }
-// ISO 2631-4:2001 (Wb, with ISO 8041's K = 1.024) and ISO 2631-2:2003 (Wm). These values, and Wj's
-// above, are still to be confirmed against a copy of the standards' tables (docs/weightings.md).
+// ISO 2631-4:2001 (Wb, with ISO 8041's K = 1.024) and ISO 2631-2:2003 (Wm). These band values, and
+// Wj's above, are not checked against a copy of those tables (docs/weightings.md); the parameters
+// are ISO 8041's, and the test below checks Wb, Wc, Wd, We and Wj at ISO 8041's reference frequency.
 TEST(Weightings, WbMatchesIso2631_4) { expect_table("Wb", {{1, 385}, {2, 417}, {4, 889}, {8, 1025}, {16, 810}}); }
 TEST(Weightings, WmMatchesIso2631_2) { expect_table("Wm", {{1, 833}, {2, 932}, {4, 817}, {8, 579}, {16, 335}}); }
+
+// ISO 8041's values of |W| at its reference frequency ω = 100 rad/s (15.915 Hz), to the four
+// significant figures instrument makers print them.
+TEST(Weightings, ReferenceFrequencyValuesOfIso8041) {
+  const double f = 100 / (2 * kPi);
+  for (const auto& [name, value] : std::vector<std::pair<const char*, double>>{
+           {"Wb", 0.8126}, {"Wc", 0.5145}, {"Wd", 0.1261}, {"We", 0.06287}, {"Wj", 1.019}}) {
+    const Weighting* w = find_weighting(name);
+    ASSERT_NE(w, nullptr) << name;
+    GiNaC::symbol s("s");
+    const double got = magnitude(weighting_sections(*w, s), s, f);
+    EXPECT_NEAR(got, value, 0.5e-4 * std::pow(10.0, std::floor(std::log10(value)) + 1)) << name << ": " << got;
+  }
+}
 
 TEST(Weightings, NamesAndExactRationals) {
   EXPECT_EQ(weighting_names(), (std::vector<std::string>{"Wk", "Wd", "Wb", "Wc", "We", "Wf", "Wj", "Wm"}));
