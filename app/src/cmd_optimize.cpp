@@ -48,7 +48,8 @@ struct OptimizeArgs {
   CommonOptions common;
   std::string algorithm = "paper-ga";
   std::string method = "covariance";
-  bool refine = false;
+  bool refine = true;         ///< the multi-start refinement (docs/optimization.md); --no-refine: the GA alone
+  unsigned refine_starts = 0;  ///< --refine-starts K: starts refined (0: by problem size)
   ProblemOptions problem;
   unsigned seed = 1;
   unsigned threads = 0;
@@ -140,7 +141,10 @@ ordered_json result_json(const optim::OptimizeResult& r) {
                    {"termination", r.refine.termination},
                    {"derivatives", r.refine.derivatives},
                    {"rms_evaluations", r.refine.rms_evaluations},
-                   {"jacobian_evaluations", r.refine.jacobian_evaluations}};
+                   {"jacobian_evaluations", r.refine.jacobian_evaluations},
+                   {"starts", r.refine.start_J.size()},
+                   {"start_J", r.refine.start_J},
+                   {"final_solve", r.refine.final_solve}};
   ordered_json bounds = ordered_json::array();
   for (const auto& b : r.bounds)
     bounds.push_back(
@@ -154,14 +158,14 @@ ordered_json result_json(const optim::OptimizeResult& r) {
 std::string convergence_note(const optim::OptimizeResult& r) {
   if (r.interrupted) return "";
   if (!r.refine.ran)
-    return "not converged: the GA's best design was not refined to a local optimum (add --refine; --starts N "
-           "runs N independent searches)";
+    return "not converged: the GA's best design was not refined to a local optimum (--no-refine was given; "
+           "--starts N runs N independent searches)";
   if (r.refine.converged) return "";
   std::string what = r.refine.termination;
   if (what.size() > 160) what = what.substr(0, 157) + "...";
   return "not converged: the refinement stopped short (" + what +
-         "); try --starts N for more starting designs, more --generations, or bounds that exclude the singular "
-         "corner the solve ran into" +
+         "); try --refine-starts K or --starts N for more starting designs, more --generations, or bounds that "
+         "exclude the singular corner the solve ran into" +
          (r.refine.exact ? "" : " (its derivatives were numeric: " + r.refine.derivatives + ")");
 }
 
@@ -216,6 +220,13 @@ void print_result_text(const optim::OptimizeResult& r, std::ostream& out = std::
   }
 }
 
+// The refinement's options: --refine-starts K (0: by problem size), the rest the library's defaults.
+optim::MultiStartOptions multistart_options(const OptimizeArgs& a) {
+  optim::MultiStartOptions o;
+  o.starts = a.refine_starts;
+  return o;
+}
+
 // --starts N (docs/scale-out.md): N independent GA (+ refinement) runs with seeds SEED … SEED+N−1,
 // one task each, across the ranks under mpirun; the best is kept (feasible first, then the lower J,
 // then the earlier start), so the result depends on N and SEED only.
@@ -234,7 +245,8 @@ int run_multi_start(const OptimizeArgs& a, const optim::DesignProblem& pb, const
         n.progress = nullptr;
         return optim::optimize_nsga2(pb, n);
       }();
-      if (a.refine && !r.interrupted && !support::interrupt_received()) optim::refine(pb, r);
+      if (a.refine && !r.interrupted && !support::interrupt_received())
+        optim::refine_multistart(pb, r, multistart_options(a));
       std::ostringstream text;
       print_result_text(r, text);
       t["admissible"] = true;
@@ -433,11 +445,12 @@ int run_optimize(const OptimizeArgs& a) {
   else
     r = optim::optimize_nsga2(pb, configure(optim::Nsga2Options{}));
   if (a.refine && !r.interrupted && !support::interrupt_received()) {
-    message("refining with Ceres from J = " + fmt(r.J, 7));
-    const optim::RefineReport& rep = optim::refine(pb, r);
-    message("refined: J = " + fmt(rep.final_J, 7) + (rep.accepted ? "" : " (not accepted: kept the GA's design)") +
-            ", " + std::to_string(rep.iterations) + " iterations, " + std::to_string(rep.rms_evaluations) +
-            " RMS evaluations; derivatives: " + rep.derivatives);
+    message("refining from J = " + fmt(r.J, 7));
+    const optim::RefineReport& rep = optim::refine_multistart(pb, r, multistart_options(a));
+    message("refined from " + std::to_string(rep.start_J.size()) + " starts: J = " + fmt(rep.final_J, 7) +
+            (rep.accepted ? "" : " (not accepted: kept the GA's design)") + ", " + std::to_string(rep.iterations) +
+            " iterations, " + std::to_string(rep.rms_evaluations) + " RMS evaluations; derivatives: " +
+            rep.derivatives);
   }
   if (support::interrupt_received()) r.interrupted = true;
 
@@ -567,7 +580,12 @@ Runner add_optimize(CLI::App& app) {
   sub->add_option("--algorithm", a->algorithm, "paper-ga (default) | nsga2")->type_name("A");
   sub->add_option("--method", a->method, "RMS method: covariance (default) | simulation | equivalent-linearization")
       ->type_name("M");
-  sub->add_flag("--refine", a->refine, "refine the best design with Ceres bounded least squares");
+  sub->add_flag("--refine,!--no-refine", a->refine,
+                "refine from the best designs of the GA's distinct basins, then a final Newton solve from the best "
+                "(the default; --no-refine: the GA's design alone)");
+  sub->add_option("--refine-starts", a->refine_starts,
+                  "designs (best of distinct basins) the refinement starts from (default: min(8, 2 + variables))")
+      ->type_name("K");
   sub->add_option("--objective", a->problem.objectives,
                   "objective to minimise, EXPR or NAME = EXPR (repeatable; replaces the file's objectives)")
       ->type_name("EXPR");

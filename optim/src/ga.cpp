@@ -55,6 +55,10 @@ struct Shared {
   bool have_best = false;
   std::vector<double> best_x;
   Score best;
+  // Every scoring in scoring order (deterministic): where the multi-start refinement picks its
+  // starts (OptimizeResult::archive_x).
+  std::vector<std::vector<double>> archive_x;
+  std::vector<double> archive_J;
 
   pagmo::vector_double fitness_of(const Score& s) const {
     if (!multi) return {s.J};
@@ -75,6 +79,8 @@ struct Shared {
         ++reasons[reason_key(scores[i])];
       }
       if (multi) j_of[xs[i]] = scores[i].J;
+      archive_x.push_back(xs[i]);
+      archive_J.push_back(scores[i].J);
       if (!have_best || scores[i].J < best.J) {
         have_best = true;
         best_x = xs[i];
@@ -89,6 +95,8 @@ struct Shared {
     res.evaluations = evaluations.load();
     res.infeasible = infeasible.load();
     res.infeasible_reasons = reasons;
+    res.archive_x = archive_x;
+    res.archive_J = archive_J;
   }
 
   std::vector<Score> score_batch(const std::vector<pagmo::vector_double>& xs) {

@@ -282,6 +282,14 @@ struct RefineReport {
   bool converged = false;
   std::uint64_t rms_evaluations = 0;       ///< RMS analyses run (each finite-difference point counts)
   std::uint64_t jacobian_evaluations = 0;  ///< Jacobians Ceres asked for
+  /// refine_multistart only: the starts refined (the best members of the GA's distinct basins) and
+  /// the J each reached, in order (the first is the GA's best); the final solve is from the best.
+  std::vector<std::vector<double>> start_x;
+  std::vector<double> start_J;
+  /// refine_multistart only: the final local solve (bounded Newton) ended because no descent was
+  /// left at the precision of f (its predicted decrease below polish_tolerance·|f|), not at its
+  /// iteration limit. Part of `converged`.
+  std::string final_solve;
 };
 
 /// One member of a Pareto front.
@@ -335,6 +343,10 @@ struct OptimizeResult {
   unsigned final_population = 0;  ///< nsga2: size of the population the front was taken from
   RefineReport refine;
   std::vector<BoundReport> bounds;
+  /// Every design the GA or NSGA-II scored, in scoring order (deterministic), with its J: where
+  /// refine_multistart() picks its starts. Not part of the JSON.
+  std::vector<std::vector<double>> archive_x;
+  std::vector<double> archive_J;
 };
 
 /// Thrown by the optimisers when no scored design was admissible (every one inadmissible, unstable,
@@ -362,6 +374,46 @@ OptimizeResult optimize_nsga2(const DesignProblem& problem, const Nsga2Options& 
 /// differences otherwise (RefineReport::derivatives says which and why). Variables that end on a bound
 /// with the gradient pointing outwards are held there and the solve repeated (an active set).
 RefineReport refine(const DesignProblem& problem, OptimizeResult& result, const RefineOptions& options = {});
+
+/// The multi-start refinement of `isd optimize` (docs/optimization.md, "Multi-start refinement").
+struct MultiStartOptions {
+  /// Starts to refine: 0 = by problem size, min(8, 2 + number of variables).
+  unsigned starts = 0;
+  /// Two archived designs closer than this (root-mean-square distance in the variables normalised
+  /// to [0, 1] by their bounds) are taken for the same basin; each start is the best design of its
+  /// basin, farther than this from every better start.
+  double basin_radius = 0.05;
+  /// Each constrained start: refine() with these options. Unconstrained problems (and the final
+  /// solve) use the bounded Newton method below.
+  RefineOptions refine;
+  int newton_iterations = 40;  ///< per start
+  int polish_iterations = 100;  ///< the final solve
+  /// A start's solve ends when the Newton step predicts a decrease below newton_tolerance·|f|; the
+  /// final solve below polish_tolerance·|f| (the precision of f: ~1e-12 in the parameters' position
+  /// squared, so 1e-6 in the parameters of a smooth optimum).
+  double newton_tolerance = 1e-10;
+  double polish_tolerance = 1e-15;
+  /// Step in the normalised variables of the finite differences: Hessians (of the exact or numeric
+  /// gradient) and numeric gradients.
+  double difference_step = 1e-5;
+};
+
+/// The starts refine_multistart() takes from an archive (OptimizeResult::archive_x/archive_J): the
+/// designs sorted by J (ties by archive order), each kept when it lies farther than basin_radius
+/// from every kept one, the first `count` kept. Deterministic.
+std::vector<std::vector<double>> basin_starts(const std::vector<DesignVariable>& vars,
+                                              const std::vector<std::vector<double>>& archive_x,
+                                              const std::vector<double>& archive_J, size_t count, double radius);
+
+/// Multi-start refinement: from the best designs of the K best distinct basins of result's archive
+/// (basin_starts; the GA's best first), a local solve each — refine() (augmented Lagrangian) when
+/// the problem has constraints, else a bounded Newton method on the first objective — then a final
+/// bounded Newton solve from the best to polish_tolerance, which keeps every constraint met (it
+/// stops at a constraint rather than crossing it). Derivatives as refine(): exact where the problem
+/// allows, central differences otherwise; the Hessian by differences of that gradient. Updates
+/// result like refine() (only when the point meets every constraint and J does not increase).
+RefineReport refine_multistart(const DesignProblem& problem, OptimizeResult& result,
+                               const MultiStartOptions& options = {});
 
 /// For each design's RMS ratios (or RMS; compare like with like), whether some front member is at
 /// least as good in every objective and strictly better in one.
