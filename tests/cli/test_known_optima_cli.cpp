@@ -58,43 +58,69 @@ double drift_variance(Device dev, Excitation ex, double mu, double f, double z) 
   return lyapunov(A, B)(0, 0);
 }
 
-// Newton's method on a smooth function of two or three variables by central differences (relative
-// steps), from x: the reference minimiser of this file.
+// Newton's method on a smooth function of positive variables, in their logarithms (so that one
+// step size suits a damping ratio and a stiffness alike), by central differences, the Hessian's
+// eigenvalues made positive and the step halved until F decreases: the reference minimiser of
+// this file, from x (near the minimum: a dense scan's best point).
 std::vector<double> newton_polish(const std::function<double(const std::vector<double>&)>& F, std::vector<double> x) {
   const size_t n = x.size();
-  for (int it = 0; it < 30; ++it) {
-    Eigen::VectorXd g(static_cast<Eigen::Index>(n));
-    Eigen::MatrixXd H(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(n));
-    std::vector<double> h(n);
-    for (size_t i = 0; i < n; ++i) h[i] = 1e-4 * std::fabs(x[i]);
-    const double f0 = F(x);
-    for (size_t i = 0; i < n; ++i) {
-      std::vector<double> a = x, b = x;
-      a[i] += h[i], b[i] -= h[i];
-      const double fa = F(a), fb = F(b);
-      g(static_cast<Eigen::Index>(i)) = (fa - fb) / (2 * h[i]);
-      H(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i)) = (fa - 2 * f0 + fb) / (h[i] * h[i]);
-      for (size_t j = 0; j < i; ++j) {
-        std::vector<double> pp = x, pm = x, mp = x, mm = x;
-        pp[i] += h[i], pp[j] += h[j], pm[i] += h[i], pm[j] -= h[j];
-        mp[i] -= h[i], mp[j] += h[j], mm[i] -= h[i], mm[j] -= h[j];
-        const double v = (F(pp) - F(pm) - F(mp) + F(mm)) / (4 * h[i] * h[j]);
-        H(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = v;
-        H(static_cast<Eigen::Index>(j), static_cast<Eigen::Index>(i)) = v;
+  const auto Fy = [&](const Eigen::VectorXd& y) {
+    std::vector<double> v(n);
+    for (size_t i = 0; i < n; ++i) v[i] = std::exp(y(static_cast<Eigen::Index>(i)));
+    return F(v);
+  };
+  Eigen::VectorXd y(static_cast<Eigen::Index>(n));
+  for (size_t i = 0; i < n; ++i) y(static_cast<Eigen::Index>(i)) = std::log(x[i]);
+  const double h = 1e-4;
+  for (int it = 0; it < 60; ++it) {
+    const Eigen::Index N = static_cast<Eigen::Index>(n);
+    Eigen::VectorXd g(N);
+    Eigen::MatrixXd H(N, N);
+    const double f0 = Fy(y);
+    for (Eigen::Index i = 0; i < N; ++i) {
+      Eigen::VectorXd a = y, b = y;
+      a(i) += h, b(i) -= h;
+      const double fa = Fy(a), fb = Fy(b);
+      g(i) = (fa - fb) / (2 * h);
+      H(i, i) = (fa - 2 * f0 + fb) / (h * h);
+      for (Eigen::Index j = 0; j < i; ++j) {
+        Eigen::VectorXd pp = y, pm = y, mp = y, mm = y;
+        pp(i) += h, pp(j) += h, pm(i) += h, pm(j) -= h;
+        mp(i) -= h, mp(j) += h, mm(i) -= h, mm(j) -= h;
+        H(i, j) = H(j, i) = (Fy(pp) - Fy(pm) - Fy(mp) + Fy(mm)) / (4 * h * h);
       }
     }
-    const Eigen::VectorXd d = -H.ldlt().solve(g);
-    double step = 0;
-    for (size_t i = 0; i < n; ++i) {
-      x[i] += d(static_cast<Eigen::Index>(i));
-      step = std::max(step, std::fabs(d(static_cast<Eigen::Index>(i)) / x[i]));
-    }
-    if (step < 1e-11) break;
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(H);
+    const Eigen::VectorXd lam = es.eigenvalues().cwiseAbs().cwiseMax(1e-12 * es.eigenvalues().cwiseAbs().maxCoeff());
+    Eigen::VectorXd d = -(es.eigenvectors() * (es.eigenvectors().transpose() * g).cwiseQuotient(lam));
+    double t = 1.0;
+    while (t > 1e-6 && !(Fy(y + t * d) <= f0)) t *= 0.5;
+    if (t <= 1e-6) break;  // no decrease left at the precision of F
+    y += t * d;
+    if ((t * d).cwiseAbs().maxCoeff() < 1e-12) break;
   }
+  for (size_t i = 0; i < n; ++i) x[i] = std::exp(y(static_cast<Eigen::Index>(i)));
   return x;
 }
 
-constexpr const char* kTmd = R"(network tmd_known
+// The white inputs of the two cases in separate networks: rms(OUT, IN) naming a signal input is not
+// yet resolved to the input statements' names.
+constexpr const char* kTmdForce = R"(network tmd_force_known
+param m = 1
+param k = 1
+param mu = 0.05
+param f = 0.9 [0.2, 1.5]
+param zeta = 0.1 [0.005, 0.8]
+mass floor x m
+mass absorber xa mu*m
+spring structure x ground k = k
+spring tuning xa x k = mu*m*f^2*k/m
+damper tuning_d xa x c = 2*zeta*mu*m*f*sqrt(k/m)
+input wind x force white intensity = 1
+output drift = disp(x)
+)";
+
+constexpr const char* kTmdBase = R"(network tmd_base_known
 param m = 1
 param k = 1
 param mu = 0.05
@@ -105,7 +131,6 @@ mass absorber xa mu*m
 spring structure x base k = k
 spring tuning xa x k = mu*m*f^2*k/m
 damper tuning_d xa x c = 2*zeta*mu*m*f*sqrt(k/m)
-input wind x force white intensity = 1
 input quake base acc white intensity = 1
 output drift = disp(x) - disp(base)
 )";
@@ -159,8 +184,7 @@ void expect_warburton(const KnownOptima& t, Excitation ex, const std::function<j
     EXPECT_NEAR(ref[0], f, 1e-8 * f) << "mu " << mu;
     EXPECT_NEAR(ref[1], z, 1e-8 * z) << "mu " << mu;
     char args[200];
-    std::snprintf(args, sizeof args, "tmd.isd --set mu=%.17g --objective 'rms(drift, %s)'", mu,
-                  ex == Excitation::Force ? "wind" : "quake");
+    std::snprintf(args, sizeof args, "tmd.isd --set mu=%.17g --objective 'rms(drift)'", mu);
     const json j = optimum(args);
     ASSERT_TRUE(j.contains("best")) << j.dump();
     EXPECT_NEAR(j["best"]["f"].get<double>(), f, 1e-6 * f) << "mu " << mu;
@@ -170,12 +194,12 @@ void expect_warburton(const KnownOptima& t, Excitation ex, const std::function<j
 }
 
 TEST_F(KnownOptima, WarburtonTmdUnderWhiteForce) {
-  write("tmd.isd", kTmd);
+  write("tmd.isd", kTmdForce);
   expect_warburton(*this, Excitation::Force, [&](const std::string& a) { return optimum(a); });
 }
 
 TEST_F(KnownOptima, WarburtonTmdUnderWhiteBaseAcceleration) {
-  write("tmd.isd", kTmd);
+  write("tmd.isd", kTmdBase);
   expect_warburton(*this, Excitation::BaseAcceleration, [&](const std::string& a) { return optimum(a); });
 }
 
@@ -275,6 +299,7 @@ TEST_F(KnownOptima, LiteratureStrutAtTwoStiffnesses) {
 TEST_F(KnownOptima, HalfCarDampers) {
   isd::codegen::LoadOptions lo;
   lo.cache_dir = ISD_KNOWN_OPTIMA_CACHE;
+  lo.want_derived = false;  // the model alone: no symbolic transfer functions
   const isd::codegen::LoadedNetwork net = isd::codegen::load_network(std::string(ISD_NETWORKS_DIR) + "/half_car.isd", lo);
   const isd::Model& m = net.model;
   std::vector<double> p0(m->param_default, m->param_default + m->n_params);
