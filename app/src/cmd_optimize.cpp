@@ -48,7 +48,7 @@ struct OptimizeArgs {
   CommonOptions common;
   std::string algorithm = "paper-ga";
   std::string method = "covariance";
-  bool refine = true;         ///< the multi-start refinement (docs/optimization.md); --no-refine: the GA alone
+  bool refine = true;          ///< the multi-start refinement (docs/optimization.md); --no-refine: the GA alone
   unsigned refine_starts = 0;  ///< --refine-starts K: starts refined (0: by problem size)
   ProblemOptions problem;
   unsigned seed = 1;
@@ -449,8 +449,8 @@ int run_optimize(const OptimizeArgs& a) {
     const optim::RefineReport& rep = optim::refine_multistart(pb, r, multistart_options(a));
     message("refined from " + std::to_string(rep.start_J.size()) + " starts: J = " + fmt(rep.final_J, 7) +
             (rep.accepted ? "" : " (not accepted: kept the GA's design)") + ", " + std::to_string(rep.iterations) +
-            " iterations, " + std::to_string(rep.rms_evaluations) + " RMS evaluations; derivatives: " +
-            rep.derivatives);
+            " iterations, " + std::to_string(rep.rms_evaluations) +
+            " RMS evaluations; derivatives: " + rep.derivatives);
   }
   if (support::interrupt_received()) r.interrupted = true;
 

@@ -267,7 +267,8 @@ RefineReport refine_multistart(const DesignProblem& problem, OptimizeResult& res
   const Scorer scorer(problem);
   const auto& vars = problem.variables;
   const size_t n = vars.size();
-  if (result.best_x.size() != n) throw std::invalid_argument("refine_multistart: result does not belong to this problem");
+  if (result.best_x.size() != n)
+    throw std::invalid_argument("refine_multistart: result does not belong to this problem");
   const bool constrained = !scorer.constraints().empty();
 
   RefineReport rep;
@@ -298,40 +299,44 @@ RefineReport refine_multistart(const DesignProblem& problem, OptimizeResult& res
     fill_result_from_score(r, scorer, x, scorer.score(x));
     return r;
   };
+  // Every start: the bounded Newton method inside the admissible region (it stops at a constraint
+  // rather than crossing it).
   std::optional<OptimizeResult> best;
   bool best_converged = false;
   std::string best_termination;
   for (const auto& x0 : starts) {
     if (stop_requested()) break;
     OptimizeResult r = scored(x0);
-    bool converged = false;
-    std::string termination;
-    if (constrained) {
-      const RefineReport rr = refine(problem, r, o.refine);
-      rep.iterations += rr.iterations;
-      rep.outer_iterations += rr.outer_iterations;
-      rep.rms_evaluations += rr.rms_evaluations;
-      rep.jacobian_evaluations += rr.jacobian_evaluations;
-      converged = rr.converged;
-      termination = rr.termination;
-    } else {
-      const Newton::Outcome out = newton.solve(newton.to_u(x0), o.newton_iterations, o.newton_tolerance);
-      rep.iterations += out.iterations;
-      const std::vector<double> x = newton.to_x(out.u);
-      const OptimizeResult rn = scored(x);
-      if (better(rn, r) || rn.J == r.J) r = rn;
-      converged = out.converged;
-      termination = "Newton: " + out.why;
-    }
+    const Newton::Outcome out = newton.solve(newton.to_u(x0), o.newton_iterations, o.newton_tolerance);
+    rep.iterations += out.iterations;
+    const OptimizeResult rn = scored(newton.to_x(out.u));
+    if (better(rn, r) || rn.J == r.J) r = rn;
     rep.start_x.push_back(x0);
     rep.start_J.push_back(r.J);
     if (!best || better(r, *best)) {
       best = r;
-      best_converged = converged;
-      best_termination = termination;
+      best_converged = out.converged;
+      best_termination = "Newton: " + out.why;
     }
   }
   if (!best) best = scored(result.best_x);
+  // With constraints: the augmented Lagrangian (refine()) from the best start, which ends on an
+  // active constraint instead of stopping short of it.
+  if (constrained && !stop_requested()) {
+    OptimizeResult r = *best;
+    const RefineReport rr = refine(problem, r, o.refine);
+    rep.iterations += rr.iterations;
+    rep.outer_iterations += rr.outer_iterations;
+    rep.rms_evaluations += rr.rms_evaluations;
+    rep.jacobian_evaluations += rr.jacobian_evaluations;
+    if (rr.accepted && !better(*best, r)) {
+      best = r;
+      best_converged = rr.converged;
+      best_termination = rr.termination;
+    } else {
+      best_converged = best_converged && rr.converged;
+    }
+  }
 
   // The final solve from the best to the precision of f (constraints kept met).
   bool polish_converged = false;

@@ -28,7 +28,8 @@ Eigen::MatrixXd lyapunov(const Eigen::MatrixXd& A, const Eigen::VectorXd& B) {
   const Eigen::MatrixXd I = Eigen::MatrixXd::Identity(n, n);
   Eigen::MatrixXd K(n * n, n * n);
   for (Eigen::Index i = 0; i < n; ++i)
-    for (Eigen::Index j = 0; j < n; ++j) K.block(i * n, j * n, n, n) = A(i, j) * I + (i == j ? A : Eigen::MatrixXd::Zero(n, n));
+    for (Eigen::Index j = 0; j < n; ++j)
+      K.block(i * n, j * n, n, n) = A(i, j) * I + (i == j ? A : Eigen::MatrixXd::Zero(n, n));
   const Eigen::MatrixXd Q = B * B.transpose();
   const Eigen::VectorXd p = K.partialPivLu().solve(-Eigen::Map<const Eigen::VectorXd>(Q.data(), n * n));
   return Eigen::Map<const Eigen::MatrixXd>(p.data(), n, n);
@@ -52,8 +53,8 @@ double drift_variance(Device dev, Excitation ex, double mu, double f, double z) 
   if (ex == Excitation::Force) {
     B(2) = 1;
   } else {
-    B(2) = -1;                              // the primary's inertial force
-    if (dev == Device::Tmd) B(3) = -1;      // the absorber's; an inerter to the base has none
+    B(2) = -1;                          // the primary's inertial force
+    if (dev == Device::Tmd) B(3) = -1;  // the absorber's; an inerter to the base has none
   }
   return lyapunov(A, B)(0, 0);
 }
@@ -158,9 +159,7 @@ class KnownOptima : public isd::test::CliScratch {
   isd::test::CliResult run(const std::string& args) const {
     return isd::test::run_isd(dir_, ISD_KNOWN_OPTIMA_CACHE, args);
   }
-  void write(const std::string& name, const std::string& text) const {
-    std::ofstream(dir_ / name) << text;
-  }
+  void write(const std::string& name, const std::string& text) const { std::ofstream(dir_ / name) << text; }
   json optimum(const std::string& args) const {
     const isd::test::CliResult r = run("optimize " + args + " --json");
     EXPECT_EQ(r.status, 0) << r.err;
@@ -300,7 +299,8 @@ TEST_F(KnownOptima, HalfCarDampers) {
   isd::codegen::LoadOptions lo;
   lo.cache_dir = ISD_KNOWN_OPTIMA_CACHE;
   lo.want_derived = false;  // the model alone: no symbolic transfer functions
-  const isd::codegen::LoadedNetwork net = isd::codegen::load_network(std::string(ISD_NETWORKS_DIR) + "/half_car.isd", lo);
+  const isd::codegen::LoadedNetwork net =
+      isd::codegen::load_network(std::string(ISD_NETWORKS_DIR) + "/half_car.isd", lo);
   const isd::Model& m = net.model;
   std::vector<double> p0(m->param_default, m->param_default + m->n_params);
   const auto index = [&](const std::string& name) {

@@ -383,10 +383,11 @@ struct MultiStartOptions {
   /// to [0, 1] by their bounds) are taken for the same basin; each start is the best design of its
   /// basin, farther than this from every better start.
   double basin_radius = 0.05;
-  /// Each constrained start: refine() with these options. Unconstrained problems (and the final
-  /// solve) use the bounded Newton method below.
+  /// A constrained problem: refine() (the augmented Lagrangian) with these options from the best
+  /// start, between the starts' Newton solves and the final one. Also says whether derivatives are
+  /// exact (RefineOptions::exact_derivatives).
   RefineOptions refine;
-  int newton_iterations = 40;  ///< per start
+  int newton_iterations = 40;   ///< per start
   int polish_iterations = 100;  ///< the final solve
   /// A start's solve ends when the Newton step predicts a decrease below newton_tolerance·|f|; the
   /// final solve below polish_tolerance·|f| (the precision of f: ~1e-12 in the parameters' position
@@ -406,10 +407,10 @@ std::vector<std::vector<double>> basin_starts(const std::vector<DesignVariable>&
                                               const std::vector<double>& archive_J, size_t count, double radius);
 
 /// Multi-start refinement: from the best designs of the K best distinct basins of result's archive
-/// (basin_starts; the GA's best first), a local solve each — refine() (augmented Lagrangian) when
-/// the problem has constraints, else a bounded Newton method on the first objective — then a final
-/// bounded Newton solve from the best to polish_tolerance, which keeps every constraint met (it
-/// stops at a constraint rather than crossing it). Derivatives as refine(): exact where the problem
+/// (basin_starts; the GA's best first), a bounded Newton solve each on the first objective inside
+/// the admissible region (it stops at a constraint rather than crossing it); with constraints,
+/// refine() (augmented Lagrangian) from the best of them; then a final bounded Newton solve from
+/// the best to polish_tolerance. Derivatives as refine(): exact where the problem
 /// allows, central differences otherwise; the Hessian by differences of that gradient. Updates
 /// result like refine() (only when the point meets every constraint and J does not increase).
 RefineReport refine_multistart(const DesignProblem& problem, OptimizeResult& result,
