@@ -58,6 +58,7 @@ struct Newton {
 
   // f at u; false when the design is refused or violates a constraint.
   bool value(const std::vector<double>& u, double& f) const {
+    if (stop_requested()) return false;  // Ctrl-C: no further analysis (the solve then ends)
     ++rep.rms_evaluations;
     const Score s = sc.score(to_x(u));
     if (!s.feasible() || !s.constraints_satisfied || s.objectives.empty() || !std::isfinite(s.objectives[0]))
@@ -73,6 +74,7 @@ struct Newton {
     g.assign(N, 0.0);
     ++rep.jacobian_evaluations;
     if (exact) {
+      if (stop_requested()) return false;
       ++rep.rms_evaluations;
       const std::vector<double> x = to_x(u);
       std::vector<double> d_all;

@@ -270,7 +270,7 @@ TEST_F(Files, OptimizeRefineStopsOnSigintInsideCeres) {
   const int status = interrupt(
       "optimize parallel_isd --variables k1,b,c --generations 1 --population 4 --refine "
       "--method simulation --duration 200 --output best.json",
-      std::chrono::milliseconds(500), ms, "refining with Ceres");
+      std::chrono::milliseconds(500), ms, "refining from");
   EXPECT_EQ(status, 130) << slurp(root_ / "stderr");
   EXPECT_LT(ms, 1000.0);
   const json j = json::parse(slurp(dir_ / "best.json"));
