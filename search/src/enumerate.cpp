@@ -88,7 +88,13 @@ Candidate evaluate_candidate(const synth::Network& host, const std::string& slot
     ga.seed = o.ga.seed + run;
     try {
       optim::OptimizeResult one = optim::optimize_paper_ga(pb, ga);
-      if (o.refine) optim::refine(pb, one, o.refine_options);
+      if (o.refine) {
+        // The multi-start refinement of `isd optimize` (docs/optimization.md), so that a candidate
+        // is scored at its optimum as its hand-written network would be.
+        optim::MultiStartOptions ms;
+        ms.refine = o.refine_options;
+        optim::refine_multistart(pb, one, ms);
+      }
       // Feasible before infeasible, then the lower J; the earlier start on a tie (deterministic).
       if (!have || (one.feasible && !r.feasible) || (one.feasible == r.feasible && one.J < r.J)) {
         const std::uint64_t evaluations = r.evaluations + one.evaluations;
