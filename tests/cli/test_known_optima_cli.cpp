@@ -188,6 +188,8 @@ void expect_warburton(const KnownOptima& t, Excitation ex, const std::function<j
     ASSERT_TRUE(j.contains("best")) << j.dump();
     EXPECT_NEAR(j["best"]["f"].get<double>(), f, 1e-6 * f) << "mu " << mu;
     EXPECT_NEAR(j["best"]["zeta"].get<double>(), z, 1e-6 * z) << "mu " << mu;
+    // Signal inputs (`input … white`) have no exact covariance sensitivities yet: central differences.
+    EXPECT_EQ(j["gradient"], "numeric");
     (void)t;
   }
 }
