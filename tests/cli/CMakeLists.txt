@@ -27,6 +27,12 @@ isd_cli_test(cli_test_h2_road test_h2_road_cli.cpp)
 isd_cli_test(cli_test_numeric_trust test_numeric_trust.cpp)
 # Design problems as data (#14): --objective, --constraint, baseline, the seat example, JSON keys.
 isd_cli_test(cli_test_problem test_problem.cpp)
+# Optima with known answers reached at the default settings of `isd optimize` (#32): Warburton's
+# TMD, a tuned inerter damper, the literature's strut, the half car, against closed forms and references written
+# in the test. One model cache in the build tree serves all its tests (each runs in its own process).
+isd_cli_test(cli_test_known_optima test_known_optima_cli.cpp Eigen3::Eigen isd_loader isd_sim)
+target_compile_definitions(cli_test_known_optima PRIVATE
+                           ISD_KNOWN_OPTIMA_CACHE="${CMAKE_CURRENT_BINARY_DIR}/known-optima-cache")
 # `isd draw`: structure of every shipped network's SVG; the browser test decodes them in Chromium.
 isd_cli_test(cli_test_draw test_draw.cpp)
 isd_cli_test(cli_test_draw_browser test_draw_browser.cpp)
@@ -82,9 +88,3 @@ isd_cli_test(cli_test_optimum_file test_optimum_file_cli.cpp)
 # Signal inputs (issue #30): the networks of examples/inputs.
 isd_cli_test(cli_test_signals test_signals_cli.cpp)
 target_compile_definitions(cli_test_signals PRIVATE ISD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-# Optima with known answers reached at the default settings of `isd optimize` (#32): Warburton's
-# TMD, a tuned inerter damper, the literature's strut, against closed forms and references written
-# in the test. One model cache in the build tree serves all its tests (each runs in its own process).
-isd_cli_test(cli_test_known_optima test_known_optima_cli.cpp Eigen3::Eigen isd_loader isd_sim)
-target_compile_definitions(cli_test_known_optima PRIVATE
-                           ISD_KNOWN_OPTIMA_CACHE="${CMAKE_CURRENT_BINARY_DIR}/known-optima-cache")
