@@ -28,8 +28,9 @@ isd_cli_test(cli_test_numeric_trust test_numeric_trust.cpp)
 # Design problems as data (#14): --objective, --constraint, baseline, the seat example, JSON keys.
 isd_cli_test(cli_test_problem test_problem.cpp)
 # Optima with known answers reached at the default settings of `isd optimize` (#32): Warburton's
-# TMD, a tuned inerter damper, the literature's strut, the half car, against closed forms and references written
-# in the test. One model cache in the build tree serves all its tests (each runs in its own process).
+# TMD, a tuned inerter damper, the literature's strut, the half car, against closed forms and
+# references written in the test. One model cache in the build tree serves all its tests (each
+# runs in its own process).
 isd_cli_test(cli_test_known_optima test_known_optima_cli.cpp Eigen3::Eigen isd_loader isd_sim)
 target_compile_definitions(cli_test_known_optima PRIVATE
                            ISD_KNOWN_OPTIMA_CACHE="${CMAKE_CURRENT_BINARY_DIR}/known-optima-cache")
