@@ -27,12 +27,15 @@ struct Converter {
   std::string baseline_name;
 
   /// rms(OUT, IN, …): the model's input channels (sim::RmsResult::input_variance: its tracks, then
-  /// its forces; a one-road model has the one channel `default`), ascending. Naming every channel is
+  /// its forces; a one-road model has the one channel `default`; with signal inputs the independent
+  /// random signals, synth::Network::stochastic_signals()), ascending. Naming every channel is
   /// the total, so it becomes rms(OUT) (and works with every method).
-  std::vector<int> input_channels(const synth::ProblemRef& r) const {
+  std::vector<int> input_channels(const synth::ProblemRef& r, bool shares) const {
     if (r.inputs.empty()) return {};
     std::vector<std::string> channels;
-    if (model->n_roads > 0) {
+    if (shares && network.has_signal_inputs()) {  // the shares of the signal inputs' covariance (sim/signals.h)
+      channels = network.stochastic_signals();
+    } else if (model->n_roads > 0) {
       for (int t = 0; t < model->n_tracks; ++t) channels.emplace_back(model->track_names[t]);
       for (int k = 0; k < model->n_forces; ++k) channels.emplace_back(model->force_names[k]);
     } else {
@@ -64,12 +67,12 @@ struct Converter {
       } else if (r.kind == synth::ProblemRef::Rms) {
         ref.kind = optim::ExprRef::Rms;
         ref.index = model.output_index(r.name);
-        ref.inputs = input_channels(r);
+        ref.inputs = input_channels(r, true);
       } else if (r.kind == synth::ProblemRef::Hinf) {
         // hinf(OUT, IN): IN's channel; a one-road model's only input needs none (its track name is allowed).
         ref.kind = optim::ExprRef::Hinf;
         ref.index = model.output_index(r.name);
-        if (model->n_roads > 0 && !r.inputs.empty()) ref.inputs = input_channels(r);
+        if (model->n_roads > 0 && !r.inputs.empty()) ref.inputs = input_channels(r, false);
         if (model->n_roads > 0 && r.inputs.empty() && model->n_tracks + model->n_forces > 1)
           throw synth::Error(r.loc, "hinf(" + r.name + ") needs its input named, hinf(" + r.name +
                                         ", INPUT): the network has several (its road tracks and forces)");

@@ -285,7 +285,7 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
     throw std::invalid_argument(
         "rms(OUT, IN, ...) names inputs: that needs the covariance method (--method covariance); simulation and "
         "equivalent linearisation give each output's total RMS over all inputs only");
-  if (splits_inputs_ && P.model->n_roads <= 0)
+  if (splits_inputs_ && P.model->n_roads <= 0 && !P.road.signals)
     throw std::invalid_argument("rms(OUT, IN, ...) names inputs, but model '" + P.model.name() +
                                 "' has one road only (its rms(OUT) is already that input's)");
 }

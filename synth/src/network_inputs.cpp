@@ -44,6 +44,23 @@ const Input* Network::find_input(const std::string& n) const {
   return nullptr;
 }
 
+std::vector<std::string> Network::stochastic_signals() const {
+  std::vector<std::string> out;
+  for (const Input& in : inputs) {
+    if (!in.stochastic) continue;
+    const Input* root = &in;
+    for (size_t hops = 0; !root->same.empty() && hops < inputs.size(); ++hops) {
+      const Input* next = find_input(root->same);
+      if (next == nullptr) break;
+      root = next;
+    }
+    const std::string name =
+        root->kind == SignalKind::Road && root->slot < roads.size() ? roads[root->slot].track : root->name;
+    if (std::find(out.begin(), out.end(), name) == out.end()) out.push_back(name);
+  }
+  return out;
+}
+
 namespace {
 
 constexpr const char* kUsage = "input NAME NODE QUANTITY KIND [KEY = EXPR]...";

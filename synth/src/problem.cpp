@@ -39,16 +39,18 @@ GiNaC::ex parse_part(const Network& net, const std::string& text, const SourceLo
       if (o.name == n) return true;
     return false;
   };
-  env.is_input = [&net](const std::string& n) {
-    for (const RoadInput& r : net.roads)
-      if (r.track == n) return true;
-    for (const ForceInput& f : net.forces)
-      if (f.name == n) return true;
-    return false;
-  };
   for (const Output& o : net.outputs) env.output_names.push_back(o.name);
-  for (const RoadInput& r : net.roads) env.input_names.push_back(r.track);
-  for (const ForceInput& f : net.forces) env.input_names.push_back(f.name);
+  // With signal inputs the shares of a variance are the independent random signals'; otherwise
+  // the road tracks' and the forces'.
+  if (net.has_signal_inputs()) {
+    env.input_names = net.stochastic_signals();
+  } else {
+    for (const RoadInput& r : net.roads) env.input_names.push_back(r.track);
+    for (const ForceInput& f : net.forces) env.input_names.push_back(f.name);
+  }
+  env.is_input = [names = env.input_names](const std::string& n) {
+    return std::find(names.begin(), names.end(), n) != names.end();
+  };
   env.problem_refs = &refs;
   return detail::parse_expression(text, env);
 }

@@ -11,6 +11,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 
 namespace fs = std::filesystem;
@@ -70,6 +71,35 @@ TEST_F(SignalsCli, OptimizeATunedMassDamperUnderWhiteForce) {
   const json j = parse(r);
   const double mu = 0.05, f_ref = std::sqrt(1 + mu / 2) / (1 + mu);
   EXPECT_NEAR(j["best"]["f"].get<double>(), f_ref, 2e-3) << r.out;
+}
+
+// rms(OUT, IN) of a network with several signal inputs names the random signal IN and takes its
+// share of the variance: the base acceleration's share is the RMS of the network driven by it alone.
+TEST_F(SignalsCli, RmsOfOneSignalInputIsItsShare) {
+  const std::string net = "'" + kExamples + "tmd_base_acceleration.isd' --input 'wind x force white intensity = 1e4'";
+  const Result r = isd("optimize " + net +
+                       " --objective 'rms(drift, quake)' --constraint 'rms(drift, wind) <= 1e9' --variables f,zeta"
+                       " --generations 2 --population 6 --no-refine --json");
+  ASSERT_EQ(r.status, 0) << r.err;
+  const json j = parse(r);
+  const double quake = j["J"].get<double>();
+  const double wind = j["constraints"][0]["value"].get<double>();
+  const double total = j["rms"]["drift"].get<double>();
+  EXPECT_NEAR(quake * quake + wind * wind, total * total, 1e-9 * total * total);  // independent shares
+  const auto exact = [](double v) {
+    std::ostringstream o;
+    o.precision(17);
+    o << v;
+    return o.str();
+  };
+  const json alone =
+      parse(isd("rms '" + kExamples + "tmd_base_acceleration.isd' --set f=" + exact(j["best"]["f"].get<double>()) +
+                " --set zeta=" + exact(j["best"]["zeta"].get<double>()) + " --json"));
+  EXPECT_NEAR(alone["rms"]["drift"].get<double>(), quake, 1e-10 * quake);
+  // A name that is not one of the signals is refused with the ones there are.
+  const Result bad = isd("optimize " + net + " --objective 'rms(drift, quak)' --json");
+  EXPECT_EQ(bad.status, 2) << bad.err;
+  EXPECT_NE(bad.err.find("did you mean 'quake'"), std::string::npos) << bad.err;
 }
 
 TEST_F(SignalsCli, BadInputsExitTwoWithTheirPlace) {

@@ -251,6 +251,12 @@ struct Network {
   /// run every input through its signal (isd/sim/signals.h) rather than the road options alone.
   bool has_signal_inputs() const;
   const Input* find_input(const std::string& name) const;
+  /// With signal inputs: the independent random signals, in the order the covariance reports each
+  /// one's share of a variance (sim::RmsResult::input_variance, built by sim's signal generators):
+  /// by first appearance in `inputs`, a `same` input belonging to the signal it repeats, every
+  /// road of one track one signal (named after the track), a `white` input its own (named after
+  /// it). These are the names rms(OUT, IN, …) takes for such a network.
+  std::vector<std::string> stochastic_signals() const;
   /// The vehicle speed, usable in a road's delay only (`--speed` sets its value).
   GiNaC::symbol speed{"speed"};
   /// `port A B`: the file is a one-port between these nodes (both empty when there is no port).
