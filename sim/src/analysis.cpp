@@ -94,6 +94,15 @@ RmsResult failure(RmsMethod method, Status status, std::string message) {
 }
 
 bool road_order_supported(const Model& model, RmsMethod method, RmsResult& out) {
+  if (model->n_roads <= 0 && model->n_forces > 0) {
+    // No road, forces only: its inputs are not the one road the single-road routes drive (u = q,
+    // q', q''), and reading them as such would write past the model's input arrays.
+    out = failure(method, Status::Unsupported,
+                  "model '" + model.name() +
+                      "' has no road, only force inputs: give its inputs as signals (RoadSpec::signals, "
+                      "isd/sim/signals.h), as isd does for every network with 'input' statements");
+    return false;
+  }
   if (model->input_order >= 2) {
     out = failure(method, Status::Unsupported,
                   "model '" + model.name() +

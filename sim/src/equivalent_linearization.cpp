@@ -4,6 +4,7 @@
 
 #include "analysis_internal.hpp"
 #include "isd/sim/inputs.h"
+#include "isd/sim/signals.h"
 #include "lyapunov.hpp"
 #include "white_velocity.hpp"
 
@@ -135,6 +136,16 @@ struct EquivalentLinearization : LA<MaxN> {
 
 RmsResult rms_equivalent_linearization(const Model& model, const std::vector<double>& p, const RoadSpec& road,
                                        const EqlOptions& options) {
+  if (road.signals) {  // as for several inputs below: a linear model is its own linearisation
+    if (model->is_nonlinear)
+      return failure(RmsMethod::EquivalentLinearization, Status::Unsupported,
+                     "model '" + model.name() +
+                         "' has signal inputs: the equivalent linearisation is not implemented for them (use "
+                         "--method simulation)");
+    RmsResult r = rms_signals_covariance(model, p, road, *road.signals);
+    r.method = RmsMethod::EquivalentLinearization;
+    return r;
+  }
   if (several_inputs(model)) {
     // A linear model's equivalent linearisation is the model itself; a nonlinear one of several
     // inputs is not supported yet.

@@ -228,6 +228,32 @@ TEST(SignalCovariance, EveryVarianceIsTrustedToItsToleranceOrRefused) {
   }
 }
 
+/// A model with force inputs and no road, analysed without its signals: every single-road route
+/// refuses it by name (they would read its one force as a road's q, q', q'' and write past its
+/// input arrays), and with its signals the equivalent linearisation of the linear model is its
+/// covariance.
+TEST(SignalCovariance, AForceOnlyModelWithoutItsSignalsIsRefusedNotMisread) {
+  const auto& net = load_text("tmd_force", tmd_text(false));
+  const isd::Model& m = net.model;
+  ASSERT_EQ(m->n_roads, 0);
+  ASSERT_GT(m->n_forces, 0);
+  const std::vector<double> p = m.defaults();
+  SimOptions so;
+  so.duration_s = 1;
+  for (const RmsResult& r : {rms_covariance(m, p, RoadSpec{}), rms_covariance_gradient(m, p, RoadSpec{}).value,
+                             rms_equivalent_linearization(m, p, RoadSpec{}), rms_simulation(m, p, RoadSpec{}, so),
+                             simulate(m, p, RoadSpec{}, so).rms}) {
+    EXPECT_EQ(r.status, Status::Unsupported);
+    EXPECT_NE(r.message.find("no road, only force inputs"), std::string::npos) << r.message;
+  }
+  const RoadSpec road = with(InputSet{{white(3, 1e4)}});
+  const RmsResult c = rms_covariance(m, p, road), e = rms_equivalent_linearization(m, p, road);
+  ASSERT_TRUE(c.ok() && e.ok()) << c.message << e.message;
+  EXPECT_EQ(e.method, RmsMethod::EquivalentLinearization);
+  for (size_t o = 0; o < c.rms.size(); ++o)
+    if (std::isfinite(c.rms[o])) EXPECT_EQ(e.rms[o], c.rms[o]);
+}
+
 /// The single-degree TMD under white force: closed form of the primary alone as a check of the
 /// intensity convention (absorber mass → 0 leaves m, k plus a vanishing absorber... so use a
 /// damped primary instead): x of m ẍ + c ẋ + k x = F, S_F two-sided: var x = S_F π/(k c)·… —
