@@ -250,8 +250,11 @@ TEST(SignalCovariance, AForceOnlyModelWithoutItsSignalsIsRefusedNotMisread) {
   const RmsResult c = rms_covariance(m, p, road), e = rms_equivalent_linearization(m, p, road);
   ASSERT_TRUE(c.ok() && e.ok()) << c.message << e.message;
   EXPECT_EQ(e.method, RmsMethod::EquivalentLinearization);
-  for (size_t o = 0; o < c.rms.size(); ++o)
-    if (std::isfinite(c.rms[o])) EXPECT_EQ(e.rms[o], c.rms[o]);
+  for (size_t o = 0; o < c.rms.size(); ++o) {
+    if (std::isfinite(c.rms[o])) {
+      EXPECT_EQ(e.rms[o], c.rms[o]);
+    }
+  }
 }
 
 /// The single-degree TMD under white force: closed form of the primary alone as a check of the
