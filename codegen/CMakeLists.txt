@@ -59,7 +59,8 @@ add_custom_command(OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/fingerprint/generator_fing
   DEPENDS ${ISD_GENERATOR_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/fingerprint.cmake
   COMMENT "Fingerprinting the generator's sources" VERBATIM)
 isd_library(loader SOURCES src/loader.cpp src/user_object.cpp src/compile.cpp src/cache.cpp src/cache_admin.cpp
-  src/compiler.cpp src/process.cpp src/emission_cache.cpp ${CMAKE_CURRENT_BINARY_DIR}/fingerprint/generator_fingerprint.h)
+  src/compiler.cpp src/process.cpp src/emission_cache.cpp src/interpreted.cpp
+  ${CMAKE_CURRENT_BINARY_DIR}/fingerprint/generator_fingerprint.h)
 target_include_directories(isd_loader PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/fingerprint)
 target_link_libraries(isd_loader PUBLIC isd_codegen isd_synth PRIVATE isd_generated isd_support isd_warnings ${CMAKE_DL_LIBS}
   Threads::Threads OpenSSL::Crypto)

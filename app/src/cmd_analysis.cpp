@@ -158,7 +158,8 @@ int run_rms(const RmsArgs& a) {
   const sim::RmsMethod method = rms_method(a.method);
   (void)road_from(a.common);  // bad road options first
   const sim::SimOptions so = sim_options(a.sim);
-  Loaded l = load(a.common);
+  // The covariance method needs only the linearisation: no compile (docs/codegen.md).
+  Loaded l = method == sim::RmsMethod::Covariance ? load_linear(a.common) : load(a.common);
   const sim::RoadSpec road = road_from(a.common, l);
   const Model& model = l.net.model;
   if (method == sim::RmsMethod::Simulation && so.duration_s >= 1000)
@@ -306,7 +307,7 @@ int run_freq(const FreqArgs& a) {
   if (a.psd && method != sim::FreqMethod::Linear)
     throw UsageError("--psd is the PSD of the linearised model: use it with --method linear");
   const sim::RoadSpec road = road_from(a.common);
-  Loaded l = load(a.common);
+  Loaded l = method == sim::FreqMethod::Linear ? load_linear(a.common) : load(a.common);
   const Model& model = l.net.model;
   if (sim::several_inputs(model) || l.net.network.has_signal_inputs()) {
     if (method != sim::FreqMethod::Linear)

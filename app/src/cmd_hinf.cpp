@@ -54,7 +54,7 @@ struct HinfArgs {
 int run_hinf(const HinfArgs& a) {
   if (!(a.tolerance >= 1e-13 && a.tolerance <= 0.1)) throw UsageError("--tolerance must be between 1e-13 and 0.1");
   const sim::RoadSpec road = road_from(a.common);
-  Loaded l = load(a.common.network, a.common.sets, a.common.fills);
+  Loaded l = load_linear(a.common.network, a.common.sets, a.common.fills);
   refuse_signal_inputs(l.net.network, "hinf");
   const Model& model = l.net.model;
   const int input = hinf_input_index(l, a.from);

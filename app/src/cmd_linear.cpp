@@ -34,7 +34,7 @@ struct ModesArgs {
 
 int run_modes(const ModesArgs& a) {
   note_ignored_road_options(a.common, "modes");
-  const Loaded l = load(a.common.network, a.common.sets, a.common.fills);
+  const Loaded l = load_linear(a.common.network, a.common.sets, a.common.fills);
   const Model& model = l.net.model;
   const sim::ModesResult r = sim::modes(model, l.params);
   if (!r.ok()) {
@@ -150,7 +150,7 @@ StateSpace state_space(const Loaded& l) {
 }
 
 int run_derive_numeric(const CommonOptions& common, const std::string& format) {
-  const Loaded l = load(common.network, common.sets, common.fills);
+  const Loaded l = load_linear(common.network, common.sets, common.fills);
   const Model& model = l.net.model;
   const StateSpace ss = state_space(l);
   const int n = ss.n, ny = ss.ny, nu = ss.nu;

@@ -365,7 +365,8 @@ int run_optimize(const OptimizeArgs& a) {
   pb.sim.seed = a.seed;
   set_integrator(pb.sim, a.integrator, a.rtol);
 
-  Loaded l = load(a.common);
+  // The covariance objectives need only the linearisation: no compile (docs/codegen.md).
+  Loaded l = pb.method == sim::RmsMethod::Covariance ? load_linear(a.common) : load(a.common);
   pb.model = l.net.model;
   pb.base_params = l.params;
   // Signal inputs (docs/inputs.md): their keys are evaluated once, at the loaded parameters.
@@ -402,7 +403,9 @@ int run_optimize(const OptimizeArgs& a) {
   }
 
   std::string baseline_desc;
-  build_design_problem(l, a.problem, pb, baseline_desc);
+  ProblemOptions problem = a.problem;
+  problem.linear_baseline = pb.method == sim::RmsMethod::Covariance;
+  build_design_problem(l, problem, pb, baseline_desc);
   // On stderr, with the progress lines: stdout holds only the result (nothing when there is none).
   if (!a.common.json) std::cerr << describe_problem(pb, baseline_desc, a.algorithm) << std::flush;
 

@@ -279,12 +279,13 @@ void warn_unless_positive_real(const synth::Network& net, const std::vector<doub
 
 }  // namespace
 
-Loaded load(const CommonOptions& o) { return load(o.network, o.sets, o.fills, o.inputs); }
+namespace {
 
-Loaded load(const std::string& network, const std::vector<std::string>& sets, const std::vector<std::string>& fills,
-            const std::vector<std::string>& inputs) {
+Loaded load_with(const std::string& network, const std::vector<std::string>& sets,
+                 const std::vector<std::string>& fills, const std::vector<std::string>& inputs, bool interpret) {
   Loaded out;
   codegen::LoadOptions lo;
+  lo.interpret = interpret;
   lo.fills = fill_pairs(fills);
   lo.inputs = inputs;
   lo.want_derived = false;  // a network loaded before is not derived again (the emission cache)
@@ -299,6 +300,19 @@ Loaded load(const std::string& network, const std::vector<std::string>& sets, co
   warn_unless_positive_real(out.net.network, out.params);
   note_input(out.net.network, out.net.model->source_hash ? out.net.model->source_hash : "");
   return out;
+}
+
+}  // namespace
+
+Loaded load(const CommonOptions& o) { return load(o.network, o.sets, o.fills, o.inputs); }
+Loaded load(const std::string& network, const std::vector<std::string>& sets, const std::vector<std::string>& fills,
+            const std::vector<std::string>& inputs) {
+  return load_with(network, sets, fills, inputs, false);
+}
+Loaded load_linear(const CommonOptions& o) { return load_linear(o.network, o.sets, o.fills, o.inputs); }
+Loaded load_linear(const std::string& network, const std::vector<std::string>& sets,
+                   const std::vector<std::string>& fills, const std::vector<std::string>& inputs) {
+  return load_with(network, sets, fills, inputs, true);
 }
 
 GiNaC::ex exact_decimal(double v) {

@@ -135,13 +135,13 @@ ProblemStatements parse_problem(const synth::Network& net, const ProblemOptions&
   std::optional<Loaded>& base = st.baseline;
   std::string& baseline_desc = st.baseline_desc;
   if (o.baseline) {
-    base = load(*o.baseline, o.baseline_sets);
+    base = o.linear_baseline ? load_linear(*o.baseline, o.baseline_sets) : load(*o.baseline, o.baseline_sets);
     baseline_desc = *o.baseline + " (--baseline)";
   } else if (!net.baseline_file.empty()) {
     std::filesystem::path p(net.baseline_file);
     if (p.is_relative()) p = std::filesystem::path(net.file).parent_path() / p;
     try {
-      base = load(p.string(), o.baseline_sets);
+      base = o.linear_baseline ? load_linear(p.string(), o.baseline_sets) : load(p.string(), o.baseline_sets);
     } catch (const UsageError& e) {
       throw synth::Error(net.baseline_loc, std::string("cannot load the baseline: ") + e.what());
     } catch (const std::runtime_error& e) {

@@ -1,6 +1,8 @@
 // The run-time loader: built-in table, or compile → cache → dlopen (see isd/codegen/loader.h).
 #include "isd/codegen/loader.h"
 #include "isd/codegen/emit_network.h"
+#include "isd/codegen/interpreted.h"
+#include "isd/synth/derive_linear.h"
 #include "isd/synth/compose.h"
 #include "isd/synth/progress.h"
 #include "emission_cache.h"
@@ -367,6 +369,36 @@ void store_emission(const fs::path& dir, const std::string& stem, const EmittedC
 
 }  // namespace
 
+namespace {
+
+// GiNaC is not thread-safe (plain reference counts, shared flyweight numbers): the symbolic steps
+// of concurrent loads take turns.
+std::mutex& ginac_mutex() {
+  static std::mutex m;
+  return m;
+}
+
+bool env_flag(const char* name) {
+  const std::string v = env(name);
+  return !v.empty() && v != "0";
+}
+
+// The interpreted table of out's network (deriving it unless this load already did), or nothing
+// when some expression has no numeric form (then the caller compiles). Under ginac_mutex().
+std::optional<isd::Model> interpret(LoadedNetwork& out, const LoadOptions& options) {
+  if (!out.derived_now) {
+    out.derived = options.want_derived ? isd::synth::derive(out.network) : isd::synth::derive_linear(out.network);
+    out.derived_now = true;
+  }
+  try {
+    return interpreted_model(out.derived);
+  } catch (const std::invalid_argument&) {
+    return std::nullopt;
+  }
+}
+
+}  // namespace
+
 LoadedNetwork load_network(const std::string& name_or_path, const LoadOptions& options) {
   LoadedNetwork out;
   const std::string path = resolve_network(name_or_path);
@@ -386,11 +418,23 @@ LoadedNetwork load_network(const std::string& name_or_path, const LoadOptions& o
   {
     // GiNaC is not thread-safe (plain reference counts, shared flyweight numbers): the symbolic
     // steps of concurrent loads take turns; the compile, the slow part, runs in parallel.
-    static std::mutex ginac;
-    std::lock_guard<std::mutex> lock(ginac);
+    std::lock_guard<std::mutex> lock(ginac_mutex());
     out.network = isd::synth::parse_network(text, path);  // cheap: no derivation
     isd::synth::fill_slots(out.network, options.fills);
     if (!options.inputs.empty()) isd::synth::add_inputs(out.network, options.inputs);
+    // Linear answers need no generated code: a network with no built-in table of its name is
+    // interpreted (interpreted.h), with no emission and no compile. A network that has one is
+    // emitted as before, so that a current built-in table keeps being used; a stale one (an edited
+    // copy under a shipped name) is interpreted below instead of compiled.
+    const bool builtin_allowed = !options.no_builtin && !env_flag("ISD_NO_BUILTIN");
+    const bool has_builtin = builtin_allowed && isd_generated_model(out.network.name.c_str()) != nullptr;
+    if (options.interpret && !has_builtin) {
+      if (std::optional<isd::Model> m = interpret(out, options)) {
+        out.model = std::move(*m);
+        out.origin = "interpreted";
+        return out;
+      }
+    }
     stem = detail::cache_stem(fs::path(path).filename().string(),
                               detail::emission_key(isd::synth::composition_text(out.network), path));
     if (cache_usable) hit = cached_emission(dir, stem, options);
@@ -405,6 +449,17 @@ LoadedNetwork load_network(const std::string& name_or_path, const LoadOptions& o
     }
   }
   if (cache_usable && !hit) store_emission(dir, stem, code);
+  if (options.interpret) {
+    const isd_model* builtin = isd_generated_model(code.name.c_str());
+    if (builtin == nullptr || code.hash != builtin->source_hash) {
+      std::lock_guard<std::mutex> lock(ginac_mutex());  // interpret() may derive (an emission cache hit)
+      if (std::optional<isd::Model> m = interpret(out, options)) {
+        out.model = std::move(*m);
+        out.origin = "interpreted";
+        return out;
+      }
+    }
+  }
   out.model = load_emitted(code, options, &out.origin);
   return out;
 }

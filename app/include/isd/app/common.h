@@ -104,6 +104,13 @@ Loaded load(const std::string& network, const std::vector<std::string>& sets,
             const std::vector<std::string>& fills = {}, const std::vector<std::string>& inputs = {});
 /// load() with the network, --set, --fill and --input of `o`.
 Loaded load(const CommonOptions& o);
+/// load() for an answer that needs only the linearisation (covariance RMS, linear frequency
+/// responses and PSDs, modes, H∞, the state-space matrices): a network without a current built-in
+/// table is interpreted instead of compiled (codegen::LoadOptions::interpret, docs/codegen.md), so
+/// no compiler runs. Its model has no fused road kernels: time simulation uses load().
+Loaded load_linear(const std::string& network, const std::vector<std::string>& sets,
+                   const std::vector<std::string>& fills = {}, const std::vector<std::string>& inputs = {});
+Loaded load_linear(const CommonOptions& o);
 
 /// The road of the options with, for a network with signal inputs (`input` statements or --input),
 /// every input as numbers at l.params and the road's speed (RoadSpec::signals, isd/sim/signals.h).

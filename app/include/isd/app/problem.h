@@ -19,6 +19,9 @@ struct ProblemOptions {
   std::optional<std::string> baseline;   ///< --baseline NET
   std::vector<std::string> baseline_sets;
   std::optional<double> max_static_deflection, min_body_frequency, max_working_space;
+  /// The problem's RMS method is the covariance: the baseline needs only its linearisation and is
+  /// loaded with load_linear() (no compile).
+  bool linear_baseline = false;
 };
 
 /// Fills pb.objectives, pb.problem_constraints, pb.outputs and the baseline (pb.baseline_model and

@@ -57,6 +57,12 @@ struct LoadOptions {
   /// Slots to fill before deriving, (slot, file or shipped part name), as `--fill SLOT=FILE`
   /// (isd/synth/compose.h fill_slots(); relative paths from the working directory).
   std::vector<std::pair<std::string, std::string>> fills;
+  /// For linear answers only (covariance, frequency responses, modes, H∞): a network without a
+  /// current built-in table is not emitted or compiled but interpreted (isd/codegen/interpreted.h,
+  /// origin "interpreted"), which needs no compiler; only where an expression has no numeric form
+  /// is it compiled as without this flag. Such a model has no fused road kernels: time simulation
+  /// should load without it.
+  bool interpret = false;
   /// Inputs added after the fills, as `--input "NAME NODE QUANTITY KIND …"` (isd/synth/network.h
   /// add_inputs(); docs/inputs.md).
   std::vector<std::string> inputs;
@@ -68,7 +74,7 @@ struct LoadedNetwork {
   /// transfer functions (derive_linear: the emitted code does not need them).
   isd::synth::DerivedModel derived;
   isd::Model model;          ///< keeps the shared object loaded
-  std::string origin;        ///< "built-in", "compiled" or "cache"
+  std::string origin;        ///< "built-in", "compiled", "cache" or "interpreted" (LoadOptions::interpret)
   bool derived_now = false;  ///< whether this load ran the derivation (false: emission cache hit)
 };
 
