@@ -3,6 +3,7 @@
 
 #include "isd/synth/tape.h"
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cmath>
@@ -31,6 +32,7 @@ struct Impl {
   synth::Tape delays;                    // over (p, speed)
   synth::Tape forces;                    // over p
   std::vector<int> wrt_p, wrt_x, wrt_u;  // variable indices of f's and h's tapes
+  std::vector<int> used_params;          // the parameters f or h uses
 
   // Storage behind the table's pointers.
   std::string name, hash;
@@ -72,6 +74,10 @@ int do_prepare(const Impl* m, int slot, const double* p, double* cache) {
     if (!std::isfinite(out[k]) || out[k] == 0.0) return k + 1;
   for (size_t e = static_cast<size_t>(m->nc); e < nout; ++e)
     if (!std::isfinite(out[e])) return m->nc + 1;
+  // What the compiled prepare() checks beyond A … D: its coefficients of f and h, which are not
+  // finite exactly when a parameter they use is not (the cubic term ε·k3 with ε = NaN, say).
+  for (const int k : m->used_params)
+    if (!std::isfinite(p[k])) return m->nc + 1;
   cache[0] = slot;
   std::copy(p, p + m->np, cache + 1);
   std::copy(out + m->nc, out + nout, cache + m->header);
@@ -317,7 +323,13 @@ isd::Model interpreted_model(const isd::synth::DerivedModel& d) {
   pxu.insert(pxu.end(), d.inputs.begin(), d.inputs.end());
   m->f = synth::Tape(d.rhs, pxu);
   m->h = synth::Tape(d.outputs, pxu);
-  for (int k = 0; k < m->np; ++k) m->wrt_p.push_back(k);
+  for (int k = 0; k < m->np; ++k) {
+    m->wrt_p.push_back(k);
+    auto uses = [&](const std::vector<ex>& v) {
+      return std::any_of(v.begin(), v.end(), [&](const ex& e) { return e.has(d.params[static_cast<size_t>(k)]); });
+    };
+    if (uses(d.rhs) || uses(d.outputs)) m->used_params.push_back(k);
+  }
   for (int k = 0; k < m->n; ++k) m->wrt_x.push_back(m->np + k);
   for (int k = 0; k < m->nu; ++k) m->wrt_u.push_back(m->np + m->n + k);
   if (d.several_inputs) {

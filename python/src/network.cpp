@@ -135,8 +135,15 @@ Network::Network(const std::string& net, const py::dict& sets, const py::dict& f
   }
   for (const auto& [k, v] : fills)
     fills_.push_back(py::str(k).cast<std::string>() + "=" + py::str(v).cast<std::string>());
-  // A network met for the first time is derived and compiled: a long call.
-  loaded_ = long_call([&] { return cli::load(source_, sets_, fills_, inputs_); });
+  // A network met for the first time is derived: a long call. The linear answers need no compile
+  // (docs/codegen.md); a simulation compiles it when first asked (compiled()).
+  loaded_ = long_call([&] { return cli::load_linear(source_, sets_, fills_, inputs_); });
+  if (loaded_.net.origin != "interpreted") compiled_ = loaded_;
+}
+
+const cli::Loaded& Network::compiled() const {
+  if (!compiled_) compiled_ = long_call([&] { return cli::load(source_, sets_, fills_, inputs_); });
+  return *compiled_;
 }
 
 py::dict Network::params() const {
@@ -182,7 +189,7 @@ py::dict Network::rms(const std::string& method_name, const py::kwargs& kw) cons
   const sim::RmsMethod method = cli::rms_method(method_name);
   const sim::RoadSpec road = road_for(road_options(road_kw, "rms"));
   const sim::SimOptions so = sim_options(duration, dt, transient, seed, integrator, rtol);
-  const Model& model = loaded_.net.model;
+  const Model& model = method == sim::RmsMethod::Covariance ? loaded_.net.model : compiled().net.model;
   const sim::RmsResult r = long_call([&] { return sim::rms(model, loaded_.params, road, method, so); });
   if (!r.ok()) raise_status(r.status, "rms of '" + model.name() + "'", r.message);
   py::dict d, values, ci;
@@ -247,7 +254,8 @@ py::dict Network::freq(const py::object& frequencies, const std::string& method_
     fo.amplitude_m = number_arg(amplitude, "amplitude");
     if (!(fo.amplitude_m > 0)) throw InputError("amplitude must be positive (metres of road displacement)");
   }
-  const Model& model = loaded_.net.model;
+  // The nonlinear methods integrate the equations: the compiled model.
+  const Model& model = method == sim::FreqMethod::Linear ? loaded_.net.model : compiled().net.model;
   const auto outs = model.output_names();
   py::dict d;
   if (sim::several_inputs(model)) {
@@ -307,7 +315,7 @@ py::dict Network::simulate(double duration, double dt, unsigned long long seed, 
   const sim::RoadSpec road = road_for(road_options(kw, "simulate"));
   const sim::SimOptions so = sim_options(duration, dt, transient, seed, integrator, rtol);
   if (decimate < 1) throw InputError("decimate must be >= 1");
-  const Model& model = loaded_.net.model;
+  const Model& model = compiled().net.model;
   sim::TimeHistory h;
   std::vector<std::vector<double>> roads;
   if (road.signals) {  // every input's signal by its name, then the outputs and the run's figures

@@ -7,6 +7,7 @@
 #include <pybind11/pybind11.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -57,7 +58,11 @@ class Network {
     return r;
   }
   std::shared_ptr<TempDir> temp_;
+  /// Loaded for the linear answers (cli::load_linear: interpreted, no compile, unless built in).
   cli::Loaded loaded_;
+  /// The compiled model, loaded the first time a simulation asks for it (same parameters).
+  mutable std::optional<cli::Loaded> compiled_;
+  const cli::Loaded& compiled() const;
 };
 
 /// A network from its text: written to a private temporary file (messages name it "<string>" when

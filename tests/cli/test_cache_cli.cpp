@@ -23,6 +23,10 @@ namespace {
 
 using Result = isd::test::CliResult;
 
+// A command that compiles the network: simulation needs the generated code, while the linear
+// answers (covariance RMS, freq, modes, hinf) are interpreted without a compile (docs/codegen.md).
+const std::string kCompilingRms = "rms probe.isd --method simulation --duration 10";
+
 const char* kOneMass = R"(network cache_probe
 param m = 2
 param k = 800
@@ -56,7 +60,7 @@ class CacheCli : public ::testing::Test {
 };
 
 TEST_F(CacheCli, ListShowsWhatACompileLeftAndCleanRemovesOnlyThat) {
-  const Result first = isd("rms probe.isd --json");
+  const Result first = isd(kCompilingRms + " --json");
   ASSERT_EQ(first.status, 0) << first.err;
   // Planted: a foreign file, an old and a young build leftover.
   isd::support::write_file((cache_ / "notes.txt").string(), "mine\n");
@@ -90,14 +94,14 @@ TEST_F(CacheCli, ListShowsWhatACompileLeftAndCleanRemovesOnlyThat) {
   const json after = json::parse(isd("cache list --json").out);
   EXPECT_EQ(kinds(after), (std::set<std::string>{"build leftover"}));
 
-  const Result again = isd("rms probe.isd --json");
+  const Result again = isd(kCompilingRms + " --json");
   ASSERT_EQ(again.status, 0) << again.err;
   EXPECT_EQ(again.out, first.out);
   EXPECT_NE(again.err.find("compiled network"), std::string::npos) << again.err;
 }
 
 TEST_F(CacheCli, CleanRefusesACacheDirectoryThatIsNotPrivate) {
-  ASSERT_EQ(isd("rms probe.isd").status, 0);
+  ASSERT_EQ(isd(kCompilingRms).status, 0);
   ASSERT_EQ(::chmod(cache_.c_str(), 0777), 0);
   const Result clean = isd("cache clean");
   EXPECT_EQ(clean.status, 2);

@@ -318,18 +318,24 @@ TEST_F(Cli, UserNetworkIsCompiledOnceAndThenLoadedFromTheCache) {
         "spring mount sprung mid k = kd\ndamper damper mid unsprung c = c\n"
         "spring tyre unsprung road k = k2\nroad road\n"
         "output BA = acc(sprung)\noutput SWS = disp(sprung) - disp(unsprung)\noutput DTL = force(tyre)\n");
-  const Result first = isd("rms maxwell.isd --json");
+  // Simulation needs the compiled model (the covariance RMS would interpret the network).
+  const Result first = isd("rms maxwell.isd --method simulation --duration 10 --json");
   ASSERT_EQ(first.status, 0) << first.err;
   EXPECT_NE(first.err.find("compiled"), std::string::npos) << first.err;
-  const Result second = isd("rms maxwell.isd --json");
+  const Result second = isd("rms maxwell.isd --method simulation --duration 10 --json");
   ASSERT_EQ(second.status, 0) << second.err;
   EXPECT_EQ(second.err.find("compiled"), std::string::npos) << second.err;
   EXPECT_EQ(first.out, second.out);
   // A missing compiler is a clear error, not a crash (fresh cache so it must compile).
-  const Result none =
-      isd("rms maxwell.isd", "ISD_CXX=/nonexistent/c++ ISD_CACHE_DIR='" + (dir_ / "cache2").string() + "'");
+  const Result none = isd("rms maxwell.isd --method simulation --duration 10",
+                          "ISD_CXX=/nonexistent/c++ ISD_CACHE_DIR='" + (dir_ / "cache2").string() + "'");
   EXPECT_EQ(none.status, 1);
   EXPECT_NE(none.err.find("/nonexistent/c++"), std::string::npos) << none.err;
+  // The covariance RMS is interpreted: no compiler, the same numbers as the compiled model's.
+  const Result linear =
+      isd("rms maxwell.isd --json", "ISD_CXX=/nonexistent/c++ ISD_CACHE_DIR='" + (dir_ / "cache3").string() + "'");
+  ASSERT_EQ(linear.status, 0) << linear.err;
+  EXPECT_EQ(linear.err.find("compiled"), std::string::npos) << linear.err;
 }
 
 TEST_F(Cli, CodegenWritesHeaderAndSource) {

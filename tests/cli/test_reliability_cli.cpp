@@ -301,9 +301,13 @@ TEST_F(Reliability, NoCacheDirectoryStillRunsShippedAndUserNetworks) {
     // run() sets ISD_CACHE_DIR first; a second `env -u` removes it again.
     const Result shipped = run("rms passive --json", "env " + env);
     EXPECT_EQ(shipped.status, 0) << env << "\n" << shipped.err;
-    const Result user = run("rms vehicle.isd --method covariance --json", "env " + env);
+    // Simulation compiles (privately); the covariance RMS needs no compile, hence no cache.
+    const Result user = run("rms vehicle.isd --method simulation --duration 10 --json", "env " + env);
     EXPECT_EQ(user.status, 0) << env << "\n" << user.err;
     EXPECT_NE(user.err.find("privately without caching"), std::string::npos) << user.err;
+    const Result linear = run("rms vehicle.isd --method covariance --json", "env " + env);
+    EXPECT_EQ(linear.status, 0) << env << "\n" << linear.err;
+    EXPECT_EQ(linear.err.find("warning"), std::string::npos) << linear.err;
   }
 }
 
@@ -316,7 +320,9 @@ TEST_F(Reliability, LongNetworkNameWorksInTheCache) {
   const std::string file = std::string(200, 'f') + ".isd";
   write(dir_ / file, text);
   const fs::path own_cache = dir_ / "cache";
-  const Result r = run("rms " + file + " --method covariance --json", "ISD_CACHE_DIR=" + own_cache.string());
+  // Simulation compiles the network (the covariance RMS would interpret it, with no cache entry).
+  const Result r =
+      run("rms " + file + " --method simulation --duration 10 --json", "ISD_CACHE_DIR=" + own_cache.string());
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
   size_t objects = 0;
@@ -325,7 +331,8 @@ TEST_F(Reliability, LongNetworkNameWorksInTheCache) {
     objects += e.path().extension() == ".so" ? 1 : 0;
   }
   EXPECT_EQ(objects, 1u);
-  const Result again = run("rms " + file + " --method covariance --json", "ISD_CACHE_DIR=" + own_cache.string());
+  const Result again =
+      run("rms " + file + " --method simulation --duration 10 --json", "ISD_CACHE_DIR=" + own_cache.string());
   EXPECT_EQ(again.out, r.out);
   EXPECT_EQ(again.err.find("compiled"), std::string::npos) << again.err;  // from the cache this time
 }
@@ -385,7 +392,8 @@ TEST_F(Reliability, CacheBehindAnotherUsersSymlinkIsNotUsed) {
   ::chmod(real.c_str(), 0700);
   fs::create_directory_symlink(real, dir_ / "link");
   ASSERT_EQ(::lchown((dir_ / "link").c_str(), 65534, 65534), 0);
-  const Result r = run("rms vehicle.isd --method covariance --json", "ISD_CACHE_DIR=" + (dir_ / "link").string());
+  const Result r =
+      run("rms vehicle.isd --method simulation --duration 10 --json", "ISD_CACHE_DIR=" + (dir_ / "link").string());
   EXPECT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.err.find("symbolic link"), std::string::npos) << r.err;
   EXPECT_TRUE(fs::is_empty(real)) << "the cache behind the foreign link was written";

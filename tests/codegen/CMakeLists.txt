@@ -40,3 +40,12 @@ set_tests_properties(codegen_fingerprint_covers_the_emitter PROPERTIES LABELS "u
 # The probe runs too: the path the map describes is the emitter's.
 add_test(NAME codegen_fingerprint_probe_emits COMMAND codegen_fingerprint_probe ${ISD_NETWORKS_DIR}/passive.isd)
 set_tests_properties(codegen_fingerprint_probe_emits PROPERTIES LABELS "unit")
+# Linear answers without a compiler (docs/codegen.md): the tape and the interpreted table against
+# closed forms, GiNaC and the built-in tables; and against a run-time compiled table of every
+# shipped network and example (slow: one compile each).
+isd_codegen_test(test_interpreted unit isd_generated isd_sim)
+target_compile_definitions(codegen_test_interpreted PRIVATE ISD_NETWORKS_DIR="${ISD_NETWORKS_DIR}"
+  ISD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+isd_codegen_test(test_interpreted_compiled slow isd_sim)
+target_compile_definitions(codegen_test_interpreted_compiled PRIVATE ISD_NETWORKS_DIR="${ISD_NETWORKS_DIR}"
+  ISD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
