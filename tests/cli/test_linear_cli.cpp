@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -197,6 +198,54 @@ TEST_F(LinearCli, FreqPhaseIsTheArgumentOfTheTransferFunction) {
   const Result nl = isd(args);
   ASSERT_EQ(nl.status, 0) << nl.err;
   EXPECT_FALSE(json::parse(nl.out).contains("phase_deg"));
+}
+
+// Linear answers without a compiler (docs/codegen.md): with a compiler that fails and leaves a
+// marker and an empty cache, every linear answer of a user's network runs, no compiler is run
+// and nothing is written; simulation still compiles (and so fails here, naming the compiler). The
+// covariance RMS equals the equivalent linearisation's, which runs the compiled model.
+TEST_F(LinearCli, LinearAnswersOfAUserNetworkRunNoCompiler) {
+  const fs::path marker = dir_ / "compiler-ran", cxx = dir_ / "failing-c++", empty = dir_ / "empty-cache";
+  isd::support::write_file(cxx.string(), "#!/bin/sh\ntouch '" + marker.string() + "'\nexit 1\n");
+  fs::permissions(cxx, fs::perms::owner_all);
+  // A design variable, and only finite outputs (the scorer refuses a design with an infinite one).
+  std::string bounded = kOneMass;
+  bounded.replace(bounded.find("param c = 12"), 12, "param c = 12 [1, 100]");
+  bounded.erase(bounded.find("output ACC"), std::string("output ACC = acc(top)\n").size());
+  isd::support::write_file((dir_ / "bounded.isd").string(), bounded);
+  auto run = [&](const std::string& args) {
+    const std::string cmd = "cd '" + dir_.string() + "' && env ISD_CXX='" + cxx.string() + "' ISD_CACHE_DIR='" +
+                            empty.string() + "' '" ISD_BINARY "' " + args + " > out 2> err < /dev/null";
+    const int rc = std::system(cmd.c_str());
+    Result r;
+    r.status = WIFEXITED(rc) ? WEXITSTATUS(rc) : -1;
+    r.out = isd::test::slurp(dir_ / "out");
+    r.err = isd::test::slurp(dir_ / "err");
+    return r;
+  };
+  const Result cov = run("rms one_mass.isd --method covariance --json");
+  ASSERT_EQ(cov.status, 0) << cov.err;
+  for (const std::string& args :
+       {std::string("freq one_mass.isd --from 0.5 --to 20 --points 30 --psd --json"), std::string("modes one_mass.isd"),
+        std::string("hinf one_mass.isd --json"), std::string("derive one_mass.isd --numeric --json"),
+        std::string("optimize bounded.isd --objective 'rms(X)' --generations 2 --population 8 --refine --json")}) {
+    const Result r = run(args);
+    EXPECT_EQ(r.status, 0) << args << "\n" << r.err;
+  }
+  EXPECT_FALSE(fs::exists(marker)) << "a linear answer ran the compiler";
+  EXPECT_TRUE(!fs::exists(empty) || fs::is_empty(empty)) << "a linear answer wrote into the cache";
+  EXPECT_EQ(cov.err.find("compiled"), std::string::npos) << cov.err;
+
+  const Result sim = run("rms one_mass.isd --method simulation --duration 10");
+  EXPECT_EQ(sim.status, 1) << sim.err;
+  EXPECT_NE(sim.err.find(cxx.string()), std::string::npos) << sim.err;
+  EXPECT_TRUE(fs::exists(marker));
+
+  const Result eql = isd("rms one_mass.isd --method equivalent-linearization --json");  // compiled
+  ASSERT_EQ(eql.status, 0) << eql.err;
+  const json a = json::parse(cov.out)["rms"], b = json::parse(eql.out)["rms"];
+  EXPECT_NEAR(a["X"].get<double>(), b["X"].get<double>(), 1e-9 * b["X"].get<double>());
+  EXPECT_TRUE(a["ACC"].is_null() && b["ACC"].is_null()) << a << b;  // the damper passes the white road velocity
 }
 
 }  // namespace

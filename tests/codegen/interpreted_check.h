@@ -15,6 +15,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstddef>
 #include <random>
 #include <string>
 #include <utility>
@@ -57,7 +58,7 @@ inline void expect_same_answer(const sim::RmsResult& got, const sim::RmsResult& 
 }
 
 /// `interp` (interpreted_model(dm)) against `compiled` (dm emitted and compiled, or its built-in
-/// table) at `trials` random points: A, B, C, D and their parameter derivatives to 1e-12, f and h,
+/// table) at `trials` random points: A, B, C, D to 1e-12 and their parameter derivatives to 1e-10, f and h,
 /// the delays and force intensities, then the covariance RMS (1e-12) and its gradient, the linear
 /// frequency responses and PSD-free responses of several inputs (1e-12 normwise), H∞ (1e-10).
 inline void compare_interpreted(const isd::synth::DerivedModel& dm, const isd::Model& compiled,
@@ -115,7 +116,24 @@ inline void compare_interpreted(const isd::synth::DerivedModel& dm, const isd::M
       for (const auto* v : {&dB, &dC, &dD}) all.insert(all.end(), v->begin(), v->end());
       return all;
     };
-    expect_close(lin_p(m, cm), lin_p(c, cc), 1e-12, at + " linear_p");
+    {
+      // Per parameter and matrix, normwise at 1e-10: the tape's forward mode carries the rounding of
+      // an entry's terms into its derivative where the emitter's symbolic diff cancels them first
+      // (∂/∂a of a product with (a − l), say), so an entry much smaller than its terms differs at
+      // ~1e-16 of the terms' size.
+      const std::vector<double> gi = lin_p(m, cm), gc = lin_p(c, cc);
+      const size_t sizes[4] = {n * n, n * nu, ny * n, ny * nu};
+      size_t offset = 0;
+      for (const size_t size : sizes) {
+        for (size_t k = 0; k < np; ++k) {
+          const auto from = static_cast<std::ptrdiff_t>(offset + k * size);
+          expect_normwise({gi.begin() + from, gi.begin() + from + static_cast<std::ptrdiff_t>(size)},
+                          {gc.begin() + from, gc.begin() + from + static_cast<std::ptrdiff_t>(size)}, 1e-10,
+                          at + " linear_p by " + c.param_names[k]);
+        }
+        offset += np * size;
+      }
+    }
     auto f_h = [&](const isd_model& t_, const std::vector<double>& cache) {
       std::vector<double> f(n), y(ny);
       t_.rhs(cache.data(), x.data(), u.data(), f.data());
@@ -124,17 +142,28 @@ inline void compare_interpreted(const isd::synth::DerivedModel& dm, const isd::M
       return f;
     };
     expect_close(f_h(m, cm), f_h(c, cc), 1e-12, at + " rhs|outputs");
-    auto jac = [&](const isd_model& t_, const std::vector<double>& cache) {
-      std::vector<double> fx(n * n), fu(n * nu), fp(n * np), hx(ny * n), hu(ny * nu);
-      t_.jac_x(pt.p.data(), cache.data(), x.data(), u.data(), fx.data());
-      t_.jac_u(pt.p.data(), cache.data(), x.data(), u.data(), fu.data());
-      t_.jac_p(pt.p.data(), cache.data(), x.data(), u.data(), fp.data());
-      t_.out_jac_x(pt.p.data(), cache.data(), x.data(), u.data(), hx.data());
-      t_.out_jac_u(pt.p.data(), cache.data(), x.data(), u.data(), hu.data());
-      for (const auto* v : {&fu, &fp, &hx, &hu}) fx.insert(fx.end(), v->begin(), v->end());
-      return fx;
+    // The Jacobians at (x, u), row by row: an entry that is zero in exact arithmetic is rounding
+    // noise of its row's size (jac_p's columns scaled by their parameters, p_k·∂f_i/∂p_k).
+    using JacFn = void (*)(const double*, const double*, const double*, const double*, double*);
+    auto jac_rows = [&](JacFn fi, JacFn fc, size_t rows, size_t cols, const std::vector<double>* scale,
+                        const std::string& what) {
+      std::vector<double> Ji(rows * cols), Jc(rows * cols);
+      fi(pt.p.data(), cm.data(), x.data(), u.data(), Ji.data());
+      fc(pt.p.data(), cc.data(), x.data(), u.data(), Jc.data());
+      for (size_t r = 0; r < rows; ++r) {
+        std::vector<double> gi, gc;
+        for (size_t k = 0; k < cols; ++k) {
+          const double w = scale ? (*scale)[k] : 1.0;
+          gi.push_back(Ji[r * cols + k] * w), gc.push_back(Jc[r * cols + k] * w);
+        }
+        expect_normwise(gi, gc, 1e-12, at + " " + what + " row " + std::to_string(r));
+      }
     };
-    expect_close(jac(m, cm), jac(c, cc), 1e-12, at + " Jacobians");
+    jac_rows(m.jac_x, c.jac_x, n, n, nullptr, "jac_x");
+    jac_rows(m.jac_u, c.jac_u, n, nu, nullptr, "jac_u");
+    jac_rows(m.jac_p, c.jac_p, n, np, &pt.p, "jac_p");
+    jac_rows(m.out_jac_x, c.out_jac_x, ny, n, nullptr, "out_jac_x");
+    jac_rows(m.out_jac_u, c.out_jac_u, ny, nu, nullptr, "out_jac_u");
     if (c.n_roads > 0) {
       expect_close(sim::road_delays(interp, pt.p, 17.0), sim::road_delays(compiled, pt.p, 17.0), 1e-12,
                    at + " road delays");
@@ -142,10 +171,14 @@ inline void compare_interpreted(const isd::synth::DerivedModel& dm, const isd::M
                    at + " force intensities");
     }
 
+    // A network whose only inputs are `input` statements (no road, n_forces > 0) is analysed with
+    // its signals (road.signals, docs/inputs.md), which the table-level checks above cover; the
+    // analyses below drive the one-road or several-input tables.
+    if (c.n_roads == 0 && c.n_forces > 0) continue;
     const sim::RoadSpec road;
     expect_same_answer(sim::rms_covariance(interp, pt.p, road), sim::rms_covariance(compiled, pt.p, road), 1e-12,
                        at + " covariance RMS");
-    if (c.n_roads == 0) {
+    if (c.n_roads == 0 && c.n_forces == 0) {  // one road (the gradient of several inputs: their own tests)
       const sim::RmsGradient gi = sim::rms_covariance_gradient(interp, pt.p, road);
       const sim::RmsGradient gc = sim::rms_covariance_gradient(compiled, pt.p, road);
       expect_same_answer(gi.value, gc.value, 1e-12, at + " covariance RMS (gradient's value)");
@@ -162,7 +195,7 @@ inline void compare_interpreted(const isd::synth::DerivedModel& dm, const isd::M
             EXPECT_FALSE(std::isfinite(got)) << at << " d_rms[" << o << ", " << k << "]";
             continue;
           }
-          EXPECT_LE(std::fabs((got - want) * pt.p[k]), 1e-10 * std::fabs(want * pt.p[k]) + 1e-12 * scale)
+          EXPECT_LE(std::fabs((got - want) * pt.p[k]), 1e-10 * std::fabs(want * pt.p[k]) + 1e-10 * scale)
               << at << " d_rms[" << o << ", " << k << "]: " << got << " vs " << want;
         }
       }

@@ -41,8 +41,8 @@ TEST_P(EveryNetwork, InterpretedAgreesWithCompiled) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Interpreted, EveryNetwork, ::testing::ValuesIn(all_network_files()),
-                         [](const ::testing::TestParamInfo<std::string>& info) {
-                           std::string s = fs::path(info.param).stem().string();
+                         [](const ::testing::TestParamInfo<std::string>& param) {
+                           std::string s = fs::path(param.param).stem().string();
                            for (char& c : s)
                              if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
                            return s;
