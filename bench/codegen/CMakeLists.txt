@@ -19,4 +19,5 @@ target_link_libraries(bench_codegen PRIVATE bench_series_isd_x86_64)
 # The linearisation interpreted (no compiler) against the compiled table: prepare + linear,
 # linear_p and a covariance RMS, series ISD and a 9-state half car (docs/codegen.md).
 add_executable(bench_interpreted bench_interpreted.cpp)
-target_link_libraries(bench_interpreted PRIVATE isd_loader isd_generated isd_sim isd_warnings benchmark::benchmark)
+target_link_libraries(bench_interpreted PRIVATE isd_loader isd_generated isd_sim isd_warnings isd_fast isd_native
+  benchmark::benchmark)

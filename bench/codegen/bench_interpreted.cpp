@@ -68,10 +68,13 @@ const Pair& models(const std::string& which) {
                .string();
     std::ofstream(path) << kNineStateCar;
   }
-  isd::codegen::LoadOptions lo;  // want_derived: the derived model for the interpreted table
+  isd::codegen::LoadOptions lo;
+  lo.want_derived = false;  // (with it, the symbolic transfer functions: minutes for 9 states)
   const isd::codegen::LoadedNetwork ln = isd::codegen::load_network(path, lo);
+  const isd::synth::DerivedModel dm =
+      isd::synth::derive_linear(isd::synth::parse_network_file(isd::codegen::resolve_network(path)));
   if (which == "nine_car") std::filesystem::remove(path);
-  Pair p{ln.model, isd::codegen::interpreted_model(ln.derived)};
+  Pair p{ln.model, isd::codegen::interpreted_model(dm)};
   return made.emplace(which, std::move(p)).first->second;
 }
 

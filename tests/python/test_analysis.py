@@ -163,3 +163,41 @@ def test_integrator_keywords_reach_the_simulation_as_on_the_cli():
     assert len(s["t"]) == 1000
     with pytest.raises(Exception, match="integrator"):
         net.simulate(1.0, integrator="euler")
+
+
+USER_NETWORK = """network py_user_car
+param m1 = 300
+param m2 = 40
+param k1 = 20000
+param c = 1500
+param b = 150
+param kt = 180000
+mass body sprung m1
+mass wheel unsprung m2
+spring main sprung unsprung k = k1
+inerter inerter sprung mid b = b
+damper damper mid unsprung c = c
+spring tyre unsprung road k = kt
+road road
+output BA = acc(sprung)
+output SWS = disp(sprung) - disp(unsprung)
+output DTL = force(tyre)
+"""
+
+
+def test_linear_answers_of_a_user_network_need_no_compiler(tmp_path, monkeypatch):
+    # docs/codegen.md: rms() (covariance), freq() (linear), linear() and hinf() are interpreted; the
+    # first simulation compiles, and so fails with a compiler that cannot run.
+    monkeypatch.setenv("ISD_CXX", "/bin/false")
+    monkeypatch.setenv("ISD_CACHE_DIR", str(tmp_path / "empty-cache"))
+    net = isd.loads(USER_NETWORK)
+    r = net.rms()
+    assert r["method"] == "covariance" and all(v > 0 for v in r["rms"].values())
+    h = net.freq([0.5, 1.0, 10.0])
+    assert len(h["BA"]) == 3
+    A, B, C, D = net.linear()
+    assert A.shape == (5, 5)
+    assert net.hinf()["hinf"]["DTL"] > 0
+    assert not (tmp_path / "empty-cache").exists() or not any((tmp_path / "empty-cache").iterdir())
+    with pytest.raises(Exception, match="/bin/false"):
+        net.rms(method="simulation", duration=5)
