@@ -13,7 +13,7 @@ file(READ "${ISD_MODEL_H}" ISD_MODEL_H_TEXT)
 configure_file(src/model_h_text.cpp.in "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp" @ONLY)
 
 isd_library(codegen SOURCES src/expr.cpp src/emit.cpp src/hash.cpp src/hoist.cpp src/road_kernels.cpp src/linear_p.cpp
-  src/user_text.cpp src/emit_network.cpp src/standalone.cpp "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp")
+  src/implicit.cpp src/user_text.cpp src/emit_network.cpp src/standalone.cpp "${CMAKE_CURRENT_BINARY_DIR}/model_h_text.cpp")
 target_link_libraries(isd_codegen PUBLIC isd_synth isd_core PkgConfig::GINAC PRIVATE isd_warnings)
 
 # The cache records each object's SHA-256 (OpenSSL's EVP) and checks it before loading.
@@ -35,6 +35,7 @@ set(ISD_GENERATOR_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/src/emit.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/emit_network.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/expr.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/hash.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/hoist.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/linear_p.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/implicit.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/road_kernels.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/user_text.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/emit_internal.hpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/emission_cache.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/emission_cache.h
@@ -43,13 +44,13 @@ set(ISD_GENERATOR_SOURCES
   ${PROJECT_SOURCE_DIR}/core/include/isd/model.h)
 foreach(f IN ITEMS admittance_element.cpp admittance_element.h bodies.cpp bodies.h compose.cpp compose_internal.h
                    derive.cpp derive_balances.cpp derive_internal.hpp derive_outputs.cpp deriver.h determinacy.cpp
-                   expression.cpp expression.h fast_normal.cpp
+                   expression.cpp expression.h fast_normal.cpp implicit.cpp
                    levers.cpp linearise.cpp network.cpp network_check.cpp network_compose.cpp
                    network_inputs.cpp network_limits.cpp network_limits.h network_model.cpp network_reader.h
                    nonsmooth.cpp nonsmooth.h print.cpp problem.cpp progress.cpp units.cpp units.h)
   list(APPEND ISD_GENERATOR_SOURCES ${PROJECT_SOURCE_DIR}/synth/src/${f})
 endforeach()
-foreach(f IN ITEMS compose.h derive.h derive_linear.h inputs.h network.h problem.h progress.h)
+foreach(f IN ITEMS compose.h derive.h derive_linear.h implicit.h inputs.h network.h problem.h progress.h)
   list(APPEND ISD_GENERATOR_SOURCES ${PROJECT_SOURCE_DIR}/synth/include/isd/synth/${f})
 endforeach()
 set(ISD_GENERATOR_SOURCES ${ISD_GENERATOR_SOURCES} PARENT_SCOPE)

@@ -8,6 +8,7 @@
 #include "isd/codegen/standalone.h"
 #include "isd/synth/derive.h"
 #include "isd/synth/derive_linear.h"
+#include "isd/synth/implicit.h"
 #include "isd/realise/positive_real.h"
 
 #include <filesystem>
@@ -95,6 +96,10 @@ void substitute(synth::DerivedModel& m, const GiNaC::exmap& values) {
   for (auto& e : m.transfer_functions) e = e.subs(values).normal();
   for (GiNaC::matrix* M : {&m.A, &m.B, &m.C, &m.D}) *M = GiNaC::ex_to<GiNaC::matrix>(M->subs(values));
   for (auto& c : m.conditions) c.expr = c.expr.subs(values);
+  for (auto& b : m.implicit_blocks) {
+    b.M = GiNaC::ex_to<GiNaC::matrix>(b.M.subs(values));
+    for (auto& e : b.r) e = e.subs(values);
+  }
 }
 
 // A one-port file without a road (`port A B`): there is no vehicle to derive, only its admittance.
@@ -139,12 +144,21 @@ int run_derive(const DeriveArgs& a) {
   if (a.transfer_functions != "auto" && a.transfer_functions != "symbolic" && a.transfer_functions != "none")
     throw UsageError("--transfer-functions must be auto, symbolic or none, not '" + a.transfer_functions + "'");
   // derive() is derive_linear() plus the symbolic transfer functions: they are asked for, or small.
-  synth::DerivedModel m = synth::derive_linear(net);
+  // Asked for, they are exact: the derivation inverts every inertance block symbolically then
+  // (synth::DeriveOptions), where a large coupled block would otherwise take the M-form route.
+  synth::DeriveOptions options;
+  options.symbolic_inverse = a.transfer_functions == "symbolic";
+  synth::DerivedModel m = synth::derive_linear(net, options);
   std::string tf_note;
   if (a.transfer_functions == "symbolic" ||
-      (a.transfer_functions == "auto" && m.states.size() <= kAutoTransferFunctionStates &&
+      (a.transfer_functions == "auto" && m.implicit_blocks.empty() && m.states.size() <= kAutoTransferFunctionStates &&
        m.params.size() <= kAutoTransferFunctionParams))
     synth::add_transfer_functions(m);
+  else if (a.transfer_functions == "auto" && !m.implicit_blocks.empty())
+    tf_note = "left out: M a = r is solved numerically for a coupled inertance block of " +
+              std::to_string(m.implicit_blocks.front().nodes.size()) +
+              " nodes (its symbolic inverse grows exponentially with the block); --transfer-functions symbolic "
+              "forces the symbolic inverse and them, --numeric gives them at the parameter values";
   else if (a.transfer_functions == "auto")
     tf_note = "left out: " + std::to_string(m.states.size()) + " states, " + std::to_string(m.params.size()) +
               " parameters (auto derives them up to " + std::to_string(kAutoTransferFunctionStates) + " states and " +
@@ -214,6 +228,16 @@ int run_derive(const DeriveArgs& a) {
     nlohmann::ordered_json conds = nlohmann::ordered_json::array();
     for (const auto& c : m.conditions) conds.push_back({{"nonzero", str(c.expr)}, {"reason", c.reason}});
     j["conditions"] = conds;
+    if (!m.implicit_blocks.empty()) {
+      nlohmann::ordered_json blocks = nlohmann::ordered_json::array();
+      for (const auto& b : m.implicit_blocks) {
+        std::vector<std::string> r;
+        for (const auto& e : b.r) r.push_back(str(e));
+        blocks.push_back(
+            {{"nodes", b.nodes}, {"M", matrix(b.M)}, {"r", r}, {"inverse", matrix(b.inverse)}, {"det", str(b.det)}});
+      }
+      j["implicit_blocks"] = blocks;
+    }
     std::cout << j.dump(2) << '\n';
     return kOk;
   }
@@ -237,6 +261,16 @@ int run_derive(const DeriveArgs& a) {
   }
   o << "\nequations of motion:\n";
   for (size_t i = 0; i < m.states.size(); ++i) o << "  d/dt " << m.state_names[i] << " = " << str(m.rhs[i]) << '\n';
+  for (const auto& b : m.implicit_blocks) {
+    o << "\nwhere M a = r for the accelerations a of the coupled inertance block";
+    for (const auto& n : b.nodes) o << ' ' << n;
+    o << " is solved numerically: " << str(b.inverse(0, 0)) << " … are the entries of M^-1, " << str(b.det)
+      << " its determinant, with\n";
+    for (unsigned r = 0; r < b.M.rows(); ++r)
+      for (unsigned c = r; c < b.M.cols(); ++c)
+        if (!b.M(r, c).is_zero()) o << "  M[" << b.nodes[r] << "," << b.nodes[c] << "] = " << str(b.M(r, c)) << '\n';
+    for (size_t r = 0; r < b.r.size(); ++r) o << "  r[" << b.nodes[r] << "] = " << str(b.r[r]) << '\n';
+  }
   o << "\noutputs:\n";
   for (size_t i = 0; i < m.outputs.size(); ++i) o << "  " << m.output_names[i] << " = " << str(m.outputs[i]) << '\n';
   o << "\ntransfer functions from road displacement Q(s) (linearised about zero deflection):\n";

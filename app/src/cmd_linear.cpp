@@ -7,6 +7,7 @@
 #include "isd/sim/modes.h"
 #include "isd/synth/derive.h"
 #include "isd/synth/derive_linear.h"
+#include "isd/synth/implicit.h"
 
 #include <cmath>
 #include <complex>
@@ -205,6 +206,7 @@ int run_derive_numeric(const CommonOptions& common, const std::string& format) {
   GiNaC::exmap values;
   for (size_t i = 0; i < l.net.network.params.size(); ++i)
     values[l.net.network.params[i].symbol] = exact_decimal(l.params[i]);
+  values = synth::implicit_values(m, values);  // M-form stand-ins, exact for exact values
   for (GiNaC::matrix* M : {&m.A, &m.B, &m.C, &m.D})
     for (unsigned r = 0; r < M->rows(); ++r)
       for (unsigned c = 0; c < M->cols(); ++c) (*M)(r, c) = (*M)(r, c).subs(values).normal();

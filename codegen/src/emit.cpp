@@ -6,6 +6,7 @@
 
 #include "emit_internal.hpp"
 #include "isd/codegen/user_text.h"
+#include "isd/synth/implicit.h"
 
 #include <cmath>
 #include <sstream>
@@ -73,7 +74,13 @@ Hoisted hoist_model(const DerivedModel& dm, CacheHoister& em) {
   };
   hm.fx = jacobian(dm.rhs, dm.states, "jac_x row");
   hm.fu = jacobian(dm.rhs, dm.inputs, "jac_u row");
-  hm.fp = jacobian(dm.rhs, dm.params, "jac_p row");
+  {
+    // By a parameter, through M-form stand-ins too (e.diff(p) where there are none).
+    const isd::synth::ParameterDerivative d_dp(dm);
+    for (size_t i = 0; i < dm.rhs.size(); ++i)
+      for (size_t k = 0; k < dm.params.size(); ++k)
+        hm.fp.push_back(wrap("jac_p row", i, [&] { return em.hoist(d_dp(dm.rhs[i], k)); }));
+  }
   hm.hx = jacobian(dm.outputs, dm.states, "out_jac_x row");
   hm.hu = jacobian(dm.outputs, dm.inputs, "out_jac_u row");
   exmap at_zero;
@@ -125,7 +132,7 @@ std::vector<Function> functions(const DerivedModel& dm, const CacheHoister& em, 
   };
 
   // prepare(): the conditions first (nothing is computed from an inadmissible p), then the cache.
-  std::string prep;
+  std::string prep = implicit_prepare(dm, em.params());
   {
     Block conds(em.params(), "s");
     for (size_t k = 0; k < dm.conditions.size(); ++k)

@@ -130,4 +130,16 @@ std::string road_kernels(const KernelInputs& in);
 /// infinite where the value is finite; the covariance gradient checks what it reads).
 Function linear_p_function(const DerivedModel& dm, CacheHoister& em);
 
+/// The C names of the M-form stand-ins (implicit.cpp): every W = M⁻¹ entry and det M of
+/// dm.implicit_blocks as `w[k]`, a local array of prepare(), numbered block by block (W's upper
+/// triangle row by row, then det). Added to the parameter bindings, so the hoister treats them
+/// as parameters: they end up in cache entries only.
+void bind_implicit(const DerivedModel& dm, Bindings& params);
+
+/// The opening of prepare() for a model with implicit blocks (nothing otherwise): `double w[N]`
+/// filled with W = M(p)⁻¹ and det M of every block, by an LDLᵀ factorisation of M (symmetric
+/// positive definite for a physical network: no pivoting) written as loops over a fixed-size
+/// array, so the code is O(k²) long (M's entries) whatever the elimination costs.
+std::string implicit_prepare(const DerivedModel& dm, const Bindings& params);
+
 }  // namespace isd::codegen::detail

@@ -20,6 +20,7 @@ CacheHoister::CacheHoister(const DerivedModel& dm) {
   for (const auto& s : dm.states) vars_.push_back(s);
   for (const auto& s : dm.inputs) vars_.push_back(s);
   for (size_t i = 0; i < dm.params.size(); ++i) pbind_[dm.params[i]] = "p[" + std::to_string(i) + "]";
+  bind_implicit(dm, pbind_);
   for (size_t j = 0; j < dm.states.size(); ++j) {
     hot_[dm.states[j]] = "x[" + std::to_string(j) + "]";
     batch_[dm.states[j]] = soa("x", j);

@@ -1,5 +1,6 @@
 // isd_model::linear_p: the parameter derivatives of the linearisation, for the covariance gradient.
 #include "emit_internal.hpp"
+#include "isd/synth/implicit.h"
 
 #include <stdexcept>
 #include <string>
@@ -9,6 +10,7 @@
 namespace isd::codegen::detail {
 
 Function linear_p_function(const DerivedModel& dm, CacheHoister& em) {
+  const isd::synth::ParameterDerivative d_dp(dm);  // through M-form stand-ins too
   exmap at_zero;
   for (const auto& s : dm.states) at_zero[s] = 0;
   for (const auto& s : dm.inputs) at_zero[s] = 0;
@@ -21,7 +23,7 @@ Function linear_p_function(const DerivedModel& dm, CacheHoister& em) {
     for (size_t k = 0; k < dm.params.size(); ++k)
       for (size_t i = 0; i < lin.size(); ++i) {
         try {
-          out.push_back(em.hoist(lin[i].diff(dm.params[k])));
+          out.push_back(em.hoist(d_dp(lin[i], k)));
         } catch (const std::exception& e) {
           throw std::invalid_argument("codegen: model '" + dm.name + "', " + what + " entry " + std::to_string(i) +
                                       " by parameter " + dm.param_names[k] + ": " + e.what());

@@ -39,6 +39,31 @@ std::string chain_network_text(size_t masses, ChainInerter inerter) {
   return o.str();
 }
 
+std::string shear_building_network_text(size_t storeys) {
+  std::ostringstream o;
+  o << "network shear" << storeys << "\n";
+  for (size_t i = 1; i <= storeys; ++i) {
+    o << "param m" << i << " = " << 2000 - 20 * i << " [100, 10000]\n";
+    o << "param k" << i << " = " << 400000 - 5000 * i << " [0, 1000000]\n";
+    o << "param c" << i << " = " << 2000 + 13 * i << " [0, 20000]\n";
+    o << "param b" << i << " = " << 100 + 3 * i << " [0, 5000]\n";
+  }
+  for (size_t i = 1; i <= storeys; ++i) o << "mass M" << i << " f" << i << " m" << i << "\n";
+  for (size_t i = 1; i <= storeys; ++i) {
+    const std::string n = std::to_string(i), below = i == 1 ? "base" : "f" + std::to_string(i - 1);
+    o << "spring k" << n << " f" << n << " " << below << " k = k" << n << "\n";
+    o << "damper c" << n << " f" << n << " " << below << " c = c" << n << "\n";
+    o << "inerter b" << n << " f" << n << " " << below << " b = b" << n << "\n";
+  }
+  o << "road base\n";
+  o << "output top = acc(f" << storeys << ")\n";
+  o << "output drift = disp(f" << storeys << ")";
+  if (storeys > 1) o << " - disp(f" << storeys - 1 << ")";
+  o << "\n";
+  o << "output base_shear = force(k1) + force(c1) + force(b1)\n";
+  return o.str();
+}
+
 std::string many_parameters_network_text(size_t params) {
   std::ostringstream o;
   o << "network many_parameters\n";

@@ -58,7 +58,8 @@ DerivedModel Deriver::run(bool with_transfer_functions) {
   step("the linearisation");
   detail::linearise(m_);
   step("the transfer functions");
-  if (with_transfer_functions) detail::transfer_functions(m_);
+  // Transfer functions of W would be neither exact formulas nor cheap (docs/derivation.md).
+  if (with_transfer_functions && m_.implicit_blocks.empty()) detail::transfer_functions(m_);
   return std::move(m_);
 }
 
@@ -94,9 +95,10 @@ void Deriver::step(const std::string& what) {
 
 // The symbolic inverse of a coupled inertance block (inerters between neighbouring masses) grows
 // very fast with its size: say so before it starts, and how far it is while it runs.
-void Deriver::announce_slow_block(const matrix& jac) {
+void Deriver::announce_slow_block(const matrix& jac, const StandIns& stand_ins) {
   size_t largest = 0;
-  for (const std::vector<unsigned>& idx : blocks(jac)) largest = std::max(largest, idx.size());
+  for (const std::vector<unsigned>& idx : blocks(jac))
+    if (!stand_ins.count(idx)) largest = std::max(largest, idx.size());
   if (largest < kSlowInertanceBlock) return;
   detail::notify("deriving '" + net_.name + "' with a coupled inertance block of " + std::to_string(largest) +
                  " nodes: this may take minutes");
@@ -306,8 +308,8 @@ void Deriver::choose_states() {
     if (x_state_[i] >= 0) disp_[i] = m_.states[static_cast<size_t>(x_state_[i])];
     if (v_state_[i] >= 0) vel_[i] = m_.states[static_cast<size_t>(v_state_[i])];
   }
-  for (const symbol& x : m_.states) atoms_.append(x);
-  for (const symbol& u : m_.inputs) atoms_.append(u);
+  for (const symbol& x : m_.states) add_atom(x);
+  for (const symbol& u : m_.inputs) add_atom(u);
 }
 
 // Placeholders F_e (and K_e) for the springs and dampers whose deflection or relative velocity is
@@ -324,7 +326,7 @@ void Deriver::force_placeholders() {
     if (std::any_of(ends_[k].begin(), ends_[k].end(), [&](const auto& jw) { return cls_[jw.first] == eliminated; }))
       continue;
     const symbol F("F_" + e.name);
-    atoms_.append(F);
+    add_atom(F);
     force_[k] = F;
     // The relative displacement or velocity as a difference of two states/inputs (a weighted sum
     // behind a lever), never expanded.
@@ -334,7 +336,7 @@ void Deriver::force_placeholders() {
       const ex dF = e.law.diff(net_.x);
       if (!free_of(dF, {net_.x})) {
         const symbol K("K_" + e.name);
-        atoms_.append(K);
+        add_atom(K);
         realise_[K] = dF.subs(net_.x == rel);
         tangent_[k] = K;
       } else {
@@ -349,7 +351,7 @@ void Deriver::force_placeholders() {
 /// output dividing by a state, say): e expanded and unchanged otherwise.
 ex Deriver::tidy(const ex& e) const {
   const ex x = e.expand();
-  if (!x.is_polynomial(atoms_)) return x;
+  if (!polynomial_in_atoms(x)) return x;
   std::map<ex, ex, GiNaC::ex_is_less> terms;
   auto add_term = [&](const ex& t) {
     ex mono = 1, coeff = 1;
@@ -365,6 +367,12 @@ ex Deriver::tidy(const ex& e) const {
   } else {
     add_term(x);
   }
+  if (!m_.implicit_blocks.empty()) {
+    // Hundreds of terms in an M-form row: one sum built at once, not one copy per added term.
+    GiNaC::exvector parts;
+    for (const auto& [mono, c] : terms) parts.push_back(c.normal() * mono);
+    return GiNaC::add(parts);
+  }
   ex out = 0;
   for (const auto& [mono, c] : terms) out += c.normal() * mono;
   return out;
@@ -375,11 +383,12 @@ ex Deriver::tidy(const ex& e) const {
 /// placeholders become the laws at the unexpanded deflections. The sign of each shared coefficient
 /// is chosen by its canonical text, so the result does not depend on GiNaC's term order.
 ex Deriver::present(const ex& tidy_e) const {
-  if (!tidy_e.is_polynomial(atoms_)) return tidy_e.subs(realise_, GiNaC::subs_options::no_pattern).normal();
+  if (!polynomial_in_atoms(tidy_e)) return tidy_e.subs(realise_, GiNaC::subs_options::no_pattern).normal();
   struct Group {
     ex coeff, sum;
   };
   std::vector<Group> groups;
+  std::map<std::string, size_t> by_text;
   auto add_term = [&](const ex& t) {
     ex mono = 1, coeff = 1;
     if (is_exactly_a<GiNaC::mul>(t)) {
@@ -387,7 +396,18 @@ ex Deriver::present(const ex& tidy_e) const {
     } else {
       (is_atom_free(t) ? coeff : mono) = t;
     }
-    if (canonical_string(coeff).rfind('-', 0) == 0) coeff = -coeff, mono = -mono;
+    std::string key = canonical_string(coeff);
+    if (key.rfind('-', 0) == 0) coeff = -coeff, mono = -mono, key = canonical_string(coeff);
+    // An M-form model has rows of hundreds of terms (a = W·r): equal coefficients are found by
+    // their canonical text (they are in normal form), not by a normal() of every pair.
+    if (!m_.implicit_blocks.empty()) {
+      const auto [it, fresh] = by_text.try_emplace(key, groups.size());
+      if (fresh)
+        groups.push_back({coeff, mono});
+      else
+        groups[it->second].sum += mono;
+      return;
+    }
     for (Group& g : groups)
       if ((g.coeff - coeff).normal().is_zero()) {
         g.sum += mono;
@@ -399,6 +419,11 @@ ex Deriver::present(const ex& tidy_e) const {
     for (size_t i = 0; i < tidy_e.nops(); ++i) add_term(tidy_e.op(i));
   } else {
     add_term(tidy_e);
+  }
+  if (!m_.implicit_blocks.empty()) {
+    GiNaC::exvector parts;
+    for (const Group& g : groups) parts.push_back(g.coeff * g.sum);
+    return ex(GiNaC::add(parts)).subs(realise_, GiNaC::subs_options::no_pattern);
   }
   ex out = 0;
   for (const Group& g : groups) out += g.coeff * g.sum;
@@ -413,14 +438,14 @@ using GiNaC::ex;
 using GiNaC::ex_to;
 using GiNaC::is_a;
 
-DerivedModel derive_impl(const Network& net, bool with_transfer_functions) {
+DerivedModel derive_impl(const Network& net, bool with_transfer_functions, const DeriveOptions& options) {
   check_slots_filled(net);  // compose.h: an empty slot, or a one-port with no vehicle around it
   check_is_vehicle(net);
   try {
     // A body's coordinates become nodes carrying its inertias (bodies.h), its points dependent nodes.
     const Network with_bodies = detail::with_body_coordinates(net);
     const detail::RealisedAdmittances adm(with_bodies);
-    return detail::Deriver(net, adm).run(with_transfer_functions);
+    return detail::Deriver(net, adm, options).run(with_transfer_functions);
   } catch (const Error&) {
     throw;
   } catch (const std::exception& e) {
@@ -432,9 +457,15 @@ DerivedModel derive_impl(const Network& net, bool with_transfer_functions) {
 
 }  // namespace
 
-DerivedModel derive(const Network& net) { return derive_impl(net, true); }
+DerivedModel derive(const Network& net) { return derive_impl(net, true, {}); }
 
-DerivedModel derive_linear(const Network& net) { return derive_impl(net, false); }
+DerivedModel derive(const Network& net, const DeriveOptions& options) { return derive_impl(net, true, options); }
+
+DerivedModel derive_linear(const Network& net) { return derive_impl(net, false, {}); }
+
+DerivedModel derive_linear(const Network& net, const DeriveOptions& options) {
+  return derive_impl(net, false, options);
+}
 
 void add_transfer_functions(DerivedModel& m) {
   m.transfer_functions.clear();

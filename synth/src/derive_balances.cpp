@@ -58,10 +58,11 @@ matrix Deriver::sub_matrix(const matrix& jac, const std::vector<unsigned>& idx) 
 /// z = Jac⁻¹·rhs with the parameter-only inverse in normal form and each z tidy: the atoms never
 /// enter a gcd computation. Block by block (blocks()): the inverse of a block-diagonal matrix is
 /// that of its blocks, so the result is the same.
-std::vector<ex> Deriver::solve(const matrix& jac, const std::vector<ex>& rhs) const {
+std::vector<ex> Deriver::solve(const matrix& jac, const std::vector<ex>& rhs, const StandIns& stand_ins) const {
   std::vector<ex> z(jac.rows());
   for (const std::vector<unsigned>& idx : blocks(jac)) {
-    const matrix inv = sub_matrix(jac, idx).inverse();
+    const auto stand_in = stand_ins.find(idx);
+    const matrix inv = stand_in != stand_ins.end() ? stand_in->second : sub_matrix(jac, idx).inverse();
     for (unsigned r = 0; r < idx.size(); ++r) {
       ex sum = 0;
       for (unsigned c = 0; c < idx.size(); ++c) sum += inv(r, c).normal() * rhs[idx[c]];
@@ -75,10 +76,11 @@ std::vector<ex> Deriver::solve(const matrix& jac, const std::vector<ex>& rhs) co
 /// det J is the product of its blocks' determinants; expanded, as the whole determinant was,
 /// unless that would multiply out many factors (a 2^n-term polynomial for n two-term blocks).
 void Deriver::check_det(const matrix& jac, const std::string& what, const SourceLoc& loc,
-                        const std::vector<size_t>& nodes) {
+                        const std::vector<size_t>& nodes, const StandIns& stand_ins) {
   ex det = 1;
   size_t terms = 1;
   for (const std::vector<unsigned>& idx : blocks(jac)) {
+    if (stand_ins.count(idx)) continue;  // its own condition (implicit_blocks())
     const ex d = sub_matrix(jac, idx).determinant().normal();
     det = det * d;
     terms *= is_exactly_a<GiNaC::add>(d) ? d.nops() : 1;
@@ -190,11 +192,51 @@ void Deriver::solve_inertial() {
   matrix jac;
   std::vector<ex> rhs;
   linear_system(residual, z, jac, rhs);
-  announce_slow_block(jac);
-  check_det(jac, "inertance", net_.loc, I);
-  const std::vector<ex> sol = solve(jac, rhs);
+  const StandIns stand_ins = implicit_blocks(jac, rhs, I);
+  announce_slow_block(jac, stand_ins);
+  check_det(jac, "inertance", net_.loc, I, stand_ins);
+  const std::vector<ex> sol = solve(jac, rhs, stand_ins);
   for (size_t k = 0; k < I.size(); ++k) acc_[I[k]] = sol[k];
   solve_inerter_only();
+}
+
+// The M-form route (docs/derivation.md, "Two routes for M a = r"): a coupled block of
+// kImplicitInertanceBlock nodes or more is not inverted. Its inverse is a symmetric matrix of
+// stand-in symbols W (one per pair of nodes), so that a = W·r is as long as the block is wide, and
+// M, r and W are kept in the model for those who evaluate it (isd/synth/implicit.h). A symbolic
+// det M would have as many terms as the inverse; the condition is on a stand-in for it, evaluated
+// numerically like W.
+Deriver::StandIns Deriver::implicit_blocks(const matrix& jac, const std::vector<ex>& rhs,
+                                           const std::vector<size_t>& nodes) {
+  StandIns out;
+  if (options_.symbolic_inverse) return out;
+  for (const std::vector<unsigned>& idx : blocks(jac)) {
+    const unsigned k = static_cast<unsigned>(idx.size());
+    if (k < kImplicitInertanceBlock) continue;
+    ImplicitBlock b;
+    b.M = sub_matrix(jac, idx);
+    for (unsigned r = 0; r < k; ++r)
+      for (unsigned c = 0; c < r; ++c)
+        if (!(b.M(r, c) - b.M(c, r)).normal().is_zero())
+          throw Error(net_.loc, "internal error: the inertance matrix is not symmetric");
+    for (unsigned r = 0; r < k; ++r) b.nodes.push_back(names_[nodes[idx[r]]]);
+    b.inverse = matrix(k, k);
+    for (unsigned r = 0; r < k; ++r)
+      for (unsigned c = r; c < k; ++c) {
+        const symbol w("Minv[" + b.nodes[r] + "," + b.nodes[c] + "]");
+        b.inverse(r, c) = w;
+        b.inverse(c, r) = w;
+      }
+    for (unsigned r = 0; r < k; ++r) b.r.push_back(present(tidy(rhs[idx[r]])));
+    b.det = symbol("det(M[" + b.nodes.front() + ".." + b.nodes.back() + "])");
+    std::string list;
+    for (const std::string& n : b.nodes) list += (list.empty() ? "'" : ", '") + n + "'";
+    m_.conditions.push_back({b.det, "inertance matrix is singular (det of the coupled block of nodes " + list +
+                                        " = 0, evaluated numerically)"});
+    out[idx] = b.inverse;
+    m_.implicit_blocks.push_back(std::move(b));
+  }
+  return out;
 }
 
 // Velocities of the inerter-only nodes from Σ b·(V_n − V_j) = 0, solved jointly (chains of

@@ -13,7 +13,13 @@ namespace isd::synth::detail {
 
 /// True when `e` contains none of the symbols in `syms`.
 inline bool free_of(const GiNaC::ex& e, const std::vector<GiNaC::symbol>& syms) {
-  return std::none_of(syms.begin(), syms.end(), [&](const GiNaC::symbol& s) { return e.has(s); });
+  if (syms.size() <= 4) return std::none_of(syms.begin(), syms.end(), [&](const GiNaC::symbol& s) { return e.has(s); });
+  // One walk over e instead of one per symbol (hundreds of states in a large model).
+  for (GiNaC::const_preorder_iterator it = e.preorder_begin(); it != e.preorder_end(); ++it)
+    if (GiNaC::is_a<GiNaC::symbol>(*it) &&
+        std::any_of(syms.begin(), syms.end(), [&](const GiNaC::symbol& s) { return it->is_equal(s); }))
+      return false;
+  return true;
 }
 
 /// A displacement as Σ w_j·x_j over independent nodes j (indices into a node list), sorted by j,
@@ -45,6 +51,8 @@ GiNaC::ex cheap_normal(const GiNaC::ex& e);
 /// Fills m.input_order, m.output_input_order, m.nonlinear and the linearisation A, B, C, D at
 /// x = 0, u = 0 from m.rhs and m.outputs (linearise.cpp).
 void linearise(DerivedModel& m);
+/// linearise() for a model with implicit blocks: the same matrices and flags, term by term.
+void linearise_sparse(DerivedModel& m);
 
 /// Fills m.transfer_functions, H_k(s) = Y_k(s)/Q(s), from the linearisation (linearise.cpp).
 void transfer_functions(DerivedModel& m);

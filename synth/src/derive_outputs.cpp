@@ -158,6 +158,9 @@ void Deriver::check_symbols() const {
   std::set<ex, GiNaC::ex_is_less> allowed(m_.states.begin(), m_.states.end());
   allowed.insert(m_.inputs.begin(), m_.inputs.end());
   allowed.insert(m_.params.begin(), m_.params.end());
+  for (const ImplicitBlock& b : m_.implicit_blocks)
+    for (unsigned r = 0; r < b.inverse.rows(); ++r)
+      for (unsigned c = 0; c < b.inverse.cols(); ++c) allowed.insert(b.inverse(r, c));
   auto check = [&](const ex& e, const std::string& where) {
     for (GiNaC::const_preorder_iterator it = e.preorder_begin(); it != e.preorder_end(); ++it)
       if (is_a<symbol>(*it) && !allowed.count(*it))

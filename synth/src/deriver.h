@@ -16,6 +16,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -47,11 +48,14 @@ class Deriver {
  public:
   /// `adm` holds `source` with its admittance elements realised (admittance_element.h): the
   /// Deriver works on adm.network(), in which their parts b∞, c, k are ordinary elements.
-  Deriver(const Network& source, const detail::RealisedAdmittances& adm)
-      : source_(source), adm_(adm), net_(adm.network()) {}
+  Deriver(const Network& source, const detail::RealisedAdmittances& adm, const DeriveOptions& options = {})
+      : source_(source), adm_(adm), net_(adm.network()), options_(options) {}
   DerivedModel run(bool with_transfer_functions);
 
  private:
+  /// A block's inverse given in place of its symbolic one (the stand-ins of an ImplicitBlock), by
+  /// the block's row indices.
+  using StandIns = std::map<std::vector<unsigned>, matrix>;
   // ---- inputs (issue #16): every road's q, q̇, q̈ and every force, in file order ------------------
   void inputs();
 
@@ -99,13 +103,31 @@ class Deriver {
   void announce_large_model();
   void start_heartbeat(const std::string& first_step);
   void step(const std::string& what);
-  void announce_slow_block(const matrix& jac);
+  void announce_slow_block(const matrix& jac, const StandIns& stand_ins);
   void force_placeholders();
 
+  /// Whether e names no atom: one walk over e (the atoms are symbols), not one e.has() per atom.
   bool is_atom_free(const ex& e) const {
-    for (const ex& a : atoms_)
-      if (e.has(a)) return false;
+    for (GiNaC::const_preorder_iterator it = e.preorder_begin(); it != e.preorder_end(); ++it)
+      if (is_a<symbol>(*it) && atom_set_.count(*it)) return false;
     return true;
+  }
+  /// e.is_polynomial(atoms_) without its cost (GiNaC tests every node against every atom in turn).
+  bool polynomial_in_atoms(const ex& e) const {
+    if (is_a<symbol>(e) || is_a<GiNaC::numeric>(e)) return true;
+    if (is_exactly_a<GiNaC::add>(e) || is_exactly_a<GiNaC::mul>(e)) {
+      for (size_t i = 0; i < e.nops(); ++i)
+        if (!polynomial_in_atoms(e.op(i))) return false;
+      return true;
+    }
+    if (is_exactly_a<GiNaC::power>(e))
+      return polynomial_in_atoms(e.op(0)) &&
+             (is_atom_free(e.op(0)) ? is_atom_free(e.op(1)) : e.op(1).info(GiNaC::info_flags::nonnegint));
+    return is_atom_free(e);
+  }
+  void add_atom(const symbol& a) {
+    atoms_.append(a);
+    atom_set_.insert(a);
   }
   ex tidy(const ex& e) const;
   ex present(const ex& tidy_e) const;
@@ -132,8 +154,10 @@ class Deriver {
   void linear_system(const std::vector<ex>& residual, const std::vector<symbol>& z, matrix& jac, std::vector<ex>& rhs);
   static std::vector<std::vector<unsigned>> blocks(const matrix& jac);
   static matrix sub_matrix(const matrix& jac, const std::vector<unsigned>& idx);
-  std::vector<ex> solve(const matrix& jac, const std::vector<ex>& rhs) const;
-  void check_det(const matrix& jac, const std::string& what, const SourceLoc& loc, const std::vector<size_t>& nodes);
+  std::vector<ex> solve(const matrix& jac, const std::vector<ex>& rhs, const StandIns& stand_ins = {}) const;
+  void check_det(const matrix& jac, const std::string& what, const SourceLoc& loc, const std::vector<size_t>& nodes,
+                 const StandIns& stand_ins = {});
+  StandIns implicit_blocks(const matrix& jac, const std::vector<ex>& rhs, const std::vector<size_t>& nodes);
   void solve_spring_only();
   void solve_first_order();
   void solve_inertial();
@@ -161,6 +185,7 @@ class Deriver {
   const Network& source_;                   ///< the network as parsed (admittance elements whole)
   const detail::RealisedAdmittances& adm_;  ///< source_'s admittance elements realised
   const Network& net_;                      ///< adm_.network(): what the node classes are built from
+  const DeriveOptions options_;
   /// Per admittance element (adm_.elements() order), its internal state symbols (hook 3).
   std::vector<std::vector<symbol>> internal_;
   std::vector<size_t> internal_first_;  ///< per admittance element, the index of its first internal state
@@ -184,6 +209,7 @@ class Deriver {
   /// the acceleration of a massless non-inertial node.
   std::vector<std::optional<ex>> disp_, vel_, acc_;
   GiNaC::lst atoms_;                              ///< states, q, qd, qdd, the F_ and K_ placeholders
+  std::set<ex, GiNaC::ex_is_less> atom_set_;      ///< the same, for lookups
   std::vector<std::optional<ex>> force_;          ///< per spring/damper: F_e, or its linear value
   std::map<size_t, ex> tangent_;                  ///< per placeholder spring: dF/dx (K_e if nonlinear)
   exmap realise_;                                 ///< F_e → law(x_A − x_B), K_e → law'(x_A − x_B)

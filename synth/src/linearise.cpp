@@ -4,6 +4,8 @@
 #include "nonsmooth.h"
 
 #include <algorithm>
+#include <map>
+#include <set>
 #include <vector>
 
 namespace isd::synth::detail {
@@ -48,9 +50,36 @@ bool nonlinear_in_states(const DerivedModel& m, const ex& e) {
 /// multivariate divisions dominate.
 ex polynomial_determinant(const matrix& M) { return M.determinant(); }
 
+/// ∂e/∂v for every v of `by` that e depends on, term by term: a term of a sum is differentiated
+/// only by the variables it names. The same expressions as e.diff(v) (a sum of the terms'
+/// derivatives), at a cost of the terms' sizes times the few variables each names, where e.diff(v)
+/// for every v costs e's size times all of them: the rows of an M-form model (a = W·r) name
+/// every state of their block.
+std::vector<ex> sparse_gradient(const ex& e, const std::vector<symbol>& by) {
+  std::map<ex, size_t, GiNaC::ex_is_less> index;
+  for (size_t i = 0; i < by.size(); ++i) index.emplace(by[i], i);
+  std::vector<ex> grad(by.size(), 0);
+  auto term = [&](const ex& t) {
+    std::set<size_t> named;
+    for (GiNaC::const_preorder_iterator it = t.preorder_begin(); it != t.preorder_end(); ++it)
+      if (GiNaC::is_a<symbol>(*it)) {
+        const auto found = index.find(*it);
+        if (found != index.end()) named.insert(found->second);
+      }
+    for (size_t i : named) grad[i] += t.diff(by[i]);
+  };
+  if (GiNaC::is_exactly_a<GiNaC::add>(e)) {
+    for (size_t i = 0; i < e.nops(); ++i) term(e.op(i));
+  } else {
+    term(e);
+  }
+  return grad;
+}
+
 }  // namespace
 
 void linearise(DerivedModel& m) {
+  if (!m.implicit_blocks.empty()) return linearise_sparse(m);
   const unsigned n = static_cast<unsigned>(m.states.size());
   const unsigned ny = static_cast<unsigned>(m.outputs.size());
   m.input_order = 0;
@@ -77,6 +106,46 @@ void linearise(DerivedModel& m) {
   m.C = jac(m.outputs, m.states);
   m.D = jac(m.outputs, inputs);
   (void)ny;
+}
+
+// linearise() for an M-form model, by sparse_gradient(): the same A, B, C, D and flags, without
+// differentiating every row of hundreds of terms by every state (docs/derivation.md, "Cost"). The
+// symbolic route keeps linearise()'s own steps, so its models are as before to the byte.
+void linearise_sparse(DerivedModel& m) {
+  m.input_order = 0;
+  for (const ex& f : m.rhs) m.input_order = std::max(m.input_order, input_order_of(m, f));
+  for (const ex& h : m.outputs) m.output_input_order.push_back(input_order_of(m, h));
+  exmap zero;
+  for (const symbol& s : m.states) zero[s] = 0;
+  for (const symbol& u : m.inputs) zero[u] = 0;
+  const std::vector<symbol> inputs(m.inputs.begin(), m.inputs.end());
+  bool nonlinear = false;
+  const std::set<ex, GiNaC::ex_is_less> states(m.states.begin(), m.states.end());
+  auto names_a_state = [&](const ex& e) {
+    for (GiNaC::const_preorder_iterator it = e.preorder_begin(); it != e.preorder_end(); ++it)
+      if (GiNaC::is_a<symbol>(*it) && states.count(*it)) return true;
+    return false;
+  };
+  auto jac = [&](const std::vector<ex>& f, const std::vector<symbol>& by, bool check) {
+    matrix J(static_cast<unsigned>(f.size()), static_cast<unsigned>(by.size()));
+    for (unsigned r = 0; r < f.size(); ++r) {
+      const std::vector<ex> g = sparse_gradient(f[r], by);
+      for (unsigned c = 0; c < by.size(); ++c) {
+        if (g[c].is_zero()) continue;
+        if (check && !nonlinear && names_a_state(g[c])) nonlinear = true;
+        J(r, c) = cheap_normal(g[c].subs(zero, GiNaC::subs_options::no_pattern));
+      }
+    }
+    return J;
+  };
+  m.A = jac(m.rhs, m.states, true);
+  m.B = jac(m.rhs, inputs, false);
+  m.C = jac(m.outputs, m.states, true);
+  m.D = jac(m.outputs, inputs, false);
+  m.nonlinear = nonlinear;
+  auto nonsmooth = [&](const ex& e) { return nonsmooth_in_states(m, e); };
+  m.nonsmooth = m.nonlinear && (std::any_of(m.rhs.begin(), m.rhs.end(), nonsmooth) ||
+                                std::any_of(m.outputs.begin(), m.outputs.end(), nonsmooth));
 }
 
 // H(s) = C (sI − A)⁻¹ (B0 + B1 s + B2 s²) + D0 + D1 s + D2 s², since Q̇ = sQ and Q̈ = s²Q.

@@ -20,6 +20,13 @@ enum class ChainInerter {
 /// Outputs: `top` = acc(n<n>), `defl` = disp(n<n>) − disp(n1), `tyre` = force(tyre).
 std::string chain_network_text(size_t masses, ChainInerter inerter = ChainInerter::Parallel);
 
+/// The text of a shear building of `storeys` floors f1 … f<n> (masses M<i> = m<i>) on a moving base
+/// (the road node `base`, the ground motion): between every two floors, and between f1 and the base,
+/// a spring k<i>, a damper c<i> and an inerter b<i> (the inerter-based building of TID/TMDI studies).
+/// Distinct parameter defaults per storey. Outputs: `top` = acc(f<n>), `drift` = disp(f<n>) −
+/// disp(f<n−1>) (disp(f1) for one storey), `base_shear` = force(k1) + force(c1) + force(b1).
+std::string shear_building_network_text(size_t storeys);
+
 /// The text of a quarter car (body on a spring, damper and inerter over a wheel on a tyre) whose
 /// suspension stiffness is the sum of `params` parameters p1 … p<params>, each with its own line:
 /// the cost of the parameter handling alone, the network staying four states.

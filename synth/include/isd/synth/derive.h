@@ -36,6 +36,34 @@ struct Condition {
   std::string reason;  ///< e.g. "inertance matrix is singular (det = b*m1*m2 = 0)", canonical text
 };
 
+/// One coupled inertance block of M a = r solved numerically, not symbolically (the M-form route,
+/// docs/derivation.md "Two routes for M a = r"). The symbolic inverse of a block of k coupled nodes
+/// (inerters between neighbouring masses) has exponentially many terms in k; from
+/// kImplicitInertanceBlock nodes on, the derivation keeps M and r instead, and writes the block's
+/// accelerations as a = W·r with W a symmetric matrix of stand-in symbols `Minv[i,j]` for the
+/// entries of M⁻¹. rhs, outputs and A, B, C, D are then polynomial in W (they stay polynomial in
+/// size), and whoever evaluates them numerically gets W's values from M at the parameter values
+/// (isd/synth/implicit.h: implicit_values(), numeric_linearisation()).
+struct ImplicitBlock {
+  std::vector<std::string> nodes;  ///< the block's coordinates (nodes), in the order of M's rows
+  GiNaC::matrix M;                 ///< k×k, parameters only, symmetric
+  /// r(x, u, p), k entries: the generalised forces, laws realised (the same expressions as rhs uses).
+  std::vector<GiNaC::ex> r;
+  GiNaC::matrix inverse;  ///< k×k stand-in symbols for M⁻¹ (inverse(i,j) and inverse(j,i) the same symbol)
+  GiNaC::symbol det;      ///< stands for det M in the block's condition (conditions)
+};
+
+/// Coupled inertance blocks of at least this many nodes take the M-form route (ImplicitBlock).
+/// Every shipped network's blocks are smaller (the half car's, 4 nodes, is the largest), so they
+/// keep the symbolic inverse and their emitted code.
+constexpr size_t kImplicitInertanceBlock = 5;
+
+struct DeriveOptions {
+  /// Invert every inertance block symbolically (the exact route, exponential in a coupled block's
+  /// size): for exact transfer functions of a network whose blocks would take the M-form route.
+  bool symbolic_inverse = false;
+};
+
 struct DerivedModel {
   std::string name;
   std::string file;
@@ -90,6 +118,11 @@ struct DerivedModel {
 
   /// Conditions checked for every parameter set before analysis.
   std::vector<Condition> conditions;
+
+  /// The inertance blocks solved numerically (empty on the symbolic route). Their stand-in symbols
+  /// (inverse, det) appear in rhs, outputs, A … D and conditions besides the parameters, states and
+  /// inputs; isd/synth/implicit.h evaluates them.
+  std::vector<ImplicitBlock> implicit_blocks;
 };
 
 /// Derive the model. Throws Error (with the location of the offending element or output) when the
@@ -97,6 +130,11 @@ struct DerivedModel {
 /// that is undefined (the displacement of a node no spring restrains, the road acceleration's
 /// derivative, …), a nonlinear law at a massless node that would make an implicit equation.
 DerivedModel derive(const Network& net);
+/// The same with options (the M-form threshold: DeriveOptions::symbolic_inverse). A model with
+/// implicit blocks gets no symbolic transfer functions (they would be of W): derive with
+/// symbolic_inverse for exact ones, or form them from numbers (add_transfer_functions after
+/// substituting implicit_values()).
+DerivedModel derive(const Network& net, const DeriveOptions& options);
 
 /// Port admittance Y(s) = F/V between nodes a and b of the element network with the masses removed
 /// and every other node free (linearised laws: spring k/s, damper c, inerter b s).

@@ -10,6 +10,7 @@ namespace isd::synth {
 /// derive() gives it. For the structure search, which derives every candidate and needs only
 /// A, B, C, D. Throws as derive().
 DerivedModel derive_linear(const Network& net);
+DerivedModel derive_linear(const Network& net, const DeriveOptions& options);
 
 /// The transfer functions of `m` from its A, B, C, D (derive()'s H_k(s), into m.transfer_functions).
 /// For a model whose matrices hold numbers (parameters substituted), the determinants are of
