@@ -212,7 +212,7 @@ Deriver::StandIns Deriver::implicit_blocks(const matrix& jac, const std::vector<
   if (options_.symbolic_inverse) return out;
   for (const std::vector<unsigned>& idx : blocks(jac)) {
     const unsigned k = static_cast<unsigned>(idx.size());
-    if (k < kImplicitInertanceBlock) continue;
+    if (k < std::max<size_t>(options_.implicit_block, 1)) continue;
     ImplicitBlock b;
     b.M = sub_matrix(jac, idx);
     for (unsigned r = 0; r < k; ++r)

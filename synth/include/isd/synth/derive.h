@@ -62,6 +62,9 @@ struct DeriveOptions {
   /// Invert every inertance block symbolically (the exact route, exponential in a coupled block's
   /// size): for exact transfer functions of a network whose blocks would take the M-form route.
   bool symbolic_inverse = false;
+  /// Coupled inertance blocks of at least this many nodes take the M-form route (tests set 2, to
+  /// compare the two routes on small networks).
+  size_t implicit_block = kImplicitInertanceBlock;
 };
 
 struct DerivedModel {
