@@ -44,13 +44,34 @@ BENCHMARK(BM_DeriveChainSeries)
     ->Unit(benchmark::kMillisecond)
     ->Complexity();
 
-// Inerters beside the springs: the inertance matrix couples neighbouring masses, and its inverse in
-// normal form (every entry a ratio of expanded polynomials) grows exponentially with N — the case
-// this derivation does not yet handle beyond a few masses (docs/derivation.md, "Cost").
+// Inerters beside the springs: the inertance matrix couples neighbouring masses. Its symbolic
+// inverse grows exponentially with N (4 masses and fewer: the symbolic route); from
+// synth::kImplicitInertanceBlock masses on the block takes the M-form route, W = M⁻¹ stand-ins
+// (docs/derivation.md, "Two routes for M a = r"), and the cost is polynomial.
 void BM_DeriveChainParallel(benchmark::State& state) {
   derive_text(state, synth::chain_network_text(static_cast<size_t>(state.range(0)), synth::ChainInerter::Parallel));
 }
-BENCHMARK(BM_DeriveChainParallel)->ArgName("masses")->DenseRange(2, 5)->Unit(benchmark::kMillisecond)->Complexity();
+BENCHMARK(BM_DeriveChainParallel)
+    ->ArgName("masses")
+    ->DenseRange(2, 6)
+    ->Arg(20)
+    ->Arg(50)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
+
+// The inerter-based shear building (synth::shear_building_network_text): a spring, a damper and an
+// inerter between every two floors and between the first floor and the moving base.
+void BM_DeriveShearBuilding(benchmark::State& state) {
+  derive_text(state, synth::shear_building_network_text(static_cast<size_t>(state.range(0))));
+}
+BENCHMARK(BM_DeriveShearBuilding)
+    ->ArgName("storeys")
+    ->Arg(7)
+    ->Arg(10)
+    ->Arg(14)
+    ->Arg(20)
+    ->Unit(benchmark::kMillisecond)
+    ->Complexity();
 
 void BM_DeriveManyParameters(benchmark::State& state) {
   // Above the default parameter limit (docs/network-format.md, "Limits"): the derivation's cost

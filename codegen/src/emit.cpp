@@ -104,7 +104,7 @@ Hoisted hoist_model(const DerivedModel& dm, CacheHoister& em) {
   hm.C = at0(raw_jacobian(dm.outputs, dm.states), "C entry");
   hm.D = at0(raw_jacobian(dm.outputs, dm.inputs), "D entry");
   hm.n_checked_cache = em.cache_exprs().size();  // the entries prepare() checks for finiteness
-  hm.lin_p = linear_p_function(dm, em);
+  if (emits_linear_p(dm)) hm.lin_p = linear_p_function(dm, em);
   hm.n_cache = em.cache_exprs().size();
   return hm;
 }
@@ -171,8 +171,8 @@ std::vector<Function> functions(const DerivedModel& dm, const CacheHoister& em, 
        {"cache", "x", "u"},
        block(em.batch(), "y", hm.h, "    ", true),
        true},
-      hm.lin_p,
   };
+  if (emits_linear_p(dm)) fns.push_back(hm.lin_p);
   return fns;
 }
 
@@ -321,7 +321,7 @@ std::string source_text(const DerivedModel& dm, const CacheHoister& em, const Ho
       << "    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch,\n"
       << (dm.several_inputs ? "    nullptr, nullptr,  // no fused road kernels: several inputs\n"
                             : "    simulate_road, simulate_road_batch,\n")
-      << "    linear_p" << input_table_fields(dm) << ",\n"
+      << "    " << (emits_linear_p(dm) ? "linear_p" : "nullptr") << input_table_fields(dm) << ",\n"
       << "    ISD_COMPILED_TARGET, " << (dm.several_inputs ? "0" : "kLanes") << ",  // target, batch_lanes\n};\n\n"
       << "}  // namespace\n\n"
       << "extern \"C\" const isd_model* isd_model_" << name << "(void) { return &kModel; }\n";

@@ -130,6 +130,18 @@ std::string road_kernels(const KernelInputs& in);
 /// infinite where the value is finite; the covariance gradient checks what it reads).
 Function linear_p_function(const DerivedModel& dm, CacheHoister& em);
 
+/// Whether the table gets linear_p. Always on the symbolic route. With implicit blocks its
+/// entries are dense (every ∂A/∂p_k reaches the whole block through W), states² × parameters
+/// cache entries of products of W: beyond kMaxImplicitLinearP of them (a 20-storey building has
+/// 128 000) the code would be megabytes, and the table says nullptr instead (the analyses that
+/// need it refuse the gradient with a reason, isd/model.h).
+constexpr size_t kMaxImplicitLinearP = 20000;
+inline bool emits_linear_p(const DerivedModel& dm) {
+  if (dm.implicit_blocks.empty()) return true;
+  const size_t n = dm.states.size(), nu = dm.inputs.size(), ny = dm.outputs.size();
+  return (n * n + n * nu + ny * n + ny * nu) * dm.params.size() <= kMaxImplicitLinearP;
+}
+
 /// The C names of the M-form stand-ins (implicit.cpp): every W = M⁻¹ entry and det M of
 /// dm.implicit_blocks as `w[k]`, a local array of prepare(), numbered block by block (W's upper
 /// triangle row by row, then det). Added to the parameter bindings, so the hoister treats them

@@ -215,6 +215,11 @@ Deriver::StandIns Deriver::implicit_blocks(const matrix& jac, const std::vector<
     if (k < std::max<size_t>(options_.implicit_block, 1)) continue;
     ImplicitBlock b;
     b.M = sub_matrix(jac, idx);
+    // A block of numbers inverts exactly and cheaply: it keeps the symbolic route.
+    bool numeric = true;
+    for (unsigned r = 0; r < k && numeric; ++r)
+      for (unsigned c = 0; c < k && numeric; ++c) numeric = is_a<GiNaC::numeric>(b.M(r, c));
+    if (numeric) continue;
     for (unsigned r = 0; r < k; ++r)
       for (unsigned c = 0; c < r; ++c)
         if (!(b.M(r, c) - b.M(c, r)).normal().is_zero())

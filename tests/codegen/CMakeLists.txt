@@ -40,3 +40,8 @@ set_tests_properties(codegen_fingerprint_covers_the_emitter PROPERTIES LABELS "u
 # The probe runs too: the path the map describes is the emitter's.
 add_test(NAME codegen_fingerprint_probe_emits COMMAND codegen_fingerprint_probe ${ISD_NETWORKS_DIR}/passive.isd)
 set_tests_properties(codegen_fingerprint_probe_emits PROPERTIES LABELS "unit")
+# The M-form route's emitted code; the 20-storey building's emission and compile take a minute.
+isd_codegen_test(test_implicit unit isd_synth)
+add_executable(codegen_slow_implicit_building slow_implicit_building.cpp)
+target_link_libraries(codegen_slow_implicit_building PRIVATE isd_loader isd_codegen isd_synth isd_warnings GTest::gtest_main)
+gtest_discover_tests(codegen_slow_implicit_building PROPERTIES LABELS "slow" DISCOVERY_TIMEOUT 60 TIMEOUT 900)
