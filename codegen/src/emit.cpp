@@ -6,6 +6,7 @@
 
 #include "emit_internal.hpp"
 #include "isd/codegen/user_text.h"
+#include "isd/synth/implicit.h"
 
 #include <cmath>
 #include <sstream>
@@ -73,7 +74,13 @@ Hoisted hoist_model(const DerivedModel& dm, CacheHoister& em) {
   };
   hm.fx = jacobian(dm.rhs, dm.states, "jac_x row");
   hm.fu = jacobian(dm.rhs, dm.inputs, "jac_u row");
-  hm.fp = jacobian(dm.rhs, dm.params, "jac_p row");
+  {
+    // By a parameter, through M-form stand-ins too (e.diff(p) where there are none).
+    const isd::synth::ParameterDerivative d_dp(dm);
+    for (size_t i = 0; i < dm.rhs.size(); ++i)
+      for (size_t k = 0; k < dm.params.size(); ++k)
+        hm.fp.push_back(wrap("jac_p row", i, [&] { return em.hoist(d_dp(dm.rhs[i], k)); }));
+  }
   hm.hx = jacobian(dm.outputs, dm.states, "out_jac_x row");
   hm.hu = jacobian(dm.outputs, dm.inputs, "out_jac_u row");
   exmap at_zero;
@@ -97,7 +104,7 @@ Hoisted hoist_model(const DerivedModel& dm, CacheHoister& em) {
   hm.C = at0(raw_jacobian(dm.outputs, dm.states), "C entry");
   hm.D = at0(raw_jacobian(dm.outputs, dm.inputs), "D entry");
   hm.n_checked_cache = em.cache_exprs().size();  // the entries prepare() checks for finiteness
-  hm.lin_p = linear_p_function(dm, em);
+  if (emits_linear_p(dm)) hm.lin_p = linear_p_function(dm, em);
   hm.n_cache = em.cache_exprs().size();
   return hm;
 }
@@ -125,7 +132,7 @@ std::vector<Function> functions(const DerivedModel& dm, const CacheHoister& em, 
   };
 
   // prepare(): the conditions first (nothing is computed from an inadmissible p), then the cache.
-  std::string prep;
+  std::string prep = implicit_prepare(dm, em.params());
   {
     Block conds(em.params(), "s");
     for (size_t k = 0; k < dm.conditions.size(); ++k)
@@ -164,8 +171,8 @@ std::vector<Function> functions(const DerivedModel& dm, const CacheHoister& em, 
        {"cache", "x", "u"},
        block(em.batch(), "y", hm.h, "    ", true),
        true},
-      hm.lin_p,
   };
+  if (emits_linear_p(dm)) fns.push_back(hm.lin_p);
   return fns;
 }
 
@@ -314,7 +321,7 @@ std::string source_text(const DerivedModel& dm, const CacheHoister& em, const Ho
       << "    rhs, outputs, jac_x, jac_u, jac_p, out_jac_x, out_jac_u, linear, rhs_batch, outputs_batch,\n"
       << (dm.several_inputs ? "    nullptr, nullptr,  // no fused road kernels: several inputs\n"
                             : "    simulate_road, simulate_road_batch,\n")
-      << "    linear_p" << input_table_fields(dm) << ",\n"
+      << "    " << (emits_linear_p(dm) ? "linear_p" : "nullptr") << input_table_fields(dm) << ",\n"
       << "    ISD_COMPILED_TARGET, " << (dm.several_inputs ? "0" : "kLanes") << ",  // target, batch_lanes\n};\n\n"
       << "}  // namespace\n\n"
       << "extern \"C\" const isd_model* isd_model_" << name << "(void) { return &kModel; }\n";

@@ -49,3 +49,8 @@ target_compile_definitions(codegen_test_interpreted PRIVATE ISD_NETWORKS_DIR="${
 isd_codegen_test(test_interpreted_compiled slow isd_sim)
 target_compile_definitions(codegen_test_interpreted_compiled PRIVATE ISD_NETWORKS_DIR="${ISD_NETWORKS_DIR}"
   ISD_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+# The M-form route's emitted code; the 20-storey building's emission and compile take a minute.
+isd_codegen_test(test_implicit unit isd_synth)
+add_executable(codegen_slow_implicit_building slow_implicit_building.cpp)
+target_link_libraries(codegen_slow_implicit_building PRIVATE isd_loader isd_codegen isd_synth isd_warnings GTest::gtest_main)
+gtest_discover_tests(codegen_slow_implicit_building PROPERTIES LABELS "slow" DISCOVERY_TIMEOUT 60 TIMEOUT 900)
