@@ -40,7 +40,9 @@ namespace isd::distrib {
 namespace {
 
 int g_rank = 0, g_size = 1;
-bool g_mpi = false;
+#ifdef ISD_WITH_MPI
+bool g_mpi = false;  // MPI_Init ran (under a launcher only)
+#endif
 
 using Clock = std::chrono::steady_clock;
 
