@@ -125,6 +125,12 @@ ordered_json result_json(const optim::OptimizeResult& r) {
     j["pareto_dropped"] = dropped;
     j["final_population"] = r.final_population;
   }
+  // peak(), vdv(), mean_square(): the simulation each evaluation ran (optim/time_domain.h).
+  if (r.time_domain_dt_s > 0)
+    j["time_domain"] = {{"duration_s", r.time_domain_duration_s},
+                        {"dt_s", r.time_domain_dt_s},
+                        {"inputs", "deterministic"},
+                        {"how", r.time_domain_how}};
   // CONTRACT (Additions II): which derivatives the local solve used, and whether it converged.
   j["gradient"] = !r.refine.ran ? "none" : r.refine.exact ? "exact" : "numeric";
   j["converged"] = r.refine.ran && r.refine.converged;
@@ -187,16 +193,19 @@ void print_result_text(const optim::OptimizeResult& r, std::ostream& out = std::
   out << pad("output", 9) << (baseline ? pad("rms", 13) + pad("baseline", 13) + "decrease" : "rms") << '\n';
   for (size_t i = 0; i < r.outputs.size(); ++i) {
     out << pad(r.outputs[i], 9);
+    // No RMS at all when the problem has no rms() and the network no stochastic input.
+    const std::string rms = i < r.rms.size() ? fmt(r.rms[i]) : "-";
     if (!baseline) {
-      out << fmt(r.rms[i]) << '\n';
+      out << rms << '\n';
       continue;
     }
     const double base = i < r.passive_rms.size() ? r.passive_rms[i] : NAN;
     const double dec = i < r.decrease_percent.size() ? r.decrease_percent[i] : NAN;
-    out << pad(fmt(r.rms[i]), 13) << pad(std::isfinite(base) ? fmt(base) : "-", 13)
+    out << pad(rms, 13) << pad(std::isfinite(base) ? fmt(base) : "-", 13)
         << (std::isfinite(dec) ? fmt(dec, 4) + " %" : "-") << '\n';
   }
   for (const auto& b : r.bounds) out << "bound: " << b.note << '\n';
+  if (r.time_domain_dt_s > 0) out << "time domain: deterministic inputs alone, " << r.time_domain_how << '\n';
   if (const std::string note = convergence_note(r); !note.empty()) out << note << '\n';
   if (!r.pareto.empty()) {
     size_t bad = 0;
@@ -371,6 +380,8 @@ int run_optimize(const OptimizeArgs& a) {
   pb.road = road_from(a.common);
   if (a.duration) pb.sim.duration_s = *a.duration;
   if (a.dt) pb.sim.dt_s = *a.dt;
+  pb.time_domain.duration_s = a.duration;  // peak(), vdv(), mean_square(): their run (optim/time_domain.h)
+  pb.time_domain.dt_s = a.dt;
   pb.sim.seed = a.seed;
   set_integrator(pb.sim, a.integrator, a.rtol);
 
@@ -609,9 +620,14 @@ Runner add_optimize(CLI::App& app) {
       ->type_name("HZ");
   sub->add_option("--max-working-space", a->problem.max_working_space, "shorthand: --constraint \"3*rms(SWS) <= M\"")
       ->type_name("M");
-  sub->add_option("--duration", a->duration, "simulation method: simulated time per evaluation, s (default 100)")
+  sub->add_option("--duration", a->duration,
+                  "simulated time per evaluation, s: of the simulation method (default 100) and of peak(), vdv(), "
+                  "mean_square() (default: the last event's end plus settling, docs/optimization.md)")
       ->type_name("T");
-  sub->add_option("--dt", a->dt, "simulation method: RK4 step, s (default 0.001)")->type_name("DT");
+  sub->add_option("--dt", a->dt,
+                  "RK4 step, s: of the simulation method (default 0.001) and of peak(), vdv(), mean_square() "
+                  "(default: from the fastest mode and the signals)")
+      ->type_name("DT");
   add_integrator_options(*sub, a->integrator, a->rtol);
   sub->add_option("--output", a->output, "also write the JSON result to FILE (written on interruption too)")
       ->type_name("FILE");

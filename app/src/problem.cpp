@@ -76,6 +76,22 @@ struct Converter {
         if (model->n_roads > 0 && r.inputs.empty() && model->n_tracks + model->n_forces > 1)
           throw synth::Error(r.loc, "hinf(" + r.name + ") needs its input named, hinf(" + r.name +
                                         ", INPUT): the network has several (its road tracks and forces)");
+      } else if (r.kind == synth::ProblemRef::Peak || r.kind == synth::ProblemRef::Vdv ||
+                 r.kind == synth::ProblemRef::MeanSquare) {
+        // peak(OUT), vdv(OUT), mean_square(OUT): over a simulation of the deterministic inputs alone.
+        ref.kind = r.kind == synth::ProblemRef::Peak  ? optim::ExprRef::Peak
+                   : r.kind == synth::ProblemRef::Vdv ? optim::ExprRef::Vdv
+                                                      : optim::ExprRef::MeanSquare;
+        ref.index = model.output_index(r.name);
+        const bool deterministic = std::any_of(network.inputs.begin(), network.inputs.end(),
+                                               [](const synth::Input& in) { return !in.stochastic; });
+        if (!deterministic)
+          throw synth::Error(r.loc, std::string(optim::ref_function(ref.kind)) + "(" + r.name +
+                                        ") is over the deterministic inputs (step, bump, harmonic, chirp, table, or "
+                                        "same of one), and network '" +
+                                        network.name +
+                                        "' has none: add one, e.g. --input \"bump NODE disp bump height = 0.05 "
+                                        "duration = 0.1\" (docs/inputs.md)");
       } else {
         ref.kind = optim::ExprRef::Baseline;
         if (baseline == nullptr)

@@ -188,11 +188,18 @@ double ExprProgram::eval_gradient(const double* slots, int n_slots, std::vector<
 std::vector<double> CompiledExpr::slots(const std::vector<double>& params, const std::vector<double>& rms,
                                         const std::vector<double>& baseline,
                                         const std::vector<std::vector<double>>& input_variance,
-                                        const std::vector<std::pair<int, std::vector<double>>>& hinf) const {
+                                        const std::vector<std::pair<int, std::vector<double>>>& hinf,
+                                        const std::vector<std::vector<double>>& time_domain) const {
   std::vector<double> s(refs.size(), NAN);
   for (size_t i = 0; i < refs.size(); ++i) {
     const ExprRef& r = refs[i];
     const int k = r.index;
+    if (r.time_domain()) {
+      const size_t m = r.kind == ExprRef::Peak ? 0 : r.kind == ExprRef::Vdv ? 1 : 2;
+      if (m < time_domain.size() && k >= 0 && static_cast<size_t>(k) < time_domain[m].size())
+        s[i] = time_domain[m][static_cast<size_t>(k)];
+      continue;
+    }
     if (r.kind == ExprRef::Hinf) {
       const int channel = r.inputs.empty() ? -1 : r.inputs.front();
       for (const auto& [c, values] : hinf)
@@ -214,6 +221,32 @@ std::vector<double> CompiledExpr::slots(const std::vector<double>& params, const
     if (k >= 0 && static_cast<size_t>(k) < from.size()) s[i] = from[static_cast<size_t>(k)];
   }
   return s;
+}
+
+bool CompiledExpr::uses_time_domain() const {
+  for (const ExprRef& r : refs)
+    if (r.time_domain()) return true;
+  return false;
+}
+
+const char* ref_function(ExprRef::Kind kind) {
+  switch (kind) {
+    case ExprRef::Rms:
+      return "rms";
+    case ExprRef::Baseline:
+      return "baseline";
+    case ExprRef::Hinf:
+      return "hinf";
+    case ExprRef::Peak:
+      return "peak";
+    case ExprRef::Vdv:
+      return "vdv";
+    case ExprRef::MeanSquare:
+      return "mean_square";
+    case ExprRef::Param:
+      break;
+  }
+  return "";
 }
 
 bool CompiledExpr::splits_inputs() const {
@@ -276,11 +309,7 @@ CompiledExpr expr_number(double v, const std::string& text) {
 
 CompiledExpr expr_ref(const ExprRef& ref) {
   CompiledExpr e;
-  e.text = ref.kind == ExprRef::Param ? ref.name
-                                      : (ref.kind == ExprRef::Rms    ? "rms("
-                                         : ref.kind == ExprRef::Hinf ? "hinf("
-                                                                     : "baseline(") +
-                                            ref.name + ")";
+  e.text = ref.kind == ExprRef::Param ? ref.name : std::string(ref_function(ref.kind)) + "(" + ref.name + ")";
   e.refs.push_back(ref);
   e.value.code.push_back({ExprOp::Load, 0, 0.0});
   return e;

@@ -239,18 +239,19 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
       throw std::invalid_argument(where + ": " + err.what());
     }
     for (const auto& r : e.refs) {
-      const int n = r.kind == ExprRef::Param                              ? P.model.n_params()
-                    : (r.kind == ExprRef::Rms || r.kind == ExprRef::Hinf) ? P.model.n_outputs()
-                                                                          : static_cast<int>(baseline_values_.size());
+      const bool of_output = r.kind == ExprRef::Rms || r.kind == ExprRef::Hinf || r.time_domain();
+      const int n = r.kind == ExprRef::Param ? P.model.n_params()
+                    : of_output              ? P.model.n_outputs()
+                                             : static_cast<int>(baseline_values_.size());
       if (r.index < 0 || r.index >= n) {
         if (r.kind == ExprRef::Baseline && baseline_values_.empty())
           throw std::invalid_argument(
               where + " uses baseline(" + r.name +
               ") but the problem has no baseline (give --baseline NET or a 'baseline FILE' line)");
         throw std::invalid_argument(where + ": '" + r.name + "' is not a " +
-                                    (r.kind == ExprRef::Param                              ? "parameter of the model"
-                                     : (r.kind == ExprRef::Rms || r.kind == ExprRef::Hinf) ? "output of the model"
-                                                                                           : "output of the baseline"));
+                                    (r.kind == ExprRef::Param ? "parameter of the model"
+                                     : of_output              ? "output of the model"
+                                                              : "output of the baseline"));
       }
       if (r.kind == ExprRef::Hinf) {
         const int channels = P.model->n_roads > 0 ? P.model->n_tracks + P.model->n_forces : 1;
@@ -285,6 +286,14 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
     throw std::invalid_argument(
         "rms(OUT, IN, ...) names inputs: that needs the covariance method (--method covariance); simulation and "
         "equivalent linearisation give each output's total RMS over all inputs only");
+  // peak(), vdv(), mean_square(): one plan for every candidate (time_domain.h).
+  bool uses_td = false;
+  for (const auto& o : objectives_) uses_td = uses_td || o.expr.uses_time_domain();
+  for (const auto& k : constraints_) uses_td = uses_td || k.lhs.uses_time_domain() || k.rhs.uses_time_domain();
+  if (uses_td) {
+    td_plan_ = std::make_shared<const TimeDomainPlan>(plan_time_domain(P.model, P.base_params, P.road, P.time_domain));
+    skip_rms_ = !uses_rms_ && !(P.road.signals && P.road.signals->any_stochastic());
+  }
   if (splits_inputs_ && P.model->n_roads <= 0 && !P.road.signals)
     throw std::invalid_argument("rms(OUT, IN, ...) names inputs, but model '" + P.model.name() +
                                 "' has one road only (its rms(OUT) is already that input's)");
@@ -329,7 +338,18 @@ Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r,
     s.hinf.emplace_back(hinf_channels_[j], h.value);
     if (hg != nullptr) s.d_hinf.push_back((*hg)[j].d_value);
   }
-  if (r.ok()) {
+  // The time-domain slots: one simulation of the deterministic inputs (time_domain.h).
+  if (td_plan_ && s.feasible()) {
+    TimeDomainMeasures m = time_domain_measures(problem_.model, params(x), problem_.road, *td_plan_);
+    if (m.ok()) {
+      s.time_domain = {std::move(m.peak), std::move(m.vdv), std::move(m.mean_square)};
+    } else {
+      s.status = m.status;
+      s.message = "time-domain run: " + m.message;
+      s.reason = m.reason;
+    }
+  }
+  if (r.ok() && !skip_rms_) {
     for (size_t k = 0; k < out_idx_.size(); ++k) {
       const size_t o = static_cast<size_t>(out_idx_[k]);
       const double v = o < r.rms.size() ? r.rms[o] : NAN;
@@ -346,7 +366,7 @@ Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r,
     s.input_variance = r.input_variance;
     const std::vector<double> p = params(x);
     const auto value = [&](const CompiledExpr& e) {
-      return e.eval(e.slots(p, s.all_rms, baseline_values_, s.input_variance, s.hinf));
+      return e.eval(e.slots(p, s.all_rms, baseline_values_, s.input_variance, s.hinf, s.time_domain));
     };
     for (const auto& o : objectives_) {
       const double v = value(o.expr);
@@ -377,6 +397,7 @@ Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r,
     s.input_variance.clear();
     s.hinf.clear();
     s.d_hinf.clear();
+    s.time_domain.clear();
     s.objectives.clear();
     s.constraint_value.clear();
     s.constraint_bound.clear();
@@ -423,7 +444,10 @@ Score Scorer::score(const std::vector<double>& x) const {
     }
   sim::RmsResult r;
   try {
-    r = sim::rms(problem_.model, params(x), problem_.road, problem_.method, problem_.sim, problem_.eql);
+    if (skip_rms_)
+      r.rms.assign(static_cast<size_t>(problem_.model.n_outputs()), NAN);  // no stochastic input: no RMS to take
+    else
+      r = sim::rms(problem_.model, params(x), problem_.road, problem_.method, problem_.sim, problem_.eql);
   } catch (const std::exception& e) {
     // The analyses report trouble through Status; anything thrown still must not reach pagmo.
     r.status = sim::Status::Inadmissible;
@@ -437,6 +461,10 @@ bool Scorer::has_exact_gradient(std::string* why) const {
     if (why != nullptr) *why = w;
     return false;
   };
+  if (td_plan_)
+    return set(
+        "the time-domain measures (peak, vdv, mean_square) have no exact derivatives: central differences, step "
+        "relative to each variable (RefineOptions::relative_step)");
   if (splits_inputs_)
     return set("rms(OUT, IN, ...) naming inputs has no exact derivatives yet (the gradient is of the total RMS)");
   if (problem_.method != sim::RmsMethod::Covariance)
@@ -521,10 +549,14 @@ std::vector<double> Scorer::expr_gradient(const CompiledExpr& e, const std::vect
                                           const std::vector<double>& d_all) const {
   const size_t n = problem_.variables.size();
   std::vector<double> out(n, 0.0), g;
-  e.eval_gradient(e.slots(params(x), s.all_rms, baseline_values_, s.input_variance, s.hinf), g);
+  e.eval_gradient(e.slots(params(x), s.all_rms, baseline_values_, s.input_variance, s.hinf, s.time_domain), g);
   for (size_t j = 0; j < e.refs.size() && j < g.size(); ++j) {
     const ExprRef& r = e.refs[j];
     if (r.kind == ExprRef::Baseline || g[j] == 0.0) continue;  // the baseline does not move with x
+    if (r.time_domain()) {                                     // no exact derivative (has_exact_gradient() is false)
+      for (double& v : out) v = NAN;
+      continue;
+    }
     const std::vector<double>* d_hinf = nullptr;
     if (r.kind == ExprRef::Hinf) {
       const int channel = r.inputs.empty() ? -1 : r.inputs.front();
@@ -549,7 +581,7 @@ std::vector<double> Scorer::expr_gradient(const CompiledExpr& e, const std::vect
 std::vector<Score> Scorer::score_all(const std::vector<std::vector<double>>& xs, unsigned threads) const {
   std::vector<Score> out(xs.size());
   if (xs.empty()) return out;
-  const bool batched = problem_.method == sim::RmsMethod::Simulation;
+  const bool batched = problem_.method == sim::RmsMethod::Simulation && !skip_rms_;
   // Fixed chunk size, independent of the thread count: a chunk's result depends only on its members.
   const size_t chunk = batched ? 16 : 1;
   const size_t n_chunks = (xs.size() + chunk - 1) / chunk;
@@ -641,6 +673,11 @@ void fill_result_from_score(OptimizeResult& res, const Scorer& scorer, const std
   for (size_t k = 0; k < s.rms.size(); ++k)
     res.decrease_percent.push_back(100.0 * (1.0 - s.rms[k] / res.passive_rms[k]));
   res.bounds = bound_report(P.variables, x);
+  if (const TimeDomainPlan* plan = scorer.time_domain_plan()) {
+    res.time_domain_duration_s = plan->duration_s;
+    res.time_domain_dt_s = plan->dt_s;
+    res.time_domain_how = plan->how;
+  }
 }
 
 bool dominates(const std::vector<double>& a, const std::vector<double>& b) {

@@ -386,7 +386,8 @@ class Reader {
       s.degree = 1;
       return s;
     }
-    if (ctx == ExprContext::Problem && (name == "rms" || name == "baseline" || name == "hinf") &&
+    if (ctx == ExprContext::Problem &&
+        (name == "rms" || name == "baseline" || name == "hinf" || time_measure(name) != ProblemRef::Param) &&
         peek().kind == Tok::LParen) {
       problem_ref(t, out);
       Size s;
@@ -544,19 +545,33 @@ class Reader {
     out += sym("isd_b_" + t.text + "_" + arg.text, it->first);
   }
 
-  // rms(OUT) / rms(OUT, IN, …) / hinf(OUT) / hinf(OUT, IN) / baseline(OUT) of a design problem: one
-  // placeholder symbol per (kind, output, set of inputs).
+  /// The time-domain measures of a design problem: peak(OUT), vdv(OUT), mean_square(OUT); Param
+  /// for any other name.
+  static ProblemRef::Kind time_measure(const std::string& name) {
+    if (name == "peak") return ProblemRef::Peak;
+    if (name == "vdv") return ProblemRef::Vdv;
+    if (name == "mean_square") return ProblemRef::MeanSquare;
+    return ProblemRef::Param;
+  }
+
+  // rms(OUT) / rms(OUT, IN, …) / hinf(OUT) / hinf(OUT, IN) / baseline(OUT) / peak(OUT) / vdv(OUT) /
+  // mean_square(OUT) of a design problem: one placeholder symbol per (kind, output, set of inputs).
   void problem_ref(const Token& t, std::string& out) {
     next();  // '('
     const Token& arg = peek();
     if (arg.kind != Tok::Ident) fail(arg.pos, "expected an output name in '" + t.text + "(...)'");
     next();
     const bool is_rms = t.text == "rms", is_hinf = t.text == "hinf";
-    if ((is_rms || is_hinf) && !env_.is_output(arg.text))
+    const ProblemRef::Kind measure = time_measure(t.text);
+    if ((is_rms || is_hinf || measure != ProblemRef::Param) && !env_.is_output(arg.text))
       fail(arg.pos, "unknown output '" + arg.text + "' in '" + t.text + "(...)'" +
                         support::suggestion(arg.text, env_.output_names));
     std::vector<std::string> inputs;
     while (peek().kind == Tok::Comma) {
+      if (measure != ProblemRef::Param)
+        fail(peek().pos, t.text +
+                             "(OUTPUT) takes one output (it is over a simulation of every deterministic input "
+                             "together)");
       if (!is_rms && !is_hinf)
         fail(peek().pos, "baseline(OUTPUT) takes one output (it is the baseline's total RMS, over all its inputs)");
       if (is_hinf && !inputs.empty())
@@ -579,7 +594,10 @@ class Reader {
     std::sort(inputs.begin(), inputs.end());
     std::string key = arg.text;
     for (const auto& in : inputs) key += "," + in;
-    const ProblemRef::Kind kind = is_rms ? ProblemRef::Rms : is_hinf ? ProblemRef::Hinf : ProblemRef::Baseline;
+    const ProblemRef::Kind kind = is_rms                         ? ProblemRef::Rms
+                                  : is_hinf                      ? ProblemRef::Hinf
+                                  : measure != ProblemRef::Param ? measure
+                                                                 : ProblemRef::Baseline;
     auto& refs = *env_.problem_refs;
     auto it = std::find_if(refs.begin(), refs.end(), [&](const auto& r) {
       return r.second.kind == kind && r.second.name == arg.text && r.second.inputs == inputs;

@@ -19,9 +19,12 @@ namespace isd::optim {
 
 /// What a slot of an expression stands for.
 struct ExprRef {
-  enum Kind : std::uint8_t { Param, Rms, Baseline, Hinf };
+  /// Peak, Vdv, MeanSquare: peak(OUT), vdv(OUT), mean_square(OUT) over a simulation of the
+  /// deterministic inputs alone (time_domain.h).
+  enum Kind : std::uint8_t { Param, Rms, Baseline, Hinf, Peak, Vdv, MeanSquare };
   Kind kind = Param;
-  /// Param: index into the model's parameter vector; Rms, Hinf: index into the model's outputs;
+  /// Param: index into the model's parameter vector; Rms, Hinf, Peak, Vdv, MeanSquare: index into
+  /// the model's outputs;
   /// Baseline: index into Scorer::baseline_values() (the baseline network's outputs).
   int index = -1;
   std::string name;  ///< the parameter or output name (messages, JSON)
@@ -30,7 +33,13 @@ struct ExprRef {
   /// Hinf, `hinf(OUT, IN)`: the one channel the norm is from (sim::hinf_input_names' index);
   /// empty: the model's only input.
   std::vector<int> inputs;
+  /// Peak, Vdv or MeanSquare.
+  bool time_domain() const { return kind == Peak || kind == Vdv || kind == MeanSquare; }
 };
+
+/// The function name of a slot kind: "rms", "baseline", "hinf", "peak", "vdv", "mean_square" (""
+/// for Param).
+const char* ref_function(ExprRef::Kind kind);
 
 enum class ExprOp : std::uint8_t {
   Number,  ///< push value
@@ -75,11 +84,15 @@ struct CompiledExpr {
   /// The slot values for a design: params (model parameter vector), rms (model outputs), baseline;
   /// an Rms slot naming inputs takes √(Σ over its inputs of input_variance[input][output]) (NaN when
   /// input_variance does not have them); a Hinf slot takes hinf[j].second[output] of the entry j
-  /// whose channel (first; −1 for the only input) is its input (NaN when there is none).
+  /// whose channel (first; −1 for the only input) is its input (NaN when there is none); a Peak,
+  /// Vdv or MeanSquare slot takes time_domain[0, 1 or 2][output] (NaN when it is not there).
   std::vector<double> slots(const std::vector<double>& params, const std::vector<double>& rms,
                             const std::vector<double>& baseline,
                             const std::vector<std::vector<double>>& input_variance = {},
-                            const std::vector<std::pair<int, std::vector<double>>>& hinf = {}) const;
+                            const std::vector<std::pair<int, std::vector<double>>>& hinf = {},
+                            const std::vector<std::vector<double>>& time_domain = {}) const;
+  /// Whether some slot is a time-domain measure (peak, vdv, mean_square).
+  bool uses_time_domain() const;
   /// Whether some Rms slot names inputs (rms(OUT, IN, …)).
   bool splits_inputs() const;
   double eval(const std::vector<double>& slots) const;

@@ -22,6 +22,7 @@
 
 #include "isd/model.hpp"
 #include "isd/optim/expression.h"
+#include "isd/optim/time_domain.h"
 #include "isd/sim/analysis.h"
 #include "isd/sim/hinf.h"
 #include "isd/sim/road.h"
@@ -29,6 +30,7 @@
 #include <cstdint>
 #include <functional>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <utility>
@@ -110,6 +112,8 @@ struct DesignProblem {
   /// baseline_model is given, else baseline_rms in `outputs` order.
   std::vector<ProblemObjective> objectives;
   std::vector<ProblemConstraint> problem_constraints;
+  /// The run of peak(), vdv() and mean_square() (time_domain.h): used only when an expression has one.
+  TimeDomainOptions time_domain;
 };
 
 /// The paper's J written in the expression language, on outputs BA, SWS, DTL of `model` and baseline
@@ -141,6 +145,9 @@ struct Score {
   std::vector<std::pair<int, std::vector<double>>> hinf;
   /// score_gradient_all only: d_hinf[j][k·n + i] = ∂hinf[j]_k/∂x_i (sim::hinf_gradient)
   std::vector<std::vector<double>> d_hinf;
+  /// The time-domain measures, when an expression uses one (time_domain.h): peak, vdv, mean_square,
+  /// each per model output (feasible designs only)
+  std::vector<std::vector<double>> time_domain;
   sim::Status status = sim::Status::Ok;
   std::string message;  ///< why, when infeasible
   std::string reason;   ///< the analysis's named reason (e.g. "step-too-large"), if any
@@ -161,6 +168,8 @@ class Scorer {
   /// the engineering shorthands).
   const std::vector<ProblemObjective>& objectives() const { return objectives_; }
   const std::vector<ProblemConstraint>& constraints() const { return constraints_; }
+  /// The run of peak(), vdv() and mean_square() (null when the problem has none of them).
+  const TimeDomainPlan* time_domain_plan() const { return td_plan_.get(); }
   /// Full parameter vector for design-variable values x (size = variables.size()).
   std::vector<double> params(const std::vector<double>& x) const;
   Score score(const std::vector<double>& x) const;
@@ -190,6 +199,10 @@ class Scorer {
   Score finish(const std::vector<double>& x, const sim::RmsResult& r,
                const std::vector<sim::HinfGradient>* hg = nullptr) const;
   std::vector<int> hinf_channels_;  ///< the input channels of the hinf() slots (−1: the only input)
+  /// The run of the time-domain slots (null when no expression has peak(), vdv() or mean_square()).
+  std::shared_ptr<const TimeDomainPlan> td_plan_;
+  /// No rms() slot and no stochastic input: the RMS analysis is not run (it has nothing to see).
+  bool skip_rms_ = false;
   DesignProblem problem_;
   std::vector<int> out_idx_;
   std::vector<double> baseline_;
@@ -347,6 +360,9 @@ struct OptimizeResult {
   /// refine_multistart() picks its starts. Not part of the JSON.
   std::vector<std::vector<double>> archive_x;
   std::vector<double> archive_J;
+  /// The run of peak(), vdv() and mean_square() when the problem has them (time_domain.h), else 0 and "".
+  double time_domain_duration_s = 0.0, time_domain_dt_s = 0.0;
+  std::string time_domain_how;
 };
 
 /// Thrown by the optimisers when no scored design was admissible (every one inadmissible, unstable,

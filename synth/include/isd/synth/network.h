@@ -195,7 +195,9 @@ struct Observable {
 /// What a name in a design-problem expression stands for: a parameter, rms(OUT) of this network,
 /// or baseline(OUT) of the baseline network (docs/optimization.md).
 struct ProblemRef {
-  enum Kind { Param, Rms, Baseline, Hinf };  ///< Hinf: hinf(OUT) / hinf(OUT, INPUT), the H∞ norm
+  /// Hinf: hinf(OUT) / hinf(OUT, INPUT), the H∞ norm; Peak, Vdv, MeanSquare: peak(OUT), vdv(OUT),
+  /// mean_square(OUT) over a simulation of the deterministic inputs (docs/optimization.md)
+  enum Kind { Param, Rms, Baseline, Hinf, Peak, Vdv, MeanSquare };
   Kind kind = Param;
   std::string name;  ///< parameter or output name
   SourceLoc loc;     ///< where it is written (first mention)
