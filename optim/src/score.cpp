@@ -178,14 +178,17 @@ Scorer::Scorer(DesignProblem problem) : problem_(std::move(problem)) {
     const auto r =
         sim::rms(P.baseline_model, P.baseline_params.empty() ? P.baseline_model.defaults() : P.baseline_params, P.road,
                  P.method, P.sim, P.eql);
-    if (!r.ok())
+    // Under deterministic inputs alone there is no stationary RMS to compare with: a problem that
+    // does not use baseline() (time-domain measures) goes on without one.
+    const bool no_rms = P.road.signals && !P.road.signals->any_stochastic() && !paper_;
+    if (!r.ok() && !no_rms)
       throw std::runtime_error("baseline '" + P.baseline_model.name() + "' cannot be evaluated: " + r.message);
-    baseline_values_ = r.rms;
+    if (r.ok()) baseline_values_ = r.rms;
     for (const auto& name : P.outputs) {
       const int k = P.baseline_model.output_index(name);
       if (k < 0 && paper_) throw std::invalid_argument("baseline model has no output '" + name + "'");
       base_idx.push_back(k);
-      baseline_.push_back(k >= 0 ? r.rms[static_cast<size_t>(k)] : NAN);
+      baseline_.push_back(k >= 0 && r.ok() ? r.rms[static_cast<size_t>(k)] : NAN);
     }
   } else if (paper_) {
     throw std::invalid_argument("design problem: give baseline_rms or a baseline model (e.g. the passive network)");

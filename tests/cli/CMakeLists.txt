@@ -92,3 +92,6 @@ target_compile_definitions(cli_test_signals PRIVATE ISD_SOURCE_DIR="${PROJECT_SO
 # Weighted outputs (#31): the comfort example of examples/comfort.
 isd_cli_test(cli_test_weights test_weights_cli.cpp)
 target_compile_definitions(cli_test_weights PRIVATE ISD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# peak(), vdv(), mean_square() in design problems (#31): against `isd simulate`, the refusals.
+isd_cli_test(cli_test_time_domain test_time_domain_cli.cpp)
+target_compile_definitions(cli_test_time_domain PRIVATE ISD_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
