@@ -18,6 +18,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <complex>
 #include <cstdlib>
@@ -353,7 +354,20 @@ py::dict Network::simulate(double duration, double dt, unsigned long long seed, 
   d["q"] = array(h.q);
   for (size_t i = 1; i < roads.size(); ++i) d[py::str("q_" + std::string(model->road_nodes[i]))] = array(roads[i]);
   const auto outs = model.output_names();
-  for (size_t o = 0; o < outs.size(); ++o) d[py::str(outs[o])] = array(h.y[o]);
+  // As `isd simulate --json`: peak, vdv = (∫y⁴dt)^¼ and mean_square = (1/T)∫y²dt over the kept samples.
+  py::dict peak, vdv, ms;
+  const double step = dt * decimate;
+  for (size_t o = 0; o < outs.size(); ++o) {
+    d[py::str(outs[o])] = array(h.y[o]);
+    double pk = 0, s2 = 0, s4 = 0;
+    for (double v : h.y[o]) pk = std::max(pk, std::fabs(v)), s2 += v * v, s4 += v * v * v * v;
+    peak[py::str(outs[o])] = pk;
+    vdv[py::str(outs[o])] = std::pow(s4 * step, 0.25);
+    ms[py::str(outs[o])] = s2 / static_cast<double>(std::max<size_t>(h.t.size(), 1));
+  }
+  d["peak"] = peak;
+  d["vdv"] = vdv;
+  d["mean_square"] = ms;
   return d;
 }
 
