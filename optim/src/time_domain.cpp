@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <sstream>
 #include <stdexcept>
@@ -21,23 +22,28 @@ std::string num(double v) {
   return o.str();
 }
 
-/// The slowest decay rate (smallest −Re λ over the damped eigenvalues) and the largest |λ| of the
-/// linearisation at p; {NaN, NaN} when p is refused or there are no states.
-std::pair<double, double> decay_range(const Model& model, const std::vector<double>& p) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
+/// The eigenvalues of the linearisation at p (empty when p is refused or there are no states).
+std::vector<std::complex<double>> spectrum(const Model& model, const std::vector<double>& p) {
   const int n = model.n_states(), ny = model.n_outputs(), nu = isd_model_n_inputs(&model.raw());
-  if (n == 0) return {nan, nan};
+  if (n == 0) return {};
   Prepared pr;
   try {
     pr = prepare(model, p);
   } catch (const InadmissibleError&) {
-    return {nan, nan};
+    return {};
   }
   std::vector<double> A(static_cast<size_t>(n * n)), B(static_cast<size_t>(n * nu)), C(static_cast<size_t>(ny * n)),
       D(static_cast<size_t>(ny * nu));
   model->linear(pr.p.data(), pr.cache.data(), A.data(), B.data(), C.data(), D.data());
+  return sim::eigenvalues(A, n);
+}
+
+/// The slowest decay rate (smallest −Re λ over the damped eigenvalues) and the largest |λ| of the
+/// linearisation at p; NaN where there is none.
+std::pair<double, double> decay_range(const Model& model, const std::vector<double>& p) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
   double slow = INFINITY, fast = 0;
-  for (const auto& l : sim::eigenvalues(A, n)) {
+  for (const auto& l : spectrum(model, p)) {
     fast = std::max(fast, std::abs(l));
     if (l.real() < -1e-9 * std::max(1.0, std::abs(l))) slow = std::min(slow, -l.real());
   }
@@ -143,6 +149,15 @@ TimeDomainMeasures time_domain_measures(const Model& model, const std::vector<do
                                         const TimeDomainPlan& plan) {
   TimeDomainMeasures m;
   try {
+    // A growing mode makes the measures depend on T alone (a finite number for a design that has
+    // no bounded response): unstable, as the RMS analyses say. Marginal modes (a free body) are run.
+    for (const auto& l : spectrum(model, p))
+      if (l.real() > 1e-9 * std::max(1.0, std::abs(l))) {
+        m.status = sim::Status::Unstable;
+        m.message = "the linearisation has a growing mode (eigenvalue " + num(l.real()) +
+                    (l.imag() < 0 ? " - " : " + ") + num(std::fabs(l.imag())) + "i 1/s)";
+        return m;
+      }
     // RK4 at a step above its stability limit would give a finite, wrong trajectory: refuse it by name.
     const sim::Rk4Stability st = sim::rk4_stable_dt(model, p, road);
     if (plan.dt_s > st.max_dt) {

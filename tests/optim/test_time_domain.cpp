@@ -220,6 +220,20 @@ TEST(TimeDomainMeasures, RefusalsAreScoresOrClearErrors) {
   EXPECT_EQ(sc.reason, "step-too-large");
   EXPECT_GE(sc.J, kInfeasibleScore);
   EXPECT_TRUE(std::isfinite(sc.J));
+  // A negative damper makes the body mode grow: unstable, not a finite peak of a run.
+  DesignProblem U = bump_problem(ExprRef::Peak, NAN, -500, 4000);
+  const Score su = Scorer(U).score({-200});
+  EXPECT_EQ(su.status, sim::Status::Unstable) << su.message;
+  EXPECT_GE(su.J, kInfeasibleScore);
+  // A run whose states pass the blow-up limit (a 10^7 m bump): diverged, scored, not thrown.
+  DesignProblem B = bump_problem();
+  sim::InputSet huge = *B.road.signals;
+  huge.inputs[0].amplitude = 1e7;
+  B.road.signals = std::make_shared<sim::InputSet>(huge);
+  const Score sb = Scorer(B).score({1500});
+  EXPECT_EQ(sb.status, sim::Status::Diverged) << sb.message;
+  EXPECT_TRUE(std::isfinite(sb.J));
+  EXPECT_GE(sb.J, kInfeasibleScore);
   // No deterministic input: refused when the problem is built.
   DesignProblem W = bump_problem();
   sim::SignalInput w;

@@ -12,9 +12,10 @@
 //        (5 time constants of its slowest damped mode, 0.5 s to 30 s), or the end of the shortest
 //        table when a table input is present (a run may not outlast a table);
 //   dt = --dt, else min(1 ms, 0.1/|λ|max of the starting design, the shortest signal feature / 50).
-// Cost is bounded: a plan above kMaxTimeDomainSteps steps is refused when the problem is built, and
-// a candidate for which RK4 is unstable at dt is scored as unsupported ("step-too-large"), as one
-// whose simulation diverges is scored as diverged — never a crash, never a NaN.
+// Cost is bounded: a plan above kMaxTimeDomainSteps steps is refused when the problem is built. A
+// candidate whose linearisation has a growing mode is scored as unstable, one for which RK4 is
+// unstable at dt as unsupported ("step-too-large"), one whose simulation diverges as diverged —
+// never a crash, never a NaN.
 #pragma once
 
 #include "isd/model.hpp"
