@@ -78,6 +78,15 @@ TEST_F(TimeDomainCli, RefinementIsNumeric) {
   EXPECT_TRUE(j["rms"].empty());  // no rms() and no stochastic input: no RMS analysis
 }
 
+TEST_F(TimeDomainCli, TextSaysWhatRan) {
+  const auto r = isd("optimize bump_only.isd --objective 'peak(BA)' --population 8 --generations 1 --duration 1");
+  ASSERT_EQ(r.status, 0) << r.err;
+  EXPECT_NE(r.out.find("objective peak(BA) = "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("time domain: deterministic inputs alone, T = 1 s (--duration), dt = "), std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("\nBA       -\n"), std::string::npos) << r.out;  // no RMS was taken
+}
+
 TEST_F(TimeDomainCli, Nsga2OnTwoTimeDomainObjectives) {
   const auto r =
       isd("optimize bump_only.isd"

@@ -140,6 +140,27 @@ TEST(TimeDomainMeasures, DefaultPlanFollowsTheInputsAndTheModes) {
   EXPECT_LE(plan.dt_s, 1e-3);
   EXPECT_LE(plan.dt_s, kLength / 50);
   EXPECT_NE(plan.how.find("settling"), std::string::npos) << plan.how;
+  // The settling is 5/σ of the slowest damped mode, σ from the eigenvalues of the car's own A here.
+  const Car car;
+  const double ks = car.k1, c = 1500;  // the reference's defaults
+  // Body mode of the two-mass car, to first order (tyre stiff): ωb² = k1·k2/((k1+k2)·m1), σ ≈ c/(2·m1)·(k2/(k1+k2))².
+  const double kr = car.k2 / (ks + car.k2), sigma = c / (2 * car.m1) * kr * kr;
+  EXPECT_NEAR(plan.duration_s - (kAt + kLength), 5 / sigma, 0.05 * 5 / sigma);
+  // A table ends the run; a harmonic counts 20 periods; a delayed copy adds its delay.
+  sim::SignalInput tab, har, step, late;
+  tab.name = "t", tab.kind = sim::SignalKind::Table, tab.table_t = {0, 1.25}, tab.table_v = {0, 0.01};
+  har.name = "h", har.kind = sim::SignalKind::Harmonic, har.amplitude = 0.01, har.frequency = 4;
+  step.name = "s", step.kind = sim::SignalKind::Step, step.amplitude = 0.01, step.at = 0.5;
+  late.name = "l", late.kind = sim::SignalKind::Same, late.same = 0, late.delay = 0.7;
+  sim::RoadSpec road;
+  road.signals = std::make_shared<sim::InputSet>(sim::InputSet{{tab}});
+  EXPECT_DOUBLE_EQ(plan_time_domain(P.model, P.base_params, road).duration_s, 1.25);
+  road.signals = std::make_shared<sim::InputSet>(sim::InputSet{{har}});
+  const TimeDomainPlan ph = plan_time_domain(P.model, P.base_params, road);
+  EXPECT_NEAR(ph.duration_s - 5.0, plan.duration_s - (kAt + kLength), 1e-9);  // 20 periods of 4 Hz
+  EXPECT_LE(ph.dt_s, 1.0 / (50 * 4));
+  road.signals = std::make_shared<sim::InputSet>(sim::InputSet{{step, late}});
+  EXPECT_NEAR(plan_time_domain(P.model, P.base_params, road).duration_s - 1.2, plan.duration_s - (kAt + kLength), 1e-9);
 }
 
 TEST(TimeDomainMeasures, PeakConstrainedOptimumMatchesADenseScan) {
