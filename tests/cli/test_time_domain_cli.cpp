@@ -45,7 +45,7 @@ class TimeDomainCli : public isd::test::CliScratchSharedCache<TimeDomainCli> {
 };
 
 TEST_F(TimeDomainCli, RmsWithAPeakConstraintAgainstSimulate) {
-  const auto r = isd("optimize '" + kDesign + "' --population 12 --generations 4 --seed 2 --json");
+  const auto r = isd("optimize '" + kDesign + "' --population 12 --generations 4 --seed 2 --no-refine --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = isd::test::json_of(r);
   EXPECT_EQ(j["gradient"], "none");
@@ -70,7 +70,7 @@ TEST_F(TimeDomainCli, RmsWithAPeakConstraintAgainstSimulate) {
 TEST_F(TimeDomainCli, RefinementIsNumeric) {
   const auto r =
       isd("optimize bump_only.isd --objective 'vdv(BA)' --constraint 'peak(SWS) <= 0.09' --variables cs "
-          "--population 8 --generations 2 --refine --duration 1.5 --json");
+          "--population 8 --generations 2 --refine-starts 1 --duration 1.5 --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = isd::test::json_of(r);
   EXPECT_EQ(j["gradient"], "numeric");
@@ -79,7 +79,8 @@ TEST_F(TimeDomainCli, RefinementIsNumeric) {
 }
 
 TEST_F(TimeDomainCli, TextSaysWhatRan) {
-  const auto r = isd("optimize bump_only.isd --objective 'peak(BA)' --population 8 --generations 1 --duration 1");
+  const auto r =
+      isd("optimize bump_only.isd --objective 'peak(BA)' --population 8 --generations 1 --duration 1 --no-refine");
   ASSERT_EQ(r.status, 0) << r.err;
   EXPECT_NE(r.out.find("objective peak(BA) = "), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("time domain: deterministic inputs alone, T = 1 s (--duration), dt = "), std::string::npos)
@@ -91,7 +92,7 @@ TEST_F(TimeDomainCli, Nsga2OnTwoTimeDomainObjectives) {
   const auto r =
       isd("optimize bump_only.isd"
           " --objective 'peak(BA)' --objective 'vdv(BA)' --constraint 'mean_square(SWS) <= 1' "
-          "--algorithm nsga2 --population 8 --generations 2 --duration 1.5 --json");
+          "--algorithm nsga2 --population 8 --generations 2 --duration 1.5 --no-refine --json");
   ASSERT_EQ(r.status, 0) << r.err;
   const json j = isd::test::json_of(r);
   EXPECT_GT(j["objectives"]["peak(BA)"].get<double>(), 0);

@@ -52,7 +52,7 @@ output SWS = disp(zs) - disp(zu)
 def test_time_domain_objective_agrees_with_simulate():
     net = isd.loads(BUMP_CAR)
     r = net.optimize(objective=["peak(BA)"], constraint=["peak(SWS) <= 0.09"], population=8, generations=2,
-                     seed=3, duration=1.5)
+                     seed=3, duration=1.5, no_refine=True)
     assert r["gradient"] == "none"
     td = r["time_domain"]
     assert td["duration_s"] == 1.5 and td["inputs"] == "deterministic"
