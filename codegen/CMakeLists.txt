@@ -43,14 +43,16 @@ set(ISD_GENERATOR_SOURCES
   ${CMAKE_CURRENT_SOURCE_DIR}/include/isd/codegen/expr.h ${CMAKE_CURRENT_SOURCE_DIR}/include/isd/codegen/user_text.h
   ${PROJECT_SOURCE_DIR}/core/include/isd/model.h)
 foreach(f IN ITEMS admittance_element.cpp admittance_element.h bodies.cpp bodies.h compose.cpp compose_internal.h
-                   derive.cpp derive_balances.cpp derive_internal.hpp derive_outputs.cpp deriver.h determinacy.cpp
+                   derive.cpp derive_balances.cpp derive_internal.hpp derive_outputs.cpp derive_weights.cpp deriver.h
+                   determinacy.cpp
                    expression.cpp expression.h fast_normal.cpp implicit.cpp
                    levers.cpp linearise.cpp network.cpp network_check.cpp network_compose.cpp
                    network_inputs.cpp network_limits.cpp network_limits.h network_model.cpp network_reader.h
+                   network_weights.cpp weightings.cpp
                    nonsmooth.cpp nonsmooth.h print.cpp problem.cpp progress.cpp units.cpp units.h)
   list(APPEND ISD_GENERATOR_SOURCES ${PROJECT_SOURCE_DIR}/synth/src/${f})
 endforeach()
-foreach(f IN ITEMS compose.h derive.h derive_linear.h implicit.h inputs.h network.h problem.h progress.h)
+foreach(f IN ITEMS compose.h derive.h derive_linear.h implicit.h inputs.h network.h problem.h progress.h weightings.h)
   list(APPEND ISD_GENERATOR_SOURCES ${PROJECT_SOURCE_DIR}/synth/include/isd/synth/${f})
 endforeach()
 set(ISD_GENERATOR_SOURCES ${ISD_GENERATOR_SOURCES} PARENT_SCOPE)

@@ -356,7 +356,11 @@ Score Scorer::finish(const std::vector<double>& x, const sim::RmsResult& r,
     for (size_t k = 0; k < out_idx_.size(); ++k) {
       const size_t o = static_cast<size_t>(out_idx_[k]);
       const double v = o < r.rms.size() ? r.rms[o] : NAN;
-      if (!std::isfinite(v) || v < 0.0) {
+      // An output with no stationary RMS by its nature (refused with a reason: a random walk, white
+      // noise) is no fault of the design: it stays null, and only an objective or constraint that
+      // reads it makes the design unscorable (below). Any other non-finite RMS is a failed analysis.
+      const bool refused = (o < r.refused.size() && !r.refused[o].empty()) || (std::isinf(v) && v > 0);
+      if (!refused && (!std::isfinite(v) || v < 0.0)) {
         bad("RMS of " + problem_.outputs[k] + " is not finite");
         break;
       }

@@ -157,7 +157,13 @@ FaceOutcome optimise_face(const synth::Network& host, const std::string& slot, c
     ga.seed = o.ga.seed + run;
     try {
       optim::OptimizeResult one = optim::optimize_paper_ga(pb, ga);
-      if (o.refine) optim::refine(pb, one, o.refine_options);
+      if (o.refine) {
+        // The multi-start refinement of `isd optimize` and of the structure search (enumerate.cpp),
+        // so that a face's optimum is compared with the layouts' on equal terms.
+        optim::MultiStartOptions ms;
+        ms.refine = o.refine_options;
+        optim::refine_multistart(pb, one, ms);
+      }
       if (!out.have || (one.feasible && !out.r.feasible) || (one.feasible == out.r.feasible && one.J < out.r.J)) {
         const std::uint64_t evaluations = out.r.evaluations + one.evaluations;
         out.r = std::move(one);

@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <cmath>
 #include <fstream>
 #include <iostream>
 #include <string>
@@ -116,6 +117,24 @@ TEST_F(ScaleOut, MultiStartOptimizeIsTheSameOnEveryNumberOfRanksAndKeepsTheBestS
   const Result plain = run(0, args + " --json");
   ASSERT_EQ(plain.status, 0) << plain.err;
   EXPECT_EQ(json::parse(plain.out)["J"].get<double>(), j["start_J"][0].get<double>());
+}
+
+// Signal inputs (`input` statements, docs/inputs.md) reach every rank: each rank rebuilds them from
+// the network file and the command line, so a multi-start optimisation of a tuned mass damper under
+// white force and a base acceleration, one of them added with --input, is the same on every rank count.
+TEST_F(ScaleOut, SignalInputsAreTheSameOnEveryNumberOfRanks) {
+  std::ofstream(dir_ / "tmd.isd") << "network tmd\nparam m = 1000\nparam k = 4e5\nparam mu = 0.05\n"
+                                     "param f = 0.96 [0.8, 1.1]\nparam zeta = 0.1 [0.01, 0.3]\nmass floor x m\n"
+                                     "mass absorber xa mu*m\nspring structure x base k = k\n"
+                                     "spring tuning xa x k = mu*m*(f^2)*k/m\n"
+                                     "damper tuning_d xa x c = 2*zeta*mu*m*f*(k/m)^(1/2)\n"
+                                     "input quake base acc white intensity = 0.1 filter = 30/(s + 30)\n"
+                                     "output drift = disp(x) - disp(base)\noutput stroke = disp(xa) - disp(x)\n";
+  const json j = same_on_every_rank_count(
+      "optimize tmd.isd --input 'wind x force white intensity = 1e4' --objective 'rms(drift, quake) + "
+      "1e-3*rms(stroke, wind)' --population 8 --generations 2 --threads 1 --starts 2");
+  EXPECT_EQ(j["starts"], 2);
+  EXPECT_TRUE(std::isfinite(j["J"].get<double>()));
 }
 
 TEST_F(ScaleOut, CheckpointOfARunEndedMidwayResumesToTheSameResult) {

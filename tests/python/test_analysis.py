@@ -80,7 +80,10 @@ def test_simulate_arrays_match_cli_csv(passive):
     _, out, _ = run_cli("simulate", "passive", "--duration", "2", "--dt", "0.002", "--seed", "5", "--road", "B",
                         "--csv", "-")
     rows = np.loadtxt(out.splitlines()[1:], delimiter=",")
-    assert list(h) == ["t", "q", "BA", "SWS", "DTL"]
+    assert list(h)[:5] == ["t", "q", "BA", "SWS", "DTL"]
+    for measure in ("peak", "vdv", "mean_square"):  # over the run, as `isd simulate --json` reports them
+        assert set(h[measure]) == {"BA", "SWS", "DTL"}
+    assert h["peak"]["BA"] == pytest.approx(np.max(np.abs(h["BA"])), rel=1e-12)
     assert len(h["t"]) == rows.shape[0]
     for k, name in enumerate(["t", "q", "BA", "SWS", "DTL"]):
         np.testing.assert_allclose(h[name], rows[:, k], rtol=1e-11, atol=1e-14)  # the CSV has 12 digits

@@ -93,8 +93,9 @@ def test_no_cache_directory_still_runs_shipped_and_user_networks(tmp_path, home)
     text = text.replace("network passive", "network passive_nocache")
     code = (
         "import isd\n"
-        "print(isd.load('passive').rms()['rms']['BA'])\n"
-        f"print(isd.loads({text!r}).rms()['rms']['BA'])\n"
+        # A simulation needs the user network's compiled model (linear answers would interpret it).
+        "print(isd.load('passive').rms(method='simulation', duration=5)['rms']['BA'])\n"
+        f"print(isd.loads({text!r}).rms(method='simulation', duration=5)['rms']['BA'])\n"
     )
     p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, check=False,
                        cwd=tmp_path)
