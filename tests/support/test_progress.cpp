@@ -39,15 +39,22 @@ TEST(ProgressScope, ASinkThatThrowsDoesNotStopTheWork) {
 }
 
 TEST(ProgressThrottle, QuietFirstThenAtMostOneLinePerInterval) {
-  ProgressThrottle t(milliseconds(60), milliseconds(60));
-  EXPECT_FALSE(t.due());
-  EXPECT_FALSE(t.due(true));  // a short run says nothing at its end either
+  // Each check's margin is seconds, not milliseconds, so a loaded machine cannot flip it.
+  ProgressThrottle quiet(milliseconds(10000), milliseconds(10000));
+  EXPECT_FALSE(quiet.due());
+  EXPECT_FALSE(quiet.due(true));  // a short run says nothing at its end either
+  EXPECT_FALSE(quiet.printed());
+
+  ProgressThrottle spoke(milliseconds(50), milliseconds(10000));
   std::this_thread::sleep_for(milliseconds(80));
-  EXPECT_TRUE(t.due());
-  EXPECT_TRUE(t.printed());
-  EXPECT_FALSE(t.due());  // within the interval
+  EXPECT_TRUE(spoke.due());
+  EXPECT_TRUE(spoke.printed());
+  EXPECT_FALSE(spoke.due());     // within the interval
+  EXPECT_TRUE(spoke.due(true));  // it spoke, so it says that it finished
+  EXPECT_GE(spoke.seconds(), 0.08);
+
+  ProgressThrottle again(milliseconds(0), milliseconds(50));
+  EXPECT_TRUE(again.due());
   std::this_thread::sleep_for(milliseconds(80));
-  EXPECT_TRUE(t.due());
-  EXPECT_TRUE(t.due(true));  // it spoke, so it says that it finished
-  EXPECT_GE(t.seconds(), 0.16);
+  EXPECT_TRUE(again.due());  // the interval has passed
 }
